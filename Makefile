@@ -1,0 +1,57 @@
+# spate: top-level build. `make` builds every stage into bin/, `make test` runs the suite,
+# `make demo` runs the default study, `make bench` runs the benchmarks.
+# Missing Debian packages are installed by tools/deps.sh (as root) or the command is printed.
+
+CC      ?= gcc
+PKGS    := hdf5-serial inih
+CFLAGS  ?= -O2 -g
+CFLAGS  += -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -fopenmp -Icommon \
+           $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+LDLIBS  += $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
+LDFLAGS += -fopenmp
+
+COMMON_SRC := $(wildcard common/*.c)
+COMMON_OBJ := $(COMMON_SRC:%.c=build/%.o)
+STAGES     := $(notdir $(wildcard stages/*))
+BINS       := $(STAGES:%=bin/spate-%)
+UNIT_SRC   := $(wildcard tests/unit/test_*.c)
+UNIT_BINS  := $(UNIT_SRC:tests/unit/%.c=build/tests/%)
+
+.PHONY: all deps test demo bench bench-quick clean
+all: build/.deps $(BINS)
+
+build/.deps: tools/deps.sh
+	@tools/deps.sh
+	@mkdir -p build && touch $@
+
+build/%.o: %.c $(wildcard common/*.h) | build/.deps
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+build/libspate.a: $(COMMON_OBJ)
+	ar rcs $@ $^
+
+# one executable per stage: every .c in stages/<name>/ plus the common library
+.SECONDEXPANSION:
+bin/spate-%: $$(addprefix build/,$$(subst .c,.o,$$(wildcard stages/$$*/*.c))) build/libspate.a
+	@mkdir -p bin
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+build/tests/%: tests/unit/%.c build/libspate.a | build/.deps
+	@mkdir -p build/tests
+	$(CC) $(CFLAGS) -o $@ $< build/libspate.a $(LDLIBS) -lcmocka
+
+test: all $(UNIT_BINS)
+	@tests/run.sh
+
+demo: all
+	@$(MAKE) --no-print-directory -C pipelines/demo
+
+bench: all
+	@bench/run.sh full
+
+bench-quick: all
+	@bench/run.sh quick
+
+clean:
+	rm -rf build bin

@@ -1,0 +1,40 @@
+/* boundary: fixed frontiers as faces, and their HDF5 file (kind "boundary").
+ *
+ * 2D: a face is a side (segment) of 2 vertices; 3D: a planar convex polygon of 3 or 4 vertices
+ * (triangle: 4th index -1). Normals are not stored: the solver orients each face towards the
+ * particle that sees it, so input orientation does not matter for lab walls.
+ * Layout (schema_version 1): /boundary/vertices (double, nv x 3), /boundary/faces (int32, nf x 4,
+ * unused slots -1), /boundary/slip (uint8, nf: 0 free slip, 1 no slip), /boundary/velocity
+ * (double, nf x 3, wall velocity m/s), /boundary/group (int32, nf: index of the case wall), and
+ * attribute dim (int64) on /boundary. */
+#ifndef SPATE_BOUNDARY_H
+#define SPATE_BOUNDARY_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "h5f.h"
+
+#define BND_SCHEMA_VERSION 1
+
+typedef struct {
+    int dim;
+    size_t nv, nf, vcap, fcap;
+    double *vert;       /* nv x 3 (z = 0 in 2D) */
+    int32_t *face;      /* nf x 4, unused -1 */
+    uint8_t *slip;      /* nf */
+    double *vel;        /* nf x 3 */
+    int32_t *group;     /* nf */
+} bnd_set;
+
+void bnd_init(bnd_set *b, int dim);
+void bnd_free(bnd_set *b);
+/* Adds a vertex; returns its index or -1 on allocation failure. */
+int bnd_add_vertex(bnd_set *b, double x, double y, double z);
+/* Adds a face of nvf (2..4) vertex indices; returns its index or -1. */
+int bnd_add_face(bnd_set *b, const int32_t *idx, int nvf, int slip, const double vel[3], int group);
+
+int bnd_write_file(const char *path, const bnd_set *b, const h5f_meta *meta);
+int bnd_read_file(const char *path, bnd_set *b);
+
+#endif

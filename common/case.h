@@ -1,0 +1,115 @@
+/* case: the study's INI case file (parsed with libinih), with a documented default for every key.
+ *
+ * Sections and keys are documented in docs/case-file.md. Repeated objects are named sections:
+ *   [wall:tank]   a fixed frontier: 2D `polyline = x0 y0 x1 y1 ...` or `box = x0 y0 x1 y1`,
+ *                 3D `box = x0 y0 z0 x1 y1 z1` or `face = x y z  x y z  x y z [x y z]` (planar, convex);
+ *                 `open = top|none|...` (box sides left out), `slip = free|no`, `velocity = vx vy [vz]`.
+ *   [block:water] a water block: `box = ...`, optional `level` (free-surface height for the
+ *                 hydrostatic initial state, default the block top), `velocity = ...`.
+ * case_load() fails (returns -1, after log_error) on a malformed line, an unknown section or key, a
+ * value out of range or of the wrong type, naming file, line and key. */
+#ifndef SPATE_CASE_H
+#define SPATE_CASE_H
+
+#include <stddef.h>
+
+#define CASE_NAME_MAX 64
+#define CASE_MAX_WALLS 64
+#define CASE_MAX_BLOCKS 32
+#define CASE_MAX_COORDS 256 /* numbers in one polyline/face list */
+
+enum case_kernel { CASE_KERNEL_CUBIC = 0, CASE_KERNEL_WENDLAND = 1 };
+enum case_integrator { CASE_INT_LEAPFROG = 0, CASE_INT_EULER = 1, CASE_INT_HEUN = 2 };
+enum case_eos { CASE_EOS_LINEAR = 0, CASE_EOS_TAIT = 1 };
+enum case_wall_shape { CASE_WALL_POLYLINE = 0, CASE_WALL_BOX = 1, CASE_WALL_FACE = 2 };
+enum case_slip { CASE_SLIP_FREE = 0, CASE_SLIP_NO = 1 };
+
+/* bit flags of the box sides left open: x-, x+, y-, y+, z-, z+ ("top" = + of the vertical axis) */
+enum case_open {
+    CASE_OPEN_XMIN = 1, CASE_OPEN_XMAX = 2, CASE_OPEN_YMIN = 4,
+    CASE_OPEN_YMAX = 8, CASE_OPEN_ZMIN = 16, CASE_OPEN_ZMAX = 32
+};
+
+typedef struct {
+    char name[CASE_NAME_MAX];
+    int line;                     /* line of the section header, for messages */
+    int shape;                    /* enum case_wall_shape */
+    int ncoords;                  /* numbers in coords (polyline: 2 per point; face: 3 per vertex) */
+    double coords[CASE_MAX_COORDS];
+    double box_lo[3], box_hi[3];  /* box shape: corners (m) */
+    int open;                     /* enum case_open flags, box only; default top open */
+    int slip;                     /* enum case_slip, default free */
+    double velocity[3];           /* wall velocity (m/s), default 0 */
+} case_wall;
+
+typedef struct {
+    char name[CASE_NAME_MAX];
+    int line;
+    double lo[3], hi[3];          /* box corners (m) */
+    double level;                 /* free-surface height for hydrostatics (m), default hi[vertical] */
+    double velocity[3];           /* initial velocity (m/s), default 0 */
+} case_block;
+
+typedef struct {
+    char path[1024];              /* the case file itself */
+    /* [domain] */
+    int dim;                      /* 2 or 3 (required) */
+    double dx;                    /* particle spacing (m) (required, > 0) */
+    double h_over_dx;             /* default 1.3, range [1, 3] */
+    int periodic[3];              /* axis periodic? from periodic_x/_y/_z = lo hi */
+    double periodic_lo[3], periodic_hi[3];
+    int has_box;                  /* domain box given explicitly */
+    double box_lo[3], box_hi[3];  /* domain box (m): particles leaving it stop the run */
+    /* [fluid] */
+    double rho0;                  /* default 1000 kg/m3 */
+    double nu;                    /* laminar kinematic viscosity (m2/s), default 0 (off) */
+    double c0;                    /* sound speed (m/s); 0 = auto: 10 sqrt(2 g H) (default) */
+    int eos;                      /* enum case_eos, default linear (eq. 2.8) */
+    double gravity[3];            /* default (0,-9.81) in 2D, (0,0,-9.81) in 3D */
+    double body_force[3];         /* extra acceleration (m/s2), default 0 */
+    /* [numerics] */
+    int kernel;                   /* enum case_kernel, default cubic */
+    int integrator;               /* enum case_integrator, default leapfrog */
+    double cfl;                   /* default 0.2, (0, 2] */
+    double cv;                    /* viscous dt coefficient of eq. 5.2, default 0.05 */
+    double alpha;                 /* Monaghan artificial viscosity, default 0.02, >= 0 */
+    double theta_p, theta_u;      /* partial smoothing of pressure / velocity, default 0.2 / 0.2, [0,1] */
+    double delta;                 /* delta-SPH density diffusion (Fourtakas), default 0 (off) */
+    double rho_min, rho_max;      /* instability band as fractions of rho0, default 0.8 / 1.2 */
+    double dt_min;                /* dt floor (s), default 1e-9 */
+    /* [run] */
+    double t_end;                 /* simulated end time (s) (required, > 0) */
+    double output_interval;       /* snapshot interval (s), default t_end / 20 */
+    double checkpoint_interval;   /* simulated time between checkpoints (s), default output_interval */
+    /* objects */
+    int nwalls;
+    case_wall walls[CASE_MAX_WALLS];
+    int nblocks;
+    case_block blocks[CASE_MAX_BLOCKS];
+} case_t;
+
+/* Loads and validates `path` into *c (defaults filled first). Returns 0, or -1 after log_error()
+ * naming the file, the line and the key. */
+int case_load(const char *path, case_t *c);
+
+/* Fills *c with every default (dim 0 = unset). Defaults that depend on the dimension (gravity) are
+ * left zero until it is known: case_load() sets them, or call case_set_dim(). */
+void case_defaults(case_t *c);
+
+/* Sets c->dim (2 or 3) and the dimension-dependent defaults: gravity (0,-9.81,0) in 2D,
+ * (0,0,-9.81) in 3D. For cases built in code after case_defaults(); case_load() does it itself. */
+void case_set_dim(case_t *c, int dim);
+
+/* The sound speed of the weakly compressible fluid (m/s): c->c0 when it is set (> 0); otherwise
+ * ("auto") 10 sqrt(2 |g| Hmax), with |g| the norm of c->gravity and Hmax the largest height of a
+ * water column, max over blocks of (level - lo[vertical]) (negative heights count as 0), so that
+ * the Mach number of the fastest free-fall flow stays near 0.1. When that is 0 (no gravity or no
+ * water column) or smaller than 10 times the largest initial speed (block velocities, and wall
+ * velocities, e.g. a moving lid), it is 10 max|velocity|. When every term is 0 it returns -1 after
+ * log_error("<file>: [fluid] c0: cannot be 'auto' without gravity or flow; set it"). */
+double case_sound_speed(const case_t *c);
+
+/* Index of the vertical axis (1 in 2D, 2 in 3D). */
+static inline int case_vertical(const case_t *c) { return c->dim - 1; }
+
+#endif

@@ -1,0 +1,539 @@
+#include "sabound.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "log.h"
+
+#define SAB_MAX_CROSS 32
+
+/* ---------------------------------------------------------------- small vector helpers */
+
+static inline double sab_dot(const double *a, const double *b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void sab_cross(const double *a, const double *b, double *c) {
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* symmetric tensor += w a (x) b + w b (x) a over 2 (a == b gives w a (x) a) */
+static inline void sab_sym_add(double *m, double w, const double *a) {
+    m[0] += w * a[0] * a[0];
+    m[1] += w * a[1] * a[1];
+    m[2] += w * a[2] * a[2];
+    m[3] += w * a[0] * a[1];
+    m[4] += w * a[0] * a[2];
+    m[5] += w * a[1] * a[2];
+}
+
+/* ---------------------------------------------------------------- radial primitives */
+
+/* f(s) s^(d-1) for the five radial functions, evaluated at s */
+static void sab_radial(const kern *k, double s, double out[5]) {
+    double pw = k->dim == 2 ? s : s * s;
+    double w = kern_w(k, s), dwr = kern_dwr(k, s);
+    out[0] = w * pw;            /* W */
+    out[1] = dwr * s * pw;      /* W' */
+    out[2] = dwr * s * s * pw;  /* W' s */
+    out[3] = dwr * pw;          /* W'/s */
+    out[4] = w * s * pw;        /* W s */
+}
+
+/* G(t) = int_t^R f(s) s^(d-1) ds sampled at t_i = i dtab, integrated from R downwards with
+ * Simpson's rule on 8 sub-intervals per sample interval. */
+static void sab_build_radial(sab_ctx *c) {
+    const kern *k = &c->k;
+    double *g[5] = {c->gw, c->gd, c->gm, c->gl, c->gp};
+    double acc[5] = {0, 0, 0, 0, 0};
+    int n = c->ntab, sub = 8;
+    for (int j = 0; j < 5; j++) g[j][n] = 0;
+    for (int i = n - 1; i >= 0; i--) {
+        double a = i * c->dtab, hstep = c->dtab / sub;
+        for (int m = 0; m < sub; m++) {
+            double s0 = a + m * hstep, f0[5], f1[5], f2[5];
+            sab_radial(k, s0, f0);
+            sab_radial(k, s0 + 0.5 * hstep, f1);
+            sab_radial(k, s0 + hstep, f2);
+            for (int j = 0; j < 5; j++) acc[j] += hstep / 6 * (f0[j] + 4 * f1[j] + f2[j]);
+        }
+        for (int j = 0; j < 5; j++) g[j][i] = acc[j];
+    }
+}
+
+static inline double sab_lookup(const double *tab, double dt, int n, double t) {
+    double u = t / dt;
+    if (u <= 0) return tab[0];
+    if (u >= n) return 0;
+    int i = (int)u;
+    double f = u - i;
+    return tab[i] + f * (tab[i + 1] - tab[i]);
+}
+
+/* ---------------------------------------------------------------- plane tables */
+
+/* Integrals for one plane at distance d (normal n towards the particle), by a fine quadrature
+ * of the direction cosine mu = e . n over the directions that reach the wall (mu < -d/R). */
+static void sab_plane_integrals(const sab_ctx *c, double d, double out[6]) {
+    int n = 4000;
+    double R = c->k.R;
+    memset(out, 0, 6 * sizeof(double));
+    if (d >= R) return;
+    if (c->dim == 3) {
+        /* axisymmetric about n: integrate over mu in [-1, -d/R], phi gives 2 pi */
+        double mu0 = -1, mu1 = -d / R, dmu = (mu1 - mu0) / n;
+        for (int i = 0; i < n; i++) {
+            double mu = mu0 + (i + 0.5) * dmu, t = d / -mu;
+            double w = 2 * M_PI * dmu;
+            out[0] += w * sab_lookup(c->gw, c->dtab, c->ntab, t);
+            out[1] += w * sab_lookup(c->gd, c->dtab, c->ntab, t) * mu;
+            double gm = sab_lookup(c->gm, c->dtab, c->ntab, t);
+            out[2] += w * gm * mu * mu;
+            out[3] += w * gm * (1 - mu * mu) * 0.5;
+            out[4] += w * sab_lookup(c->gl, c->dtab, c->ntab, t);
+            out[5] += w * sab_lookup(c->gp, c->dtab, c->ntab, t) * mu;
+        }
+    } else {
+        /* angle theta from n in [acos(-d/R), pi], both sides */
+        double th0 = acos(-d / R), dth = (M_PI - th0) / n;
+        for (int i = 0; i < n; i++) {
+            double th = th0 + (i + 0.5) * dth, mu = cos(th), st = sin(th), t = d / -mu;
+            double w = 2 * dth;
+            out[0] += w * sab_lookup(c->gw, c->dtab, c->ntab, t);
+            out[1] += w * sab_lookup(c->gd, c->dtab, c->ntab, t) * mu;
+            double gm = sab_lookup(c->gm, c->dtab, c->ntab, t);
+            out[2] += w * gm * mu * mu;
+            out[3] += w * gm * st * st;
+            out[4] += w * sab_lookup(c->gl, c->dtab, c->ntab, t);
+            out[5] += w * sab_lookup(c->gp, c->dtab, c->ntab, t) * mu;
+        }
+    }
+}
+
+static void sab_build_planes(sab_ctx *c) {
+    double *tab[6] = {c->pg, c->pf, c->pma, c->pmb, c->pl, c->ppm};
+    for (int i = 0; i <= c->nplane; i++) {
+        double out[6];
+        sab_plane_integrals(c, i * c->dplane, out);
+        for (int j = 0; j < 6; j++) tab[j][i] = out[j];
+    }
+}
+
+/* ---------------------------------------------------------------- ray set */
+
+/* Gauss-Legendre nodes and weights on [-1, 1] (Newton iteration on P_n). */
+static void sab_gauss_legendre(int n, double *x, double *w) {
+    for (int i = 0; i < n; i++) {
+        double z = cos(M_PI * (i + 0.75) / (n + 0.5)), pp = 1;
+        for (int it = 0; it < 100; it++) {
+            double p1 = 1, p2 = 0;
+            for (int j = 1; j <= n; j++) {
+                double p3 = p2;
+                p2 = p1;
+                p1 = ((2 * j - 1) * z * p2 - (j - 1) * p3) / j;
+            }
+            pp = n * (z * p1 - p2) / (z * z - 1);
+            double dz = p1 / pp;
+            z -= dz;
+            if (fabs(dz) < 1e-15) break;
+        }
+        x[i] = z;
+        w[i] = 2 / ((1 - z * z) * pp * pp);
+    }
+}
+
+static int sab_build_rays(sab_ctx *c, int hint) {
+    if (c->dim == 2) {
+        int n = hint > 0 ? hint : 96;
+        c->nray = n;
+        c->dir = calloc((size_t)n * 3, sizeof(double));
+        c->wt = calloc((size_t)n, sizeof(double));
+        if (!c->dir || !c->wt) return -1;
+        for (int i = 0; i < n; i++) {
+            /* half-step offset: no ray runs exactly along an axis or a 45-degree diagonal */
+            double th = (i + 0.5) * 2 * M_PI / n;
+            c->dir[3 * i] = cos(th);
+            c->dir[3 * i + 1] = sin(th);
+            c->wt[i] = 2 * M_PI / n;
+        }
+        return 0;
+    }
+    int nmu = hint > 0 ? hint : 16, nphi = 2 * nmu;
+    c->nray = nmu * nphi;
+    c->dir = calloc((size_t)c->nray * 3, sizeof(double));
+    c->wt = calloc((size_t)c->nray, sizeof(double));
+    double *mu = malloc(nmu * sizeof(double)), *wmu = malloc(nmu * sizeof(double));
+    if (!c->dir || !c->wt || !mu || !wmu) {
+        free(mu);
+        free(wmu);
+        return -1;
+    }
+    sab_gauss_legendre(nmu, mu, wmu);
+    for (int i = 0; i < nmu; i++)
+        for (int j = 0; j < nphi; j++) {
+            int r = i * nphi + j;
+            double ph = (j + 0.5) * 2 * M_PI / nphi + 0.1234 * i, st = sqrt(1 - mu[i] * mu[i]);
+            c->dir[3 * r] = st * cos(ph);
+            c->dir[3 * r + 1] = st * sin(ph);
+            c->dir[3 * r + 2] = mu[i];
+            c->wt[r] = wmu[i] * 2 * M_PI / nphi;
+        }
+    free(mu);
+    free(wmu);
+    return 0;
+}
+
+int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
+    memset(c, 0, sizeof *c);
+    c->dim = k->dim;
+    c->k = *k;
+    c->ntab = 2048;
+    c->dtab = k->R / c->ntab;
+    c->nplane = 1024;
+    c->dplane = k->R / c->nplane;
+    double **r[5] = {&c->gw, &c->gd, &c->gm, &c->gl, &c->gp};
+    for (int j = 0; j < 5; j++)
+        if (!(*r[j] = calloc(c->ntab + 1, sizeof(double)))) return -1;
+    double **p[6] = {&c->pg, &c->pf, &c->pma, &c->pmb, &c->pl, &c->ppm};
+    for (int j = 0; j < 6; j++)
+        if (!(*p[j] = calloc(c->nplane + 1, sizeof(double)))) return -1;
+    if (sab_build_rays(c, nray_hint)) return -1;
+    sab_build_radial(c);
+    sab_build_planes(c);
+    return 0;
+}
+
+void sab_free(sab_ctx *c) {
+    free(c->dir);
+    free(c->wt);
+    free(c->gw);
+    free(c->gd);
+    free(c->gm);
+    free(c->gl);
+    free(c->gp);
+    free(c->pg);
+    free(c->pf);
+    free(c->pma);
+    free(c->pmb);
+    free(c->pl);
+    free(c->ppm);
+    free(c->fv);
+    free(c->fnv);
+    free(c->fn);
+    free(c->fvel);
+    free(c->fslip);
+    memset(c, 0, sizeof *c);
+}
+
+/* ---------------------------------------------------------------- faces */
+
+int sab_set_faces(sab_ctx *c, const bnd_set *b) {
+    size_t nf = b->nf;
+    c->nf = nf;
+    c->fv = calloc(nf * 12 + 1, sizeof(double));
+    c->fnv = calloc(nf + 1, sizeof(int));
+    c->fn = calloc(nf * 3 + 1, sizeof(double));
+    c->fvel = calloc(nf * 3 + 1, sizeof(double));
+    c->fslip = calloc(nf + 1, 1);
+    if (!c->fv || !c->fnv || !c->fn || !c->fvel || !c->fslip) return -1;
+    for (size_t f = 0; f < nf; f++) {
+        int nv = 0;
+        for (int j = 0; j < 4; j++) {
+            int32_t vi = b->face[4 * f + j];
+            if (vi < 0) break;
+            memcpy(c->fv + 12 * f + 3 * j, b->vert + 3 * vi, 3 * sizeof(double));
+            nv++;
+        }
+        c->fnv[f] = nv;
+        double *v = c->fv + 12 * f, *n = c->fn + 3 * f, len;
+        if (c->dim == 2) {
+            double ex = v[3] - v[0], ey = v[4] - v[1];
+            len = hypot(ex, ey);
+            n[0] = -ey / (len > 0 ? len : 1);
+            n[1] = ex / (len > 0 ? len : 1);
+        } else {
+            double e1[3], e2[3];
+            for (int a = 0; a < 3; a++) {
+                e1[a] = v[3 + a] - v[a];
+                e2[a] = v[6 + a] - v[a];
+            }
+            sab_cross(e1, e2, n);
+            len = sqrt(sab_dot(n, n));
+            for (int a = 0; a < 3; a++) n[a] /= len > 0 ? len : 1;
+        }
+        if (!(len > 0)) {
+            log_error("boundary face %zu is degenerate (zero length or area)", f);
+            return -1;
+        }
+        memcpy(c->fvel + 3 * f, b->vel + 3 * f, 3 * sizeof(double));
+        c->fslip[f] = b->slip[f];
+    }
+    return 0;
+}
+
+/* closest point on segment [a, b] to x */
+static void sab_closest_on_segment(const double *a, const double *b, const double *x,
+                                   double *out) {
+    double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double ax[3] = {x[0] - a[0], x[1] - a[1], x[2] - a[2]};
+    double l2 = sab_dot(ab, ab), u = l2 > 0 ? sab_dot(ax, ab) / l2 : 0;
+    if (u < 0) u = 0;
+    if (u > 1) u = 1;
+    for (int i = 0; i < 3; i++) out[i] = a[i] + u * ab[i];
+}
+
+/* Distance from the projection of x on the face plane to the polygon's edges (>= 0 inside,
+ * < 0 outside). 2D: distance of the foot point to the nearer segment end. */
+static double sab_foot_margin(const sab_ctx *c, size_t f, const double *x) {
+    const double *v = c->fv + 12 * f, *n = c->fn + 3 * f;
+    if (c->dim == 2) {
+        double ab[2] = {v[3] - v[0], v[4] - v[1]}, l = hypot(ab[0], ab[1]);
+        double u = ((x[0] - v[0]) * ab[0] + (x[1] - v[1]) * ab[1]) / l;
+        return fmin(u, l - u);
+    }
+    int nv = c->fnv[f];
+    double m = INFINITY;
+    for (int j = 0; j < nv; j++) {
+        const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
+        double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, in[3], ax[3];
+        sab_cross(n, e, in); /* in-plane inward normal for counter-clockwise order about n */
+        double l = sqrt(sab_dot(in, in));
+        for (int i = 0; i < 3; i++) ax[i] = x[i] - a[i];
+        double s = sab_dot(ax, in) / l;
+        m = fmin(m, s);
+    }
+    /* the polygon's orientation about n is arbitrary: inside means all signs equal */
+    if (m < 0) {
+        double mm = INFINITY;
+        for (int j = 0; j < nv; j++) {
+            const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
+            double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, in[3], ax[3];
+            sab_cross(e, n, in);
+            double l = sqrt(sab_dot(in, in));
+            for (int i = 0; i < 3; i++) ax[i] = x[i] - a[i];
+            mm = fmin(mm, sab_dot(ax, in) / l);
+        }
+        m = fmax(m, mm);
+    }
+    return m;
+}
+
+double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n_out[3]) {
+    const double *v = c->fv + 12 * f, *n = c->fn + 3 * f;
+    double cp[3];
+    if (c->dim == 2) {
+        sab_closest_on_segment(v, v + 3, x, cp);
+    } else if (sab_foot_margin(c, f, x) >= 0) {
+        double s = (x[0] - v[0]) * n[0] + (x[1] - v[1]) * n[1] + (x[2] - v[2]) * n[2];
+        for (int i = 0; i < 3; i++) cp[i] = x[i] - s * n[i];
+    } else {
+        double best = INFINITY;
+        int nv = c->fnv[f];
+        for (int j = 0; j < nv; j++) {
+            double q[3];
+            sab_closest_on_segment(v + 3 * j, v + 3 * ((j + 1) % nv), x, q);
+            double d2 = (x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) +
+                        (x[2] - q[2]) * (x[2] - q[2]);
+            if (d2 < best) {
+                best = d2;
+                memcpy(cp, q, sizeof cp);
+            }
+        }
+    }
+    double r[3] = {x[0] - cp[0], x[1] - cp[1], x[2] - cp[2]};
+    double d = sqrt(sab_dot(r, r));
+    /* the fluid side is the particle's side of the face plane */
+    double s = sab_dot(r, n);
+    double sg = s >= 0 ? 1 : -1;
+    for (int i = 0; i < 3; i++) n_out[i] = sg * n[i];
+    return d;
+}
+
+/* Ray x0 + t e, 0 < t < tmax, against face f: returns t or -1. */
+static double sab_ray_face(const sab_ctx *c, size_t f, const double *x0, const double *e,
+                           double tmax) {
+    const double *v = c->fv + 12 * f;
+    if (c->dim == 2) {
+        double sx = v[3] - v[0], sy = v[4] - v[1];
+        double den = e[0] * sy - e[1] * sx;
+        if (fabs(den) < 1e-300) return -1;
+        double ax = v[0] - x0[0], ay = v[1] - x0[1];
+        double t = (ax * sy - ay * sx) / den;
+        double u = (ax * e[1] - ay * e[0]) / den;
+        if (t <= 0 || t >= tmax || u < 0 || u >= 1) return -1;
+        return t;
+    }
+    const double *n = c->fn + 3 * f;
+    double den = sab_dot(n, e);
+    if (fabs(den) < 1e-300) return -1;
+    double t = ((v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2]) / den;
+    if (t <= 0 || t >= tmax) return -1;
+    double p[3] = {x0[0] + t * e[0], x0[1] + t * e[1], x0[2] + t * e[2]};
+    /* convex polygon: p inside when the edge cross products all point the same way along n */
+    int nv = c->fnv[f], pos = 0, neg = 0;
+    for (int j = 0; j < nv; j++) {
+        const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
+        double ed[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        double ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]}, cr[3];
+        sab_cross(ed, ap, cr);
+        double s = sab_dot(cr, n);
+        if (s > 0) pos++;
+        else if (s < 0) neg++;
+    }
+    return (pos && neg) ? -1 : t;
+}
+
+int sab_segment_crosses(const sab_ctx *c, size_t f, const double a[3], const double b[3],
+                        double *frac) {
+    double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double l = sqrt(sab_dot(e, e));
+    if (!(l > 0)) return 0;
+    for (int i = 0; i < 3; i++) e[i] /= l;
+    double t = sab_ray_face(c, f, a, e, l);
+    if (t < 0) return 0;
+    if (frac) *frac = t / l;
+    return 1;
+}
+
+/* ---------------------------------------------------------------- the integrals */
+
+static void sab_terms_from_plane(const sab_ctx *c, double d, const double *n, const double *uw,
+                                 int noslip, sab_terms *t) {
+    double g = sab_lookup(c->pg, c->dplane, c->nplane, d);
+    double F = sab_lookup(c->pf, c->dplane, c->nplane, d);
+    double ma = sab_lookup(c->pma, c->dplane, c->nplane, d);
+    double mb = sab_lookup(c->pmb, c->dplane, c->nplane, d);
+    double lam = sab_lookup(c->pl, c->dplane, c->nplane, d);
+    double pm = sab_lookup(c->ppm, c->dplane, c->nplane, d);
+    t->gamma = g;
+    double un = sab_dot(n, uw);
+    for (int i = 0; i < 3; i++) {
+        t->gv[i] = F * n[i];
+        t->pm[i] = pm * n[i];
+        t->q[i] = F * n[i];
+    }
+    t->qw = un * F;
+    /* mg = ma n n + mb (I - n n) (the identity restricted to the dimension) */
+    double id[6] = {1, 1, c->dim == 3 ? 1 : 0, 0, 0, 0};
+    for (int i = 0; i < 6; i++) t->mg[i] = mb * id[i];
+    sab_sym_add(t->mg, ma - mb, n);
+    sab_sym_add(t->lan, lam, n);
+    for (int i = 0; i < 3; i++) t->lanw[i] = lam * n[i] * un;
+    if (noslip) {
+        t->lno = lam;
+        for (int i = 0; i < 3; i++) t->lnow[i] = lam * uw[i];
+    } else {
+        sab_sym_add(t->lfn, lam, n);
+        for (int i = 0; i < 3; i++) t->lfnw[i] = lam * n[i] * un;
+    }
+}
+
+/* adds the outside interval [a, b) of ray (e, w) leaving the fluid through face f */
+static void sab_add_interval(const sab_ctx *c, const double *e, double w, double a, double b,
+                             size_t f, sab_terms *t) {
+    double gw = sab_lookup(c->gw, c->dtab, c->ntab, a) - sab_lookup(c->gw, c->dtab, c->ntab, b);
+    double gd = sab_lookup(c->gd, c->dtab, c->ntab, a) - sab_lookup(c->gd, c->dtab, c->ntab, b);
+    double gm = sab_lookup(c->gm, c->dtab, c->ntab, a) - sab_lookup(c->gm, c->dtab, c->ntab, b);
+    double gl = sab_lookup(c->gl, c->dtab, c->ntab, a) - sab_lookup(c->gl, c->dtab, c->ntab, b);
+    double gp = sab_lookup(c->gp, c->dtab, c->ntab, a) - sab_lookup(c->gp, c->dtab, c->ntab, b);
+    const double *nf = c->fn + 3 * f, *uw = c->fvel + 3 * f;
+    double sg = sab_dot(nf, e) < 0 ? 1 : -1, n[3] = {sg * nf[0], sg * nf[1], sg * nf[2]};
+    double gk[3] = {w * gd * e[0], w * gd * e[1], w * gd * e[2]};
+    double ng = sab_dot(n, gk), un = sab_dot(n, uw), lam = w * gl;
+    t->gamma += w * gw;
+    for (int i = 0; i < 3; i++) {
+        t->gv[i] += gk[i];
+        t->pm[i] += w * gp * e[i];
+        t->q[i] += n[i] * ng;
+        t->lanw[i] += lam * n[i] * un;
+    }
+    t->qw += un * ng;
+    sab_sym_add(t->mg, w * gm, e);
+    sab_sym_add(t->lan, lam, n);
+    if (c->fslip[f]) {
+        t->lno += lam;
+        for (int i = 0; i < 3; i++) t->lnow[i] += lam * uw[i];
+    } else {
+        sab_sym_add(t->lfn, lam, n);
+        for (int i = 0; i < 3; i++) t->lfnw[i] += lam * n[i] * un;
+    }
+}
+
+static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, int nnear,
+                      sab_terms *t) {
+    double R = c->k.R;
+    for (int r = 0; r < c->nray; r++) {
+        const double *e = c->dir + 3 * r;
+        double ts[SAB_MAX_CROSS];
+        int fs[SAB_MAX_CROSS], nc = 0;
+        for (int j = 0; j < nnear && nc < SAB_MAX_CROSS; j++) {
+            double tc = sab_ray_face(c, near[j], x0, e, R);
+            if (tc < 0) continue;
+            int k = nc++;
+            while (k > 0 && ts[k - 1] > tc) { /* insertion sort by distance */
+                ts[k] = ts[k - 1];
+                fs[k] = fs[k - 1];
+                k--;
+            }
+            ts[k] = tc;
+            fs[k] = near[j];
+        }
+        for (int k = 0; k < nc; k += 2) {
+            double b = k + 1 < nc ? ts[k + 1] : R;
+            sab_add_interval(c, e, c->wt[r], ts[k], b, fs[k], t);
+        }
+    }
+}
+
+static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t *cand,
+                            int ncand, int32_t *near, sab_terms *t) {
+    int nnear = 0;
+    memset(t, 0, sizeof *t);
+    t->dmin = INFINITY;
+    t->fmin = -1;
+    for (int j = 0; j < ncand; j++) {
+        double n[3], d = sab_face_distance(c, cand[j], x0, n);
+        if (d >= c->k.R) continue;
+        near[nnear++] = cand[j];
+        if (d < t->dmin) {
+            t->dmin = d;
+            t->fmin = cand[j];
+            memcpy(t->nmin, n, sizeof n);
+        }
+    }
+    return nnear;
+}
+
+int sab_compute_rays(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                     sab_terms *t) {
+    int32_t near[256];
+    if (ncand > 256) ncand = 256;
+    int nnear = sab_collect_near(c, x0, cand, ncand, near, t);
+    if (!nnear) return 0;
+    sab_sweep(c, x0, near, nnear, t);
+    return 1;
+}
+
+int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                sab_terms *t) {
+    int32_t near[256];
+    if (ncand > 256) ncand = 256;
+    int nnear = sab_collect_near(c, x0, cand, ncand, near, t);
+    if (!nnear) return 0;
+    if (nnear == 1) {
+        /* fast path: the face's chord of the support lies inside the face */
+        double d = t->dmin, R = c->k.R, chord = sqrt(R * R - d * d);
+        size_t f = t->fmin;
+        const double *nf = c->fn + 3 * f, *v = c->fv + 12 * f;
+        double sd = fabs((x0[0] - v[0]) * nf[0] + (x0[1] - v[1]) * nf[1] + (x0[2] - v[2]) * nf[2]);
+        if (fabs(sd - d) < 1e-12 * R && sab_foot_margin(c, f, x0) >= chord) {
+            sab_terms_from_plane(c, d, t->nmin, c->fvel + 3 * f, c->fslip[f], t);
+            return 1;
+        }
+    }
+    sab_sweep(c, x0, near, nnear, t);
+    return 1;
+}

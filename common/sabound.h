@@ -1,0 +1,91 @@
+/* sab: semi-analytic (SA-SPH) boundary integrals over the part V' of a particle's kernel support
+ * that lies outside the fluid (SPHERA eqs. 2.2-2.7; ../shared/notes/sa-sph.md).
+ *
+ * V' is found exactly for any arrangement of faces: the support is swept by a fixed set of rays
+ * from the particle; along each ray the crossings with the nearby faces split [0, R] into fluid
+ * and outside intervals (crossing parity), and the radial integral over each outside interval is
+ * a difference of tabulated primitives G(t) = int_t^R f(s) s^(d-1) ds. A region behind two walls
+ * (a corner) is therefore counted once, and a bed tiled with many faces gives the same result as
+ * one plane. Where a single face covers the whole chord of the support (most near-wall
+ * particles), the integrals come from 1D tables in the wall distance d instead (same numbers,
+ * cheaper). Every ray interval is attributed to the face through which the ray left the fluid,
+ * oriented towards the particle; that face's slip condition and velocity apply to it.
+ *
+ * Terms (x0 the particle, r = x - x0, s = |r|, e = r/s, grad W = W'(s) e points towards x0):
+ *   gamma = int W dV                       missing kernel mass (Shepard completion)
+ *   gv    = int grad W dV                  pressure term 2 p0/rho0 gv (eq. 2.7)
+ *   mg    = int W'(s) s e(x)e dV           hydrostatic extrapolation (eqs. 2.3-2.4): a += mg . g
+ *   pm    = int W r dV                     first moment: smoothing of a hydrostatic pressure
+ *   q     = sum over intervals n (n . gv_k), qw = sum (n . u_w)(n . gv_k)   continuity (eq. 2.6):
+ *           drho/dt += 2 rho0 (qw - u0 . q)
+ *   no-slip:  lno = sum int W'/s dV, lnow = sum lno_k u_w
+ *   free-slip: lfn = sum (int W'/s dV) n(x)n, lfnw = sum (...) n (n . u_w)
+ *   all faces: lan, lanw as lfn, lfnw over every interval (artificial viscosity, normal part).
+ * Symmetric tensors are stored xx yy zz xy xz yz. */
+#ifndef SPATE_SABOUND_H
+#define SPATE_SABOUND_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "boundary.h"
+#include "kernel.h"
+
+typedef struct {
+    double gamma;
+    double gv[3], mg[6], pm[3];
+    double q[3], qw;
+    double lno, lnow[3];
+    double lfn[6], lfnw[3];
+    double lan[6], lanw[3];
+    double dmin;            /* distance to the nearest face (m) */
+    double nmin[3];         /* unit normal of the nearest face, towards the particle */
+    int32_t fmin;           /* nearest face index */
+} sab_terms;
+
+typedef struct {
+    int dim;
+    kern k;
+    int nray;               /* rays of the sweep */
+    double *dir;            /* nray x 3 unit directions */
+    double *wt;             /* nray solid-angle weights (sum 2 pi in 2D, 4 pi in 3D) */
+    int ntab;               /* samples of the radial primitives on [0, R] */
+    double dtab;
+    double *gw, *gd, *gm, *gl, *gp; /* int_t^R of W, W', W' s, W'/s, W s  (times s^(d-1)) */
+    int nplane;             /* samples of the plane tables on [0, R] */
+    double dplane;
+    double *pg, *pf, *pma, *pmb, *pl, *ppm; /* plane: gamma, F, n.mg.n, t.mg.t, lambda, n.pm */
+    /* faces in a ready-to-use form, filled by sab_set_faces */
+    size_t nf;
+    double *fv;             /* nf x 4 x 3 vertex coordinates (unused slots repeat) */
+    int *fnv;               /* vertices per face */
+    double *fn;             /* nf x 3 unit normal (arbitrary orientation) */
+    double *fvel;           /* nf x 3 */
+    uint8_t *fslip;
+} sab_ctx;
+
+/* Builds the ray set and the tables for a kernel. nray_hint = 0 selects the default resolution
+ * (2D: 96 rays; 3D: 16 x 32). Returns 0 or -1 (allocation). */
+int sab_init(sab_ctx *c, const kern *k, int nray_hint);
+void sab_free(sab_ctx *c);
+
+/* Copies the faces of a boundary set (degenerate faces are an error, returns -1). */
+int sab_set_faces(sab_ctx *c, const bnd_set *b);
+
+/* Distance from x to face f and the closest point's unit normal oriented towards x. */
+double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n_out[3]);
+
+/* Computes the terms for a particle at x0 seeing the candidate faces cand[0..ncand).
+ * Returns 1 if some face is within R (terms filled), 0 otherwise (terms zeroed). */
+int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                sab_terms *t);
+
+/* The same by the ray sweep only (no plane fast path): for tests. */
+int sab_compute_rays(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                     sab_terms *t);
+
+/* Does the straight move from a to b cross face f? If so returns 1 and the crossing fraction. */
+int sab_segment_crosses(const sab_ctx *c, size_t f, const double a[3], const double b[3],
+                        double *frac);
+
+#endif

@@ -1,0 +1,91 @@
+/* spate-particles: options, then particles_build() and particles_write() (see particles.h).
+ * Exit status: 0 written, 1 error (nothing written), 2 bad usage. */
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../../common/log.h"
+#include "particles.h"
+
+static void usage(FILE *f) {
+    fprintf(f,
+            "usage: spate-particles [--particles FILE] [--boundary FILE] [--quiet] CASE.ini\n"
+            "\n"
+            "Fills the case's [block:NAME] water blocks with fluid particles on a lattice of\n"
+            "spacing dx (hydrostatic initial pressure and density) and turns its [wall:NAME]\n"
+            "sections into boundary faces. Both files are written atomically; on any error\n"
+            "neither is changed.\n"
+            "\n"
+            "options:\n"
+            "  --particles FILE  particle file to write (default particles.h5)\n"
+            "  --boundary FILE   boundary file to write (default boundary.h5)\n"
+            "  --quiet           no summary line (warnings and errors are still printed)\n"
+            "  --help            this text\n"
+            "\n"
+            "exit status: 0 written, 1 error, 2 bad usage\n");
+}
+
+int main(int argc, char **argv) {
+    log_init("particles");
+    const char *ppath = "particles.h5", *bpath = "boundary.h5";
+    static const struct option opts[] = {
+        {"particles", required_argument, NULL, 'p'},
+        {"boundary", required_argument, NULL, 'b'},
+        {"quiet", no_argument, NULL, 'q'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    int o;
+    opterr = 0;
+    while ((o = getopt_long(argc, argv, ":p:b:qh", opts, NULL)) != -1) {
+        switch (o) {
+        case 'p': ppath = optarg; break;
+        case 'b': bpath = optarg; break;
+        case 'q': log_set_quiet(1); break;
+        case 'h': usage(stdout); return 0;
+        case ':':
+            fprintf(stderr, "spate-particles: option '%s' needs a value\n", argv[optind - 1]);
+            usage(stderr);
+            return 2;
+        default:
+            fprintf(stderr, "spate-particles: unknown option '%s'\n", argv[optind - 1]);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (argc - optind != 1) {
+        fprintf(stderr, "spate-particles: %s\n",
+                argc - optind == 0 ? "no case file given" : "more than one case file given");
+        usage(stderr);
+        return 2;
+    }
+    if (!*ppath || !*bpath) {
+        fprintf(stderr, "spate-particles: empty file name\n");
+        return 2;
+    }
+    if (strcmp(ppath, bpath) == 0) {
+        fprintf(stderr, "spate-particles: --particles and --boundary name the same file '%s'\n",
+                ppath);
+        return 2;
+    }
+    case_t *c = malloc(sizeof *c);
+    if (!c) {
+        log_error("out of memory");
+        return 1;
+    }
+    part_set ps;
+    bnd_set b;
+    int rc = 1;
+    if (case_load(argv[optind], c) == 0 && particles_build(c, &ps, &b) == 0) {
+        if (particles_write(c, &ps, &b, ppath, bpath) == 0) {
+            log_info("%zu particles, %zu faces, dx %g m, h %g m, c0 %g m/s -> %s, %s", ps.n, b.nf,
+                     ps.dx, ps.h, case_sound_speed(c), ppath, bpath);
+            rc = 0;
+        }
+        part_free(&ps);
+        bnd_free(&b);
+    }
+    free(c);
+    return rc;
+}

@@ -1,0 +1,47 @@
+/* spate-particles: fluid particles on a lattice inside the case's water blocks, and the case's
+ * walls as boundary faces.
+ *
+ * This header shares its name with common/particles.h, so the common headers are included by a
+ * path relative to this file (a plain "particles.h" here would find this file again). */
+#ifndef SPATE_STAGE_PARTICLES_H
+#define SPATE_STAGE_PARTICLES_H
+
+#include "../../common/boundary.h"
+#include "../../common/case.h"
+#include "../../common/particles.h"
+
+/* Builds the initial particle set and the boundary faces of case *c (already loaded) in memory.
+ *
+ * Particles: for each [block:NAME], a lattice of spacing dx at lo + (i + 0.5) dx on every axis,
+ * round((hi - lo)/dx) points per axis (a warning when (hi - lo)/dx is not within 1e-6 of an
+ * integer); points of a later block inside an earlier block (closed box) are dropped. The state
+ * is hydrostatic: p = rho0 |g_vert| (level - z_vert), clamped >= 0 (vertical axis y in 2D, z in
+ * 3D), rho from the EOS (linear: rho0 + p/c0^2; tait: rho0 (1 + p/B)^(1/7), B = c0^2 rho0 / 7)
+ * with c0 = case_sound_speed(c), mass = rho dx^dim, velocity = the block's, id 0..n-1, kind
+ * PART_FLUID; ps->dx = dx, ps->h = h_over_dx dx.
+ *
+ * Faces: a polyline gives its consecutive segments (2D); a box its 4 sides (2D) or 6 quads (3D)
+ * less the open ones; a face one triangle or planar convex quad (3D). Each face takes the wall's
+ * slip and velocity and group = the wall's index in c->walls; only used vertices are stored.
+ *
+ * Errors (returned as -1 after log_error naming the case file, the section and its line): a block
+ * with no particles, a case without blocks, a block outside the tank (outside the bounding box
+ * of all wall vertices on a non-periodic axis, beyond 1e-9 m; outside a periodic range or the
+ * [domain] box; or cut through its interior by a wall face), no walls unless every axis is
+ * periodic or a [domain] box is given, degenerate walls (zero-length segment, collinear or
+ * non-planar or non-convex face, a box with every side open), c0 'auto' that cannot be
+ * derived, more than INT32_MAX particles, out of memory.
+ *
+ * On success ps and b are allocated (the caller frees them with part_free / bnd_free); on
+ * failure they are left empty (freed). */
+int particles_build(const case_t *c, part_set *ps, bnd_set *b);
+
+/* Writes ps to `ppath` (kind "particles") and b to `bpath` (kind "boundary"), both with
+ * inputs = the case file's h5f_input_line (name "case"). Both are written to temporary files
+ * first and only then renamed over the real names, so on any failure neither real file has
+ * changed (except for a failed final rename of the boundary, which is reported). ppath and
+ * bpath must differ. Returns 0 or -1 after log_error. */
+int particles_write(const case_t *c, const part_set *ps, const bnd_set *b, const char *ppath,
+                    const char *bpath);
+
+#endif

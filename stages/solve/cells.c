@@ -1,0 +1,220 @@
+/* Background grid: cells of side >= R = 2h over the domain box, a stable counting sort of the
+ * particles by cell every step, and the faces each cell can see. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "log.h"
+#include "solver.h"
+
+/* domain box: the case's [domain] box, or the walls' and particles' bounding box with a margin
+ * of 2R, and as much again as the fluid's height above it (room for splashes); periodic axes
+ * are exactly their period. */
+static void grid_domain(solver *s, double lo[3], double hi[3]) {
+    const case_t *c = &s->cs;
+    int dim = s->dim;
+    for (int a = 0; a < 3; a++) {
+        lo[a] = INFINITY;
+        hi[a] = -INFINITY;
+    }
+    for (size_t v = 0; v < s->bnd.nv; v++)
+        for (int a = 0; a < dim; a++) {
+            lo[a] = fmin(lo[a], s->bnd.vert[3 * v + a]);
+            hi[a] = fmax(hi[a], s->bnd.vert[3 * v + a]);
+        }
+    for (size_t i = 0; i < s->ps.n; i++)
+        for (int a = 0; a < dim; a++) {
+            lo[a] = fmin(lo[a], s->ps.x[a][i]);
+            hi[a] = fmax(hi[a], s->ps.x[a][i]);
+        }
+    double height = hi[s->vert] - lo[s->vert];
+    for (int a = 0; a < dim; a++) {
+        lo[a] -= 2 * s->R;
+        hi[a] += 2 * s->R;
+    }
+    hi[s->vert] += height;
+    if (c->has_box)
+        for (int a = 0; a < dim; a++) {
+            lo[a] = c->box_lo[a];
+            hi[a] = c->box_hi[a];
+        }
+    for (int a = 0; a < dim; a++)
+        if (c->periodic[a]) {
+            lo[a] = c->periodic_lo[a];
+            hi[a] = c->periodic_hi[a];
+        }
+    for (int a = dim; a < 3; a++) lo[a] = hi[a] = 0;
+}
+
+int grid_setup(solver *s) {
+    sol_grid *g = &s->grid;
+    memset(g, 0, sizeof *g);
+    g->dim = s->dim;
+    grid_domain(s, g->lo, g->hi);
+    g->ncell = 1;
+    for (int a = 0; a < 3; a++) {
+        g->periodic[a] = a < s->dim && s->cs.periodic[a];
+        if (a >= s->dim) {
+            g->n[a] = 1;
+            g->cs[a] = 1;
+            continue;
+        }
+        double L = g->hi[a] - g->lo[a];
+        g->n[a] = (int)floor(L / s->R);
+        if (g->n[a] < 1) g->n[a] = 1;
+        if (g->periodic[a] && g->n[a] < 3) {
+            log_error("%s: periodic axis %c: period %.6g m is shorter than 3 kernel radii (%.6g m)",
+                      s->case_path, 'x' + a, L, 3 * s->R);
+            return -1;
+        }
+        if ((double)g->ncell * g->n[a] > 2e9) {
+            log_error("%s: domain box too large for the cell grid (%g cells)", s->case_path,
+                      (double)g->ncell * g->n[a]);
+            return -1;
+        }
+        g->cs[a] = L / g->n[a];
+        g->ncell *= (size_t)g->n[a];
+    }
+    g->start = calloc(g->ncell + 1, sizeof(size_t));
+    g->count = calloc(g->ncell + 1, sizeof(size_t));
+    g->fstart = calloc(g->ncell + 1, sizeof(size_t));
+    if (!g->start || !g->count || !g->fstart) {
+        log_error("out of memory for %zu cells", g->ncell);
+        return -1;
+    }
+    log_info("grid: %d x %d x %d cells of %.4g m, domain [%.4g, %.4g] x [%.4g, %.4g] x [%.4g, %.4g]",
+             g->n[0], g->n[1], g->n[2], g->cs[0], g->lo[0], g->hi[0], g->lo[1], g->hi[1], g->lo[2],
+             g->hi[2]);
+    return 0;
+}
+
+void grid_free(sol_grid *g) {
+    free(g->start);
+    free(g->count);
+    free(g->cell_of);
+    free(g->perm);
+    free(g->fstart);
+    free(g->fidx);
+    memset(g, 0, sizeof *g);
+}
+
+static inline int grid_axis_index(const sol_grid *g, int a, double x) {
+    int i = (int)floor((x - g->lo[a]) / g->cs[a]);
+    if (i < 0) i = 0;
+    if (i >= g->n[a]) i = g->n[a] - 1;
+    return i;
+}
+
+/* permutes one array by perm using the scratch buffer */
+static void grid_permute_f64(double *a, const size_t *perm, size_t n, double *tmp) {
+    if (!a) return;
+    for (size_t i = 0; i < n; i++) tmp[i] = a[perm[i]];
+    memcpy(a, tmp, n * sizeof(double));
+}
+
+int grid_sort(solver *s) {
+    sol_grid *g = &s->grid;
+    part_set *ps = &s->ps;
+    size_t n = ps->n;
+    if (!g->cell_of || !g->perm || !s->tmp) {
+        g->cell_of = realloc(g->cell_of, (ps->cap + 1) * sizeof(size_t));
+        g->perm = realloc(g->perm, (ps->cap + 1) * sizeof(size_t));
+        s->tmp = realloc(s->tmp, (ps->cap + 1) * sizeof(double));
+        s->tmpi = realloc(s->tmpi, (ps->cap + 1) * sizeof(int32_t));
+        if (!g->cell_of || !g->perm || !s->tmp || !s->tmpi) {
+            log_error("out of memory sorting %zu particles", n);
+            return -1;
+        }
+    }
+    memset(g->count, 0, (g->ncell + 1) * sizeof(size_t));
+    for (size_t i = 0; i < n; i++) {
+        size_t c = 0;
+        for (int a = s->dim - 1; a >= 0; a--) c = c * g->n[a] + grid_axis_index(g, a, ps->x[a][i]);
+        g->cell_of[i] = c;
+        g->count[c]++;
+    }
+    size_t acc = 0;
+    for (size_t c = 0; c < g->ncell; c++) {
+        g->start[c] = acc;
+        acc += g->count[c];
+        g->count[c] = g->start[c];
+    }
+    g->start[g->ncell] = acc;
+    int sorted = 1;
+    for (size_t i = 0; i < n; i++) {
+        size_t dst = g->count[g->cell_of[i]]++;
+        g->perm[dst] = i; /* stable: equal cells keep their order */
+        if (dst != i) sorted = 0;
+    }
+    if (sorted) return 0;
+    for (int a = 0; a < s->dim; a++) {
+        grid_permute_f64(ps->x[a], g->perm, n, s->tmp);
+        grid_permute_f64(ps->v[a], g->perm, n, s->tmp);
+    }
+    grid_permute_f64(ps->rho, g->perm, n, s->tmp);
+    grid_permute_f64(ps->p, g->perm, n, s->tmp);
+    grid_permute_f64(ps->mass, g->perm, n, s->tmp);
+    if (s->stage_live) {
+        for (int a = 0; a < s->dim; a++) {
+            grid_permute_f64(s->x0[a], g->perm, n, s->tmp);
+            grid_permute_f64(s->v0[a], g->perm, n, s->tmp);
+            grid_permute_f64(s->a0[a], g->perm, n, s->tmp);
+        }
+        grid_permute_f64(s->rho0v, g->perm, n, s->tmp);
+        grid_permute_f64(s->drho0, g->perm, n, s->tmp);
+    }
+    for (size_t i = 0; i < n; i++) s->tmpi[i] = ps->id[g->perm[i]];
+    memcpy(ps->id, s->tmpi, n * sizeof(int32_t));
+    for (size_t i = 0; i < n; i++) ((uint8_t *)s->tmpi)[i] = ps->kind[g->perm[i]];
+    memcpy(ps->kind, s->tmpi, n);
+    return 0;
+}
+
+/* Faces are binned into every cell that their bounding box, grown by R, overlaps: a particle
+ * in a cell then finds every face within R among its cell's faces. */
+void grid_bin_faces(solver *s) {
+    sol_grid *g = &s->grid;
+    const bnd_set *b = &s->bnd;
+    int lo[3], hi[3];
+    memset(g->fstart, 0, (g->ncell + 1) * sizeof(size_t));
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1) {
+            size_t acc = 0;
+            for (size_t c = 0; c <= g->ncell; c++) {
+                size_t k = g->fstart[c];
+                g->fstart[c] = acc;
+                acc += k;
+            }
+            free(g->fidx);
+            g->fidx = malloc((acc + 1) * sizeof(int32_t));
+            memcpy(g->count, g->fstart, (g->ncell + 1) * sizeof(size_t));
+        }
+        for (size_t f = 0; f < b->nf; f++) {
+            double flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+            for (int j = 0; j < 4 && b->face[4 * f + j] >= 0; j++)
+                for (int a = 0; a < s->dim; a++) {
+                    double x = b->vert[3 * b->face[4 * f + j] + a];
+                    flo[a] = fmin(flo[a], x);
+                    fhi[a] = fmax(fhi[a], x);
+                }
+            int skip = 0;
+            for (int a = 0; a < 3; a++) {
+                if (a >= s->dim) {
+                    lo[a] = hi[a] = 0;
+                    continue;
+                }
+                if (fhi[a] + s->R < g->lo[a] || flo[a] - s->R > g->hi[a]) skip = 1;
+                lo[a] = grid_axis_index(g, a, flo[a] - s->R);
+                hi[a] = grid_axis_index(g, a, fhi[a] + s->R);
+            }
+            if (skip) continue;
+            for (int k = lo[2]; k <= hi[2]; k++)
+                for (int j = lo[1]; j <= hi[1]; j++)
+                    for (int i = lo[0]; i <= hi[0]; i++) {
+                        size_t c = ((size_t)k * g->n[1] + j) * g->n[0] + i;
+                        if (pass == 0) g->fstart[c]++;
+                        else g->fidx[g->count[c]++] = (int32_t)f;
+                    }
+        }
+    }
+}

@@ -1,0 +1,207 @@
+/* Time integration (SPHERA section 5): Leapfrog (eq. 5.1, default), symplectic Euler and Heun,
+ * with dt from eq. 5.2, SPHERA's partial smoothing of pressure and velocity after the update,
+ * and the move of the particles (with periodic wrap, and put back if a move crossed a face). */
+#include <math.h>
+#include <string.h>
+
+#include "log.h"
+#include "solver.h"
+
+double sol_eos_p(const solver *s, double rho) {
+    if (s->cs.eos == CASE_EOS_TAIT) {
+        double B = s->c0 * s->c0 * s->rho0 / 7, r = rho / s->rho0;
+        double r2 = r * r, r3 = r2 * r;
+        return B * (r3 * r3 * r - 1);
+    }
+    return s->c0 * s->c0 * (rho - s->rho0); /* eq. 2.8 */
+}
+
+double sol_eos_rho(const solver *s, double p) {
+    if (s->cs.eos == CASE_EOS_TAIT) {
+        double B = s->c0 * s->c0 * s->rho0 / 7, x = 1 + p / B;
+        return s->rho0 * (x > 0 ? pow(x, 1.0 / 7) : 0);
+    }
+    return s->rho0 + p / (s->c0 * s->c0);
+}
+
+/* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)) */
+double sol_dt(const solver *s) {
+    double vmax2 = 0;
+    size_t n = s->ps.n;
+#pragma omp parallel for reduction(max : vmax2)
+    for (size_t i = 0; i < n; i++) {
+        double v2 = 0;
+        for (int a = 0; a < s->dim; a++) v2 += s->ps.v[a][i] * s->ps.v[a][i];
+        if (v2 > vmax2) vmax2 = v2;
+    }
+    double dt = s->cs.cfl * 2 * s->h / (s->c0 + sqrt(vmax2));
+    if (s->nu > 0) dt = fmin(dt, s->cs.cv * 2 * s->h * s->h / s->nu);
+    return dt;
+}
+
+/* p from the EOS, then the partial smoothing of pressure and velocity (Di Monaco et al. 2011):
+ * p += theta_p (c dt/h) dp with dp = S/Gamma inside the fluid and S + (0 - p)(1 - Gamma) near
+ * the free surface (Gamma < 0.95), rho back from the EOS; v += theta_u (c dt/h) S_u. */
+static void integ_pressure_and_smoothing(solver *s, double dt, int have_sums) {
+    size_t n = s->ps.n;
+    double fp = fmin(1.0, s->cs.theta_p * s->c0 * dt / s->h);
+    double fu = fmin(1.0, s->cs.theta_u * s->c0 * dt / s->h);
+    int dop = have_sums && fp > 0, dou = have_sums && fu > 0;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        double p = sol_eos_p(s, s->ps.rho[i]);
+        if (dop) {
+            double gm = s->gam[i];
+            double dp = gm >= 0.95 ? s->sp[i] / gm : s->sp[i] - p * (1 - gm);
+            p += fp * dp;
+            s->ps.rho[i] = sol_eos_rho(s, p);
+        }
+        s->ps.p[i] = p;
+        if (dou)
+            for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += fu * s->su[a][i];
+    }
+}
+
+/* x += v dt; a move that crossed a face is mirrored back across it (and the normal velocity
+ * relative to the wall reversed): SA walls have no particles to stop a fast particle. */
+static void integ_drift(solver *s, const double *const *xfrom, const double *const *vel,
+                        double dt) {
+    size_t n = s->ps.n;
+    long refl = 0;
+    const sol_grid *g = &s->grid;
+#pragma omp parallel for schedule(static) reduction(+ : refl)
+    for (size_t i = 0; i < n; i++) {
+        double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
+        for (int d = 0; d < s->dim; d++) {
+            a[d] = xfrom[d][i];
+            b[d] = a[d] + vel[d][i] * dt;
+        }
+        if (s->bi[i] >= 0) {
+            size_t c = 0;
+            for (int d = s->dim - 1; d >= 0; d--) {
+                int k = (int)((a[d] - g->lo[d]) / g->cs[d]);
+                k = k < 0 ? 0 : k >= g->n[d] ? g->n[d] - 1 : k;
+                c = c * g->n[d] + k;
+            }
+            for (size_t q = g->fstart[c]; q < g->fstart[c + 1]; q++) {
+                int32_t f = g->fidx[q];
+                double frac;
+                if (!sab_segment_crosses(&s->sab, f, a, b, &frac)) continue;
+                const double *nf = s->sab.fn + 3 * f, *v0 = s->sab.fv + 12 * f;
+                const double *uw = s->sab.fvel + 3 * f;
+                double sd = 0, vn = 0;
+                for (int d = 0; d < s->dim; d++) {
+                    sd += (b[d] - v0[d]) * nf[d];
+                    vn += (s->ps.v[d][i] - uw[d]) * nf[d];
+                }
+                for (int d = 0; d < s->dim; d++) {
+                    b[d] -= 2 * sd * nf[d];
+                    s->ps.v[d][i] -= 2 * vn * nf[d];
+                }
+                refl++;
+            }
+        }
+        for (int d = 0; d < s->dim; d++) {
+            if (g->periodic[d]) {
+                double L = g->hi[d] - g->lo[d];
+                if (b[d] < g->lo[d]) b[d] += L;
+                else if (b[d] >= g->hi[d]) b[d] -= L;
+            }
+            s->ps.x[d][i] = b[d];
+        }
+    }
+    s->reflections += refl;
+}
+
+static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
+    for (int d = 0; d < dim; d++) memcpy(dst[d], src[d], n * sizeof(double));
+}
+
+static int integ_leapfrog(solver *s) {
+    size_t n = s->ps.n;
+    s->pairs_total += interact(s, SOL_MOMENTUM);
+    double dt = sol_dt(s);
+    /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
+    double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++)
+        for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += kick * s->a[a][i];
+    /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */
+    int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
+    interact(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) s->ps.rho[i] += dt * s->drho[i];
+    integ_pressure_and_smoothing(s, dt, sm);
+    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt);
+    s->dt = dt;
+    return 0;
+}
+
+static int integ_euler(solver *s) {
+    size_t n = s->ps.n;
+    int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
+    s->pairs_total += interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    double dt = sol_dt(s);
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += dt * s->a[a][i];
+        s->ps.rho[i] += dt * s->drho[i];
+    }
+    integ_pressure_and_smoothing(s, dt, sm);
+    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt);
+    s->dt = dt;
+    return 0;
+}
+
+/* Heun (explicit trapezoidal): predictor with the derivatives at t^n, corrector with the mean
+ * of the derivatives at t^n and at the predicted state. */
+static int integ_heun(solver *s) {
+    size_t n = s->ps.n;
+    int dim = s->dim, sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
+    s->pairs_total += interact(s, SOL_MOMENTUM | SOL_CONTINUITY);
+    double dt = sol_dt(s);
+    s->stage_live = 1;
+    integ_copy(s->x0, s->ps.x, dim, n);
+    integ_copy(s->v0, s->ps.v, dim, n);
+    integ_copy(s->a0, s->a, dim, n);
+    memcpy(s->rho0v, s->ps.rho, n * sizeof(double));
+    memcpy(s->drho0, s->drho, n * sizeof(double));
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        for (int a = 0; a < dim; a++) s->ps.v[a][i] = s->v0[a][i] + dt * s->a0[a][i];
+        s->ps.rho[i] = s->rho0v[i] + dt * s->drho0[i];
+        s->ps.p[i] = sol_eos_p(s, s->ps.rho[i]);
+    }
+    integ_drift(s, (const double *const *)s->x0, (const double *const *)s->v0, dt);
+    if (grid_sort(s) || bterms_update(s)) return -1;
+    s->pairs_total += interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    /* corrector from the stage-1 state; x moves with the mean velocity */
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        for (int a = 0; a < dim; a++) {
+            double vp = s->ps.v[a][i];
+            s->ps.v[a][i] = s->v0[a][i] + 0.5 * dt * (s->a0[a][i] + s->a[a][i]);
+            s->a[a][i] = 0.5 * (s->v0[a][i] + vp); /* mean velocity, reused as scratch */
+        }
+        s->ps.rho[i] = s->rho0v[i] + 0.5 * dt * (s->drho0[i] + s->drho[i]);
+    }
+    integ_pressure_and_smoothing(s, dt, sm);
+    integ_drift(s, (const double *const *)s->x0, (const double *const *)s->a, dt);
+    s->stage_live = 0;
+    s->dt = dt;
+    return 0;
+}
+
+int integrate_step(solver *s) {
+    if (grid_sort(s) || bterms_update(s)) return -1;
+    int rc;
+    switch (s->cs.integrator) {
+    case CASE_INT_EULER: rc = integ_euler(s); break;
+    case CASE_INT_HEUN: rc = integ_heun(s); break;
+    default: rc = integ_leapfrog(s); break;
+    }
+    if (rc) return rc;
+    s->first_step = 0;
+    s->dt_prev = s->dt;
+    return 0;
+}

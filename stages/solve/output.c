@@ -1,0 +1,173 @@
+/* Solver outputs: snapshots (run/snap_NNNNN.h5, kind "snapshot"), the ParaView index
+ * run/particles.xdmf, and the checkpoint run/checkpoint.h5 (kind "checkpoint") that
+ * --restart resumes from. Every file is written atomically (tmp + rename). */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "log.h"
+#include "solver.h"
+
+#define OUT_SNAPSHOT_VERSION 1
+#define OUT_CHECKPOINT_VERSION 1
+
+static void out_meta(const solver *s, h5f_meta *m, char *inputs, size_t cap) {
+    memset(m, 0, sizeof *m);
+    inputs[0] = 0;
+    h5f_input_line(inputs, cap, "case", s->case_path);
+    h5f_input_line(inputs, cap, "particles", s->part_path);
+    h5f_input_line(inputs, cap, "boundary", s->bnd_path);
+    m->inputs = inputs;
+}
+
+static int out_state_attrs(hid_t f, const solver *s) {
+    double t = s->t;
+    int64_t step = s->step;
+    return h5f_attr_set_f64(f, ".", "time", &t, 1) || h5f_attr_set_i64(f, ".", "step", &step, 1);
+}
+
+int out_snapshot(solver *s) {
+    char path[1100], inputs[4096];
+    snprintf(path, sizeof path, "%s/snap_%05d.h5", s->run_dir, s->snap_count);
+    h5f_meta m;
+    out_meta(s, &m, inputs, sizeof inputs);
+    h5f_writer w;
+    if (h5f_create(&w, path, "snapshot", OUT_SNAPSHOT_VERSION, &m)) return -1;
+    if (part_write_group(w.file, &s->ps) || out_state_attrs(w.file, s)) {
+        h5f_abort(&w);
+        return -1;
+    }
+    if (h5f_commit(&w)) return -1;
+    double *st = realloc(s->snap_times, (s->snap_count + 1) * sizeof(double));
+    if (!st) return -1;
+    s->snap_times = st;
+    s->snap_times[s->snap_count++] = s->t;
+    return out_write_xdmf(s);
+}
+
+/* XDMF 3 temporal collection: one Polyvertex grid per snapshot, with velocity as a vector
+ * (JOIN of vx vy vz), pressure, density and id. */
+int out_write_xdmf(solver *s) {
+    char path[1100], tmp[1110];
+    snprintf(path, sizeof path, "%s/particles.xdmf", s->run_dir);
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "w");
+    if (!f) {
+        log_error("%s: cannot write: %s", tmp, strerror(errno));
+        return -1;
+    }
+    size_t n = s->ps.n;
+    fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+               "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+    for (int k = 0; k < s->snap_count; k++) {
+        char h5[64];
+        snprintf(h5, sizeof h5, "snap_%05d.h5", k);
+        fprintf(f, "   <Grid Name=\"t%05d\" GridType=\"Uniform\">\n    <Time Value=\"%.9g\"/>\n", k,
+                s->snap_times[k]);
+        fprintf(f, "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\"/>\n", n);
+        fprintf(f, "    <Geometry GeometryType=\"X_Y_Z\">\n");
+        const char *xyz[3] = {"x", "y", "z"};
+        for (int a = 0; a < 3; a++)
+            fprintf(f, "     <DataItem Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">%s:/particles/%s</DataItem>\n", n, h5, xyz[a]);
+        fprintf(f, "    </Geometry>\n");
+        fprintf(f, "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
+                   "     <DataItem ItemType=\"Function\" Function=\"JOIN($0, $1, $2)\" "
+                   "Dimensions=\"%zu 3\">\n", n);
+        const char *vel[3] = {"vx", "vy", "vz"};
+        for (int a = 0; a < 3; a++)
+            fprintf(f, "      <DataItem Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">%s:/particles/%s</DataItem>\n", n, h5, vel[a]);
+        fprintf(f, "     </DataItem>\n    </Attribute>\n");
+        const char *sc[3] = {"p", "rho", "mass"};
+        for (int a = 0; a < 3; a++)
+            fprintf(f, "    <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+                       "     <DataItem Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">%s:/particles/%s</DataItem>\n    </Attribute>\n",
+                    sc[a], n, h5, sc[a]);
+        fprintf(f, "    <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+                   "     <DataItem Dimensions=\"%zu\" NumberType=\"Int\" Precision=\"4\" "
+                   "Format=\"HDF\">%s:/particles/id</DataItem>\n    </Attribute>\n",
+                n, h5);
+        fprintf(f, "   </Grid>\n");
+    }
+    fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
+    if (fclose(f) || rename(tmp, path)) {
+        log_error("%s: cannot write: %s", path, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+/* Checkpoint: the particle arrays in their current (sorted) order plus the integrator's
+ * scalars; a restart from it continues bit for bit like the uninterrupted run. */
+int out_checkpoint(solver *s) {
+    char path[1100], inputs[4096];
+    snprintf(path, sizeof path, "%s/checkpoint.h5", s->run_dir);
+    h5f_meta m;
+    out_meta(s, &m, inputs, sizeof inputs);
+    h5f_writer w;
+    if (h5f_create(&w, path, "checkpoint", OUT_CHECKPOINT_VERSION, &m)) return -1;
+    double d[5] = {s->dt, s->dt_prev, s->next_out, s->next_ckpt, s->pstep_total};
+    int64_t iv[4] = {s->first_step, s->snap_count, s->reflections, 0};
+    int rc = part_write_group(w.file, &s->ps) || out_state_attrs(w.file, s) ||
+             h5f_write_f64(w.file, "solver/scalars", d, 5) ||
+             h5f_write_f64(w.file, "solver/snap_times", s->snap_times, s->snap_count) ||
+             h5f_attr_set_i64(w.file, "solver/scalars", "flags", iv, 4);
+    if (rc) {
+        h5f_abort(&w);
+        return -1;
+    }
+    return h5f_commit(&w);
+}
+
+int out_restart(solver *s) {
+    char path[1100];
+    snprintf(path, sizeof path, "%s/checkpoint.h5", s->run_dir);
+    hid_t f = h5f_open(path, "checkpoint", OUT_CHECKPOINT_VERSION);
+    if (f < 0) return -1;
+    part_set ps;
+    double *d = NULL, *st = NULL, t;
+    size_t nd = 0, nst = 0;
+    int64_t step, iv[4];
+    int rc = part_read_group(f, path, &ps);
+    if (rc) {
+        h5f_close(f);
+        return -1;
+    }
+    rc = h5f_attr_get_f64(f, ".", "time", &t, 1) || h5f_attr_get_i64(f, ".", "step", &step, 1) ||
+         h5f_read_f64(f, "solver/scalars", &d, &nd) ||
+         h5f_read_f64(f, "solver/snap_times", &st, &nst) ||
+         h5f_attr_get_i64(f, "solver/scalars", "flags", iv, 4);
+    h5f_close(f);
+    if (!rc && (nd != 5 || ps.n != s->ps.n || ps.dim != s->dim)) {
+        log_error("%s: checkpoint does not match the case (%zu particles, dim %d; case has %zu, %d)",
+                  path, ps.n, ps.dim, s->ps.n, s->dim);
+        rc = -1;
+    }
+    if (rc) {
+        part_free(&ps);
+        free(d);
+        free(st);
+        return -1;
+    }
+    part_free(&s->ps);
+    s->ps = ps;
+    s->t = t;
+    s->step = step;
+    s->dt = d[0];
+    s->dt_prev = d[1];
+    s->next_out = d[2];
+    s->next_ckpt = d[3];
+    s->pstep_total = d[4];
+    s->first_step = (int)iv[0];
+    s->snap_count = (int)iv[1];
+    s->reflections = iv[2];
+    free(s->snap_times);
+    s->snap_times = st;
+    free(d);
+    log_info("restarting from %s at t = %.6g s, step %ld", path, s->t, s->step);
+    return 0;
+}

@@ -1,0 +1,220 @@
+/* Solver set-up, the run loop with outputs and checkpoints, and the instability detector. */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "log.h"
+#include "solver.h"
+
+static double *sol_alloc_f64(size_t n) { return calloc(n + 1, sizeof(double)); }
+
+static int sol_alloc_arrays(solver *s) {
+    size_t n = s->ps.n;
+    int heun = s->cs.integrator == CASE_INT_HEUN;
+    for (int a = 0; a < s->dim; a++) {
+        s->a[a] = sol_alloc_f64(n);
+        s->su[a] = sol_alloc_f64(n);
+        if (!s->a[a] || !s->su[a]) return -1;
+        if (heun) {
+            s->x0[a] = sol_alloc_f64(n);
+            s->v0[a] = sol_alloc_f64(n);
+            s->a0[a] = sol_alloc_f64(n);
+            if (!s->x0[a] || !s->v0[a] || !s->a0[a]) return -1;
+        }
+    }
+    s->drho = sol_alloc_f64(n);
+    s->sp = sol_alloc_f64(n);
+    s->gam = sol_alloc_f64(n);
+    s->bi = calloc(n + 1, sizeof(int32_t));
+    if (!s->drho || !s->sp || !s->gam || !s->bi) return -1;
+    if (heun) {
+        s->rho0v = sol_alloc_f64(n);
+        s->drho0 = sol_alloc_f64(n);
+        if (!s->rho0v || !s->drho0) return -1;
+    }
+    return 0;
+}
+
+static int sol_mkdir(const char *dir) {
+    if (mkdir(dir, 0777) && errno != EEXIST) {
+        log_error("%s: cannot create the run directory: %s", dir, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+int sol_setup(solver *s) {
+    if (case_load(s->case_path, &s->cs)) return -1;
+    const case_t *c = &s->cs;
+    if (part_read_file(s->part_path, &s->ps)) return -1;
+    if (bnd_read_file(s->bnd_path, &s->bnd)) return -1;
+    if (s->ps.dim != c->dim || s->bnd.dim != c->dim) {
+        log_error("%s: dim %d, but %s has dim %d and %s dim %d", s->case_path, c->dim,
+                  s->part_path, s->ps.dim, s->bnd_path, s->bnd.dim);
+        return -1;
+    }
+    if (s->ps.n == 0) {
+        log_error("%s: no particles", s->part_path);
+        return -1;
+    }
+    s->dim = c->dim;
+    s->vert = case_vertical(c);
+    s->dx = c->dx;
+    s->h = c->h_over_dx * c->dx;
+    s->R = 2 * s->h;
+    s->rho0 = c->rho0;
+    s->nu = c->nu;
+    s->alpha = c->alpha;
+    s->c0 = case_sound_speed(c);
+    if (!(s->c0 > 0)) return -1;
+    /* Monaghan viscosity equals nu = alpha h c / (2 (d + 2)) in the continuum limit (Monaghan
+     * 2005); the wall term uses that equivalent viscosity */
+    s->nu_art_wall = c->alpha * s->h * s->c0 / (2.0 * (s->dim + 2));
+    for (int a = 0; a < 3; a++) {
+        s->g[a] = a < s->dim ? c->gravity[a] : 0;
+        s->fb[a] = a < s->dim ? c->body_force[a] : 0;
+    }
+    kern_init(&s->k, c->kernel == CASE_KERNEL_WENDLAND ? KERN_WENDLAND : KERN_CUBIC, s->dim, s->h);
+    if (sab_init(&s->sab, &s->k, 0) || sab_set_faces(&s->sab, &s->bnd)) {
+        log_error("%s: cannot set up the boundary integrals", s->bnd_path);
+        return -1;
+    }
+    if (grid_setup(s)) return -1;
+    grid_bin_faces(s);
+    if (sol_alloc_arrays(s)) {
+        log_error("out of memory for %zu particles", s->ps.n);
+        return -1;
+    }
+    s->t = 0;
+    s->step = 0;
+    s->first_step = 1;
+    s->next_out = c->output_interval;
+    s->next_ckpt = c->checkpoint_interval;
+    if (sol_mkdir(s->run_dir)) return -1;
+    log_info("%zu particles, %zu faces, dx %.4g m, h %.4g m, c0 %.4g m/s, %s kernel, %s", s->ps.n,
+             s->bnd.nf, s->dx, s->h, s->c0, s->k.type == KERN_CUBIC ? "cubic" : "Wendland",
+             c->integrator == CASE_INT_LEAPFROG ? "leapfrog"
+             : c->integrator == CASE_INT_EULER  ? "euler"
+                                                : "heun");
+    return 0;
+}
+
+void sol_free(solver *s) {
+    for (int a = 0; a < 3; a++) {
+        free(s->a[a]);
+        free(s->su[a]);
+        free(s->x0[a]);
+        free(s->v0[a]);
+        free(s->a0[a]);
+    }
+    free(s->drho);
+    free(s->sp);
+    free(s->gam);
+    free(s->bi);
+    free(s->bt);
+    free(s->rho0v);
+    free(s->drho0);
+    free(s->tmp);
+    free(s->tmpi);
+    free(s->snap_times);
+    grid_free(&s->grid);
+    sab_free(&s->sab);
+    part_free(&s->ps);
+    bnd_free(&s->bnd);
+}
+
+/* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
+ * the domain box, dt below its floor. Names step, time, particle and cause. */
+int sol_check(solver *s) {
+    const part_set *ps = &s->ps;
+    const sol_grid *g = &s->grid;
+    double lo = s->cs.rho_min * s->rho0, hi = s->cs.rho_max * s->rho0;
+    if (!(s->dt >= s->cs.dt_min)) {
+        log_error("unstable: step %ld, t = %.6g s: time step %.3g s below dt_min %.3g s", s->step,
+                  s->t, s->dt, s->cs.dt_min);
+        return -1;
+    }
+    long bad = -1;
+    const char *cause = "";
+    for (size_t i = 0; i < ps->n; i++) {
+        const char *why = NULL;
+        for (int a = 0; a < s->dim && !why; a++) {
+            if (!isfinite(ps->x[a][i]) || !isfinite(ps->v[a][i])) why = "position or velocity is NaN";
+            else if (!g->periodic[a] && (ps->x[a][i] < g->lo[a] || ps->x[a][i] > g->hi[a]))
+                why = "left the domain box";
+        }
+        if (!why && !isfinite(ps->rho[i])) why = "density is NaN";
+        if (!why && (ps->rho[i] < lo || ps->rho[i] > hi)) why = "density outside the allowed band";
+        if (why && (bad < 0 || ps->id[i] < ps->id[bad])) {
+            bad = (long)i;
+            cause = why;
+        }
+    }
+    if (bad < 0) return 0;
+    size_t i = (size_t)bad;
+    log_error("unstable: step %ld, t = %.6g s: particle %d at (%.6g, %.6g, %.6g) v = (%.4g, %.4g, "
+              "%.4g) rho = %.6g kg/m3: %s (band %.3g-%.3g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
+              s->step, s->t, ps->id[i], ps->x[0][i], ps->x[1][i], s->dim == 3 ? ps->x[2][i] : 0.0,
+              ps->v[0][i], ps->v[1][i], s->dim == 3 ? ps->v[2][i] : 0.0, ps->rho[i], cause,
+              s->cs.rho_min, s->cs.rho_max, g->lo[0], g->hi[0], g->lo[1], g->hi[1]);
+    return -1;
+}
+
+static void sol_summary(solver *s, double wall) {
+    double rate = wall > 0 ? s->pstep_total / wall : 0, prate = wall > 0 ? s->pairs_total / wall : 0;
+    log_info("done: %ld steps, %zu particles, t = %.6g s, wall %.3f s, %.4g particle-steps/s, "
+             "%.4g pair interactions/s, %ld wall reflections",
+             s->step, s->ps.n, s->t, wall, rate, prate, s->reflections);
+    char path[1100];
+    snprintf(path, sizeof path, "%s/summary.txt", s->run_dir);
+    FILE *f = fopen(path, "w");
+    if (!f) return;
+    fprintf(f, "steps = %ld\nparticles = %zu\nt = %.9g\nwall_s = %.6f\nparticle_steps_per_s = %.6g\n"
+               "pair_interactions_per_s = %.6g\nthreads = %d\nreflections = %ld\n",
+            s->step, s->ps.n, s->t, wall, rate, prate, s->threads, s->reflections);
+    fclose(f);
+}
+
+int sol_run(solver *s) {
+    const case_t *c = &s->cs;
+    double t_end = c->t_end, eps = 1e-9 * t_end;
+    if (s->step == 0 && s->snap_count == 0 && out_snapshot(s)) return -1;
+    log_progress pr;
+    log_progress_start(&pr, s->t, t_end);
+    double w0 = log_wall(), ps0 = s->pstep_total;
+    long steps_run = 0;
+    while (s->t < t_end - eps) {
+        if (integrate_step(s)) {
+            log_progress_end(&pr);
+            return -1;
+        }
+        s->step++;
+        steps_run++;
+        s->t += s->dt;
+        s->pstep_total += (double)s->ps.n;
+        if (sol_check(s)) {
+            log_progress_end(&pr);
+            log_error("the last good snapshot and checkpoint are in %s/", s->run_dir);
+            return -1;
+        }
+        if (s->t >= s->next_out - eps) {
+            while (s->next_out <= s->t + eps) s->next_out += c->output_interval;
+            if (out_snapshot(s)) return -1;
+        }
+        if (s->t >= s->next_ckpt - eps) {
+            while (s->next_ckpt <= s->t + eps) s->next_ckpt += c->checkpoint_interval;
+            if (out_checkpoint(s)) return -1;
+        }
+        double wall = log_wall() - w0;
+        log_progress_update(&pr, s->t, s->step, wall > 0 ? (s->pstep_total - ps0) / wall : 0);
+        if (s->max_steps > 0 && steps_run >= s->max_steps) break;
+    }
+    log_progress_end(&pr);
+    if (s->snap_count == 0 || s->snap_times[s->snap_count - 1] < s->t - eps)
+        if (out_snapshot(s)) return -1;
+    if (out_checkpoint(s)) return -1;
+    sol_summary(s, log_wall() - w0);
+    return 0;
+}

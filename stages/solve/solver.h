@@ -1,0 +1,113 @@
+/* solver: the weakly compressible SPH solver of spate-solve (SPHERA v9, section 2.1 and 5).
+ *
+ * State lives in a part_set (struct of arrays, kept sorted by background cell); derived per-step
+ * arrays (accelerations, density rates, smoothing sums, SA boundary terms) live beside it.
+ * One step: sort by cell -> SA boundary terms for particles within 2h of a face -> pair loop(s)
+ * -> integrator update -> checks. The pair loop is one source specialised at compile time for
+ * dimension, kernel and the terms a pass needs (interact.c). */
+#ifndef SPATE_SOLVER_H
+#define SPATE_SOLVER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "boundary.h"
+#include "case.h"
+#include "kernel.h"
+#include "particles.h"
+#include "sabound.h"
+
+/* background grid of cells of side >= R, particles sorted by cell (counting sort) */
+typedef struct {
+    int dim;
+    int n[3];                 /* cells per axis */
+    double lo[3], hi[3];      /* grid box (domain) */
+    double cs[3];             /* cell side per axis (>= R) */
+    int periodic[3];
+    size_t ncell;
+    size_t *start;            /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
+    size_t *cell_of;          /* per particle, during the sort */
+    size_t *perm;             /* sort permutation */
+    size_t *count;
+    /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
+    size_t *fstart;
+    int32_t *fidx;
+} sol_grid;
+
+/* pass flags of the pair loop */
+enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4 };
+
+typedef struct {
+    case_t cs;
+    const char *case_path, *part_path, *bnd_path, *run_dir;
+    int dim, vert;
+    kern k;
+    double h, R, dx, rho0, c0, nu, alpha, nu_art_wall;
+    double g[3], fb[3];       /* gravity and body force */
+    part_set ps;
+    bnd_set bnd;
+    sab_ctx sab;
+    sol_grid grid;
+    /* per-particle derived arrays (same order as ps) */
+    double *a[3];             /* acceleration */
+    double *drho;             /* density rate */
+    double *sp, *gam;         /* pressure smoothing sum, Shepard sum (with boundary) */
+    double *su[3];            /* velocity smoothing sum */
+    int32_t *bi;              /* index into bt, -1 when no face is within R */
+    sab_terms *bt;
+    size_t nbt, btcap;
+    /* Heun stage copies */
+    double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
+    int stage_live;           /* the stage copies hold a state and must follow the sort */
+    /* scratch for sorting */
+    double *tmp;
+    int32_t *tmpi;
+    /* time */
+    double t, dt, dt_prev;
+    long step;
+    int first_step;           /* leapfrog: v holds v^0, not v^(-1/2) */
+    double next_out, next_ckpt;
+    int snap_count;
+    double *snap_times;
+    /* stats */
+    double pairs_total;       /* pair interactions in momentum passes */
+    double pstep_total;       /* particle-steps */
+    long reflections;         /* particles put back after crossing a face */
+    double wall_start;
+    long max_steps;           /* stop after this many steps (0 = no limit), for tests */
+    int threads;
+} solver;
+
+/* solver.c */
+int sol_setup(solver *s);
+int sol_run(solver *s);
+void sol_free(solver *s);
+double sol_dt(const solver *s);
+int sol_check(solver *s);
+
+/* cells.c */
+int grid_setup(solver *s);
+int grid_sort(solver *s);
+void grid_bin_faces(solver *s);
+void grid_free(sol_grid *g);
+
+/* boundary terms for every particle near a face (bterms.c) */
+int bterms_update(solver *s);
+
+/* interact.c: pair loop over all particles with the given pass flags */
+double interact(solver *s, int flags);
+
+/* integrate.c */
+int integrate_step(solver *s);
+
+/* output.c */
+int out_snapshot(solver *s);
+int out_checkpoint(solver *s);
+int out_restart(solver *s);
+int out_write_xdmf(solver *s);
+
+/* equation of state (eq. 2.8 or Tait) */
+double sol_eos_p(const solver *s, double rho);
+double sol_eos_rho(const solver *s, double p);
+
+#endif

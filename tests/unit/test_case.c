@@ -1,0 +1,525 @@
+/* Unit tests for common/case.c: defaults, every key, every error class (with the message naming
+ * file, line, section and key), continuation lines, and case_sound_speed. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "case.h"
+#include "log.h"
+
+#define assert_near(a, b, tol) assert_true(fabs((double)(a) - (double)(b)) <= (tol))
+
+static char tmpdir[64];
+static char casepath[128];
+static char errbuf[4096];
+static case_t cs; /* big: keep off the stack */
+
+static int group_setup(void **state) {
+    (void)state;
+    strcpy(tmpdir, "/tmp/spate_test_case_XXXXXX");
+    if (!mkdtemp(tmpdir)) return -1;
+    snprintf(casepath, sizeof casepath, "%s/case.ini", tmpdir);
+    log_init("test");
+    return 0;
+}
+
+static int group_teardown(void **state) {
+    (void)state;
+    unlink(casepath);
+    char p[160];
+    snprintf(p, sizeof p, "%s/err.txt", tmpdir);
+    unlink(p);
+    rmdir(tmpdir);
+    return 0;
+}
+
+/* Writes text to case.ini, loads it with stderr captured into errbuf; returns case_load's rc. */
+static int load_text(const char *text) {
+    FILE *f = fopen(casepath, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    char ep[160];
+    snprintf(ep, sizeof ep, "%s/err.txt", tmpdir);
+    fflush(stderr);
+    int saved = dup(2);
+    FILE *e = fopen(ep, "w+");
+    assert_non_null(e);
+    dup2(fileno(e), 2);
+    int rc = case_load(casepath, &cs);
+    fflush(stderr);
+    dup2(saved, 2);
+    close(saved);
+    rewind(e);
+    size_t n = fread(errbuf, 1, sizeof errbuf - 1, e);
+    errbuf[n] = 0;
+    fclose(e);
+    return rc;
+}
+
+/* the message must contain "case.ini:<line>: " (line > 0) and `what` */
+static void expect_error(const char *text, int line, const char *what) {
+    int rc = load_text(text);
+    if (rc != -1) fail_msg("expected an error '%s' for:\n%s", what, text);
+    char loc[64];
+    if (line > 0) snprintf(loc, sizeof loc, "case.ini:%d: ", line);
+    else snprintf(loc, sizeof loc, "case.ini: ");
+    if (!strstr(errbuf, loc) || !strstr(errbuf, what))
+        fail_msg("expected '%s%s' in the message, got: %s", loc, what, errbuf);
+    /* one message only */
+    const char *first = strstr(errbuf, "error:");
+    if (!first || strstr(first + 1, "error:")) fail_msg("expected one error line, got: %s", errbuf);
+}
+
+#define BASE2 "[domain]\ndim = 2\ndx = 0.05\n[run]\nt_end = 1\n" /* 5 lines */
+
+/* ---------------------------------------------------------------- defaults and keys */
+
+static void test_defaults(void **state) {
+    (void)state;
+    case_defaults(&cs);
+    assert_int_equal(cs.dim, 0);
+    assert_near(cs.h_over_dx, 1.3, 0);
+    assert_near(cs.rho0, 1000, 0);
+    assert_near(cs.nu, 0, 0);
+    assert_near(cs.c0, 0, 0);
+    assert_int_equal(cs.eos, CASE_EOS_LINEAR);
+    assert_int_equal(cs.kernel, CASE_KERNEL_CUBIC);
+    assert_int_equal(cs.integrator, CASE_INT_LEAPFROG);
+    assert_near(cs.cfl, 0.2, 0);
+    assert_near(cs.cv, 0.05, 0);
+    assert_near(cs.alpha, 0.02, 0);
+    assert_near(cs.theta_p, 0.2, 0);
+    assert_near(cs.theta_u, 0.2, 0);
+    assert_near(cs.delta, 0, 0);
+    assert_near(cs.rho_min, 0.8, 0);
+    assert_near(cs.rho_max, 1.2, 0);
+    assert_near(cs.dt_min, 1e-9, 0);
+    assert_int_equal(cs.nwalls, 0);
+    assert_int_equal(cs.nblocks, 0);
+    assert_int_equal(cs.has_box, 0);
+    for (int a = 0; a < 3; a++) assert_int_equal(cs.periodic[a], 0);
+    case_set_dim(&cs, 2);
+    assert_near(cs.gravity[1], -9.81, 0);
+    case_set_dim(&cs, 3);
+    assert_near(cs.gravity[1], 0, 0);
+    assert_near(cs.gravity[2], -9.81, 0);
+}
+
+static void test_minimal_derived_defaults(void **state) {
+    (void)state;
+    assert_int_equal(load_text(BASE2 "[wall:tank]\nbox = 0 0 4 2\n[block:w]\nbox = 0 0 1 1\n"), 0);
+    assert_int_equal(cs.dim, 2);
+    assert_near(cs.dx, 0.05, 0);
+    assert_near(cs.gravity[0], 0, 0);
+    assert_near(cs.gravity[1], -9.81, 0);
+    assert_near(cs.output_interval, 1.0 / 20, 1e-15);
+    assert_near(cs.checkpoint_interval, 1.0 / 20, 1e-15);
+    assert_int_equal(cs.nwalls, 1);
+    assert_int_equal(cs.walls[0].shape, CASE_WALL_BOX);
+    assert_int_equal(cs.walls[0].open, CASE_OPEN_YMAX);
+    assert_int_equal(cs.walls[0].slip, CASE_SLIP_FREE);
+    assert_int_equal(cs.walls[0].line, 6);
+    assert_string_equal(cs.walls[0].name, "tank");
+    assert_int_equal(cs.nblocks, 1);
+    assert_near(cs.blocks[0].level, 1, 0);
+    assert_int_equal(cs.blocks[0].line, 8);
+    assert_true(strstr(cs.path, "case.ini") != NULL);
+
+    assert_int_equal(load_text("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 2\noutput_interval = 0.5\n"
+                               "[wall:t]\nbox = 0 0 0 1 1 1\n"),
+                     0);
+    assert_near(cs.gravity[2], -9.81, 0);
+    assert_near(cs.gravity[1], 0, 0);
+    assert_near(cs.checkpoint_interval, 0.5, 0);
+    assert_int_equal(cs.walls[0].open, CASE_OPEN_ZMAX);
+}
+
+static void test_every_key_2d(void **state) {
+    (void)state;
+    const char *text =
+        "; every key, 2D\n"
+        "[domain]\n"
+        "dim = 2\n"
+        "dx = 0.05 ; inline comment\n"
+        "h_over_dx = 2\n"
+        "periodic_x = -1 16\n"
+        "box = -1 -0.5 16 4\n"
+        "[fluid]\n"
+        "rho0 = 998\n"
+        "nu = 1e-6\n"
+        "c0 = 40\n"
+        "eos = tait\n"
+        "gravity = 0.5, -9.8\n"
+        "body_force = 1 0\n"
+        "[numerics]\n"
+        "kernel = wendland\n"
+        "integrator = heun\n"
+        "cfl = 0.3\n"
+        "cv = 0.1\n"
+        "alpha = 0.05\n"
+        "theta_p = 0.5\n"
+        "theta_u = 1\n"
+        "delta = 0.1\n"
+        "rho_min = 0.5\n"
+        "rho_max = 1.5\n"
+        "dt_min = 1e-8\n"
+        "[run]\n"
+        "t_end = 3\n"
+        "output_interval = 0.1\n"
+        "checkpoint_interval = 1\n"
+        "[wall:bed]\n"
+        "polyline = 0 2  0 0  15 0\n"
+        "           15 2\n" /* continuation */
+        "slip = no\n"
+        "velocity = 1 0\n"
+        "[wall:lid]\n"
+        "  box = 0 0 15 3\n" /* indented keys are keys */
+        "  open = xmin, ymin\n"
+        "[block:column]\n"
+        "box = 0 0 1 2\n"
+        "level = 1.5\n"
+        "velocity = 0.5 -0.25\n";
+    int rc = load_text(text);
+    if (rc) fail_msg("%s", errbuf);
+    assert_int_equal(cs.dim, 2);
+    assert_near(cs.dx, 0.05, 0);
+    assert_near(cs.h_over_dx, 2, 0);
+    assert_int_equal(cs.periodic[0], 1);
+    assert_int_equal(cs.periodic[1], 0);
+    assert_near(cs.periodic_lo[0], -1, 0);
+    assert_near(cs.periodic_hi[0], 16, 0);
+    assert_int_equal(cs.has_box, 1);
+    assert_near(cs.box_lo[0], -1, 0);
+    assert_near(cs.box_lo[1], -0.5, 0);
+    assert_near(cs.box_hi[0], 16, 0);
+    assert_near(cs.box_hi[1], 4, 0);
+    assert_near(cs.rho0, 998, 0);
+    assert_near(cs.nu, 1e-6, 0);
+    assert_near(cs.c0, 40, 0);
+    assert_int_equal(cs.eos, CASE_EOS_TAIT);
+    assert_near(cs.gravity[0], 0.5, 0);
+    assert_near(cs.gravity[1], -9.8, 0);
+    assert_near(cs.gravity[2], 0, 0);
+    assert_near(cs.body_force[0], 1, 0);
+    assert_int_equal(cs.kernel, CASE_KERNEL_WENDLAND);
+    assert_int_equal(cs.integrator, CASE_INT_HEUN);
+    assert_near(cs.cfl, 0.3, 0);
+    assert_near(cs.cv, 0.1, 0);
+    assert_near(cs.alpha, 0.05, 0);
+    assert_near(cs.theta_p, 0.5, 0);
+    assert_near(cs.theta_u, 1, 0);
+    assert_near(cs.delta, 0.1, 0);
+    assert_near(cs.rho_min, 0.5, 0);
+    assert_near(cs.rho_max, 1.5, 0);
+    assert_near(cs.dt_min, 1e-8, 0);
+    assert_near(cs.t_end, 3, 0);
+    assert_near(cs.output_interval, 0.1, 0);
+    assert_near(cs.checkpoint_interval, 1, 0);
+    assert_int_equal(cs.nwalls, 2);
+    const case_wall *w = &cs.walls[0];
+    assert_string_equal(w->name, "bed");
+    assert_int_equal(w->line, 31);
+    assert_int_equal(w->shape, CASE_WALL_POLYLINE);
+    assert_int_equal(w->ncoords, 8);
+    static const double pts[8] = {0, 2, 0, 0, 15, 0, 15, 2};
+    for (int i = 0; i < 8; i++) assert_near(w->coords[i], pts[i], 0);
+    assert_int_equal(w->slip, CASE_SLIP_NO);
+    assert_near(w->velocity[0], 1, 0);
+    assert_int_equal(w->open, 0);
+    w = &cs.walls[1];
+    assert_int_equal(w->shape, CASE_WALL_BOX);
+    assert_near(w->box_hi[0], 15, 0);
+    assert_near(w->box_hi[1], 3, 0);
+    assert_int_equal(w->open, CASE_OPEN_XMIN | CASE_OPEN_YMIN);
+    const case_block *b = &cs.blocks[0];
+    assert_string_equal(b->name, "column");
+    assert_near(b->hi[1], 2, 0);
+    assert_near(b->level, 1.5, 0);
+    assert_near(b->velocity[0], 0.5, 0);
+    assert_near(b->velocity[1], -0.25, 0);
+}
+
+static void test_every_key_3d(void **state) {
+    (void)state;
+    const char *text = "[run]\n" /* dim after other keys */
+                       "t_end = 1\n"
+                       "[fluid]\n"
+                       "c0 = auto\n"
+                       "eos = linear\n"
+                       "gravity = 0 0 -9.81\n"
+                       "body_force = 0 0.1 0\n"
+                       "[numerics]\n"
+                       "kernel = cubic\n"
+                       "integrator = euler\n"
+                       "[domain]\n"
+                       "periodic_y = 0 2\n"
+                       "periodic_z = -1 5\n"
+                       "dim = 3\n"
+                       "dx = 0.1\n"
+                       "[wall:tank]\n"
+                       "box = 0 0 0 2 1 1\n"
+                       "open = top xmax\n"
+                       "velocity = 0 0 0.5\n"
+                       "[wall:ramp]\n"
+                       "face = 0 0 0  1 0 0\n"
+                       "       1 1 0  0 1 0\n"
+                       "[block:w]\n"
+                       "box = 0 0 0 0.5 1 0.5\n";
+    int rc = load_text(text);
+    if (rc) fail_msg("%s", errbuf);
+    assert_int_equal(cs.dim, 3);
+    assert_near(cs.c0, 0, 0);
+    assert_int_equal(cs.integrator, CASE_INT_EULER);
+    assert_int_equal(cs.periodic[1], 1);
+    assert_int_equal(cs.periodic[2], 1);
+    assert_near(cs.periodic_lo[2], -1, 0);
+    assert_near(cs.body_force[1], 0.1, 0);
+    assert_int_equal(cs.walls[0].open, CASE_OPEN_ZMAX | CASE_OPEN_XMAX);
+    assert_near(cs.walls[0].velocity[2], 0.5, 0);
+    assert_near(cs.walls[0].box_hi[0], 2, 0);
+    assert_near(cs.walls[0].box_hi[2], 1, 0);
+    assert_int_equal(cs.walls[1].shape, CASE_WALL_FACE);
+    assert_int_equal(cs.walls[1].ncoords, 12);
+    assert_int_equal(cs.walls[1].open, 0);
+    assert_near(cs.blocks[0].level, 0.5, 0);
+    assert_near(cs.blocks[0].hi[2], 0.5, 0);
+
+    /* open = none, CRLF line ends, a BOM, ':' separator */
+    rc = load_text("\xEF\xBB\xBF[domain]\r\ndim: 2\r\ndx = 0.1\r\n[run]\r\nt_end = 1\r\n"
+                   "[wall:t]\r\nbox = 0 0 1 1\r\nopen = none\r\n");
+    if (rc) fail_msg("%s", errbuf);
+    assert_int_equal(cs.walls[0].open, 0);
+}
+
+/* ---------------------------------------------------------------- errors */
+
+static void test_error_malformed(void **state) {
+    (void)state;
+    expect_error(BASE2 "[fluid]\nthis is not a key\n", 7, "malformed line 'this is not a key'");
+    expect_error("[domain\ndim = 2\n", 1, "malformed section header");
+    expect_error(BASE2 "[fluid] rho0 = 3\n", 6, "malformed section header");
+    /* the earliest error wins: malformed line 2 before an unknown key at line 7 */
+    expect_error("[domain]\nbroken\ndim = 2\ndx = 0.05\n[run]\nt_end = 1\nfoo = 1\n", 2,
+                 "malformed line");
+    expect_error("dim = 2\n", 1, "key 'dim' before any [section]");
+}
+
+static void test_error_unknown(void **state) {
+    (void)state;
+    expect_error("[domain]\ndim = 2\n[fluid]\nfoo = 1\n", 4, "unknown key 'foo' in [fluid]");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 1 1\nheight = 3\n", 8, "unknown key 'height' in [wall:t]");
+    expect_error(BASE2 "[block:b]\nbox = 0 0 1 1\nlevle = 3\n", 8, "unknown key 'levle' in [block:b]");
+    expect_error(BASE2 "\n\n\n[walls]\n", 9, "unknown section [walls]");
+    expect_error(BASE2 "[wall]\nbox = 0 0 1 1\n", 6, "section [wall] needs a name");
+    expect_error(BASE2 "[wall:a]\nbox = 0 0 1 1\n[wall:a]\n", 8, "duplicate section [wall:a] (first on line 6)");
+    expect_error(BASE2 "[domain]\n", 6, "duplicate section [domain] (first on line 1)");
+    expect_error(BASE2 "[fluid]\nrho0 = 1\nrho0 = 2\n", 8, "[fluid] rho0: set twice (first on line 7)");
+}
+
+static void test_error_missing(void **state) {
+    (void)state;
+    expect_error("[domain]\ndim = 2\ndx = 0.1\n", 0, "missing required key [run] t_end");
+    expect_error("[domain]\ndim = 2\n[run]\nt_end = 1\n", 0, "missing required key [domain] dx");
+    expect_error("[domain]\ndx = 1\n[run]\nt_end = 1\n", 0, "missing required key [domain] dim");
+    expect_error(BASE2 "[wall:t]\nslip = no\n", 6, "[wall:t] needs a shape");
+    expect_error(BASE2 "[block:b]\nlevel = 1\n", 6, "[block:b] needs box");
+    expect_error(BASE2 "[fluid]\nrho0 =\n", 7, "[fluid] rho0: missing value");
+
+    int rc = case_load("/nonexistent/dir/case.ini", &cs);
+    assert_int_equal(rc, -1);
+}
+
+/* out-of-range and wrong-type values, one key at a time */
+static void test_error_ranges(void **state) {
+    (void)state;
+    static const struct {
+        const char *sec, *line, *msg;
+    } bad[] = {
+        {"domain", "dx = -1", "[domain] dx: must be > 0, got -1"},
+        {"domain", "dx = 0", "[domain] dx: must be > 0, got 0"},
+        {"domain", "dim = 4", "[domain] dim: must be 2 or 3, got '4'"},
+        {"domain", "dim = 2.0", "[domain] dim: must be 2 or 3"},
+        {"domain", "h_over_dx = 0.5", "[domain] h_over_dx: must be in [1, 3], got 0.5"},
+        {"domain", "h_over_dx = 3.5", "[domain] h_over_dx: must be in [1, 3]"},
+        {"domain", "periodic_x = 2 1", "[domain] periodic_x: hi must be > lo"},
+        {"domain", "periodic_x = 2", "[domain] periodic_x: expected 2 numbers"},
+        {"fluid", "rho0 = 0", "[fluid] rho0: must be > 0, got 0"},
+        {"fluid", "nu = -1e-6", "[fluid] nu: must be >= 0"},
+        {"fluid", "c0 = -3", "[fluid] c0: must be >= 0, got -3"},
+        {"fluid", "c0 = fast", "[fluid] c0: expected a number or 'auto', got 'fast'"},
+        {"fluid", "eos = ideal", "[fluid] eos: expected 'linear' or 'tait', got 'ideal'"},
+        {"fluid", "gravity = 0 -9.81 x", "[fluid] gravity: expected numbers, got 'x'"},
+        {"numerics", "kernel = gauss", "[numerics] kernel: expected 'cubic' or 'wendland'"},
+        {"numerics", "integrator = rk4", "[numerics] integrator: expected 'leapfrog', 'euler' or 'heun'"},
+        {"numerics", "cfl = 0", "[numerics] cfl: must be in (0, 2], got 0"},
+        {"numerics", "cfl = 2.5", "[numerics] cfl: must be in (0, 2], got 2.5"},
+        {"numerics", "cv = 0", "[numerics] cv: must be in (0, 1]"},
+        {"numerics", "cv = 1.1", "[numerics] cv: must be in (0, 1]"},
+        {"numerics", "alpha = -0.1", "[numerics] alpha: must be >= 0"},
+        {"numerics", "theta_p = 1.1", "[numerics] theta_p: must be in [0, 1]"},
+        {"numerics", "theta_u = -0.1", "[numerics] theta_u: must be in [0, 1]"},
+        {"numerics", "delta = 2", "[numerics] delta: must be in [0, 1]"},
+        {"numerics", "rho_min = 0", "[numerics] rho_min: must be in (0, 1)"},
+        {"numerics", "rho_min = 1", "[numerics] rho_min: must be in (0, 1)"},
+        {"numerics", "rho_max = 1", "[numerics] rho_max: must be > 1"},
+        {"numerics", "dt_min = 0", "[numerics] dt_min: must be > 0"},
+        {"numerics", "cfl = 0.2x", "[numerics] cfl: expected a number, got '0.2x'"},
+        {"numerics", "cfl = 0.2 0.3", "[numerics] cfl: expected a number, got '0.2 0.3'"},
+        {"numerics", "cfl = nan", "[numerics] cfl: expected a number, got 'nan'"},
+        {"run", "t_end = -1", "[run] t_end: must be > 0, got -1"},
+        {"run", "output_interval = 0", "[run] output_interval: must be > 0"},
+        {"run", "checkpoint_interval = -2", "[run] checkpoint_interval: must be > 0"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char text[512];
+        int n = 0, line = 0, lno = 0;
+        const char *secs[] = {"domain", "fluid", "numerics", "run"};
+        for (int s = 0; s < 4; s++) {
+            n += snprintf(text + n, sizeof text - n, "[%s]\n", secs[s]);
+            lno++;
+            const char *base = s == 0 ? "dim = 2\ndx = 0.05\n" : s == 3 ? "t_end = 1\n" : "";
+            /* leave out the base key being tested */
+            char key[32];
+            sscanf(bad[i].line, "%31s", key);
+            const char *p = base;
+            while (*p) {
+                const char *e = strchr(p, '\n');
+                if (strncmp(p, key, strlen(key)) != 0 || p[strlen(key)] != ' ') {
+                    n += snprintf(text + n, sizeof text - n, "%.*s\n", (int)(e - p), p);
+                    lno++;
+                }
+                p = e + 1;
+            }
+            if (strcmp(secs[s], bad[i].sec) == 0) {
+                n += snprintf(text + n, sizeof text - n, "%s\n", bad[i].line);
+                line = ++lno;
+            }
+        }
+        expect_error(text, line, bad[i].msg);
+    }
+}
+
+static void test_error_dim_dependent(void **state) {
+    (void)state;
+    expect_error(BASE2 "[fluid]\ngravity = 0 0 -9.81\n", 7,
+                 "[fluid] gravity: expected 2 numbers (x y) in 2D, got 3");
+    expect_error("[fluid]\nbody_force = 1 0\n[domain]\ndim = 3\ndx = 1\n[run]\nt_end = 1\n", 2,
+                 "[fluid] body_force: expected 3 numbers (x y z) in 3D, got 2");
+    expect_error(BASE2 "[domain]\n", 6, "duplicate section");
+    expect_error("[domain]\ndim = 2\ndx = 0.05\nperiodic_z = 0 1\n[run]\nt_end = 1\n", 4,
+                 "[domain] periodic_z: only in 3D");
+    expect_error("[domain]\ndim = 2\ndx = 0.05\nbox = 0 0 1\n[run]\nt_end = 1\n", 4,
+                 "[domain] box: expected 4 numbers");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 0 1 1 1\n", 7,
+                 "[wall:t] box: expected 4 numbers (x0 y0 x1 y1) in 2D, got 6");
+    expect_error(BASE2 "[wall:t]\nbox = 0 1 1 1\n", 7, "[wall:t] box: y1 must be > y0");
+    expect_error(BASE2 "[block:b]\nbox = 2 0 1 1\n", 7, "[block:b] box: x1 must be > x0");
+    expect_error(BASE2 "[wall:t]\npolyline = 0 0\n", 7, "[wall:t] polyline: needs at least 2 points, got 1");
+    expect_error(BASE2 "[wall:t]\npolyline = 0 0 1\n", 7, "[wall:t] polyline: expected x y pairs");
+    expect_error(BASE2 "[wall:t]\nface = 0 0 0 1 0 0 0 1 0\n", 7, "[wall:t] face: only in 3D");
+    expect_error("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 1\n[wall:t]\npolyline = 0 0 1 1\n", 7,
+                 "[wall:t] polyline: only in 2D");
+    expect_error("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 1\n[wall:t]\nface = 0 0 0 1 0 0\n", 7,
+                 "[wall:t] face: expected 3 or 4 vertices");
+    expect_error("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 1\n[wall:t]\n"
+                 "face = 0 0 0 1 0 0 1 1 0 0 1 0 0 0 1\n",
+                 7, "[wall:t] face: expected 3 or 4 vertices");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 1 1\nopen = zmax\n", 8, "[wall:t] open: zmin/zmax only in 3D");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 1 1\nopen = roof\n", 8, "[wall:t] open: unknown side 'roof'");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 1 1\nopen = none top\n", 8, "'none' cannot be combined");
+    expect_error(BASE2 "[wall:t]\npolyline = 0 0 1 0\nopen = top\n", 8, "[wall:t] open: only for box walls");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 1 1\npolyline = 0 0 1 0\n", 8,
+                 "[wall:t] polyline: a wall has one shape, but box is set on line 7");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 1 1\nslip = yes\n", 8, "[wall:t] slip: expected 'free' or 'no'");
+    expect_error(BASE2 "[wall:t]\nbox = 0 0 1 1\nvelocity = 1 2 3\n", 8,
+                 "[wall:t] velocity: expected 2 numbers");
+    expect_error(BASE2 "[block:b]\nbox = 0 0 1 1\nvelocity = 1\n", 8, "[block:b] velocity: expected 2 numbers");
+    expect_error(BASE2 "[block:b]\nbox = 0 0 1 1\nlevel = high\n", 8, "[block:b] level: expected a number");
+}
+
+static void test_continuation_and_long_lines(void **state) {
+    (void)state;
+    /* a continuation of a non-list key is an error */
+    expect_error(BASE2 "[fluid]\ngravity = 0\n  -9.81\n", 8,
+                 "[fluid] gravity: indented line continues the value of 'gravity'");
+    /* a polyline over many continuation lines */
+    char text[8192];
+    int n = snprintf(text, sizeof text, BASE2 "[wall:bed]\npolyline = 0 0\n");
+    for (int i = 1; i <= 100; i++) n += snprintf(text + n, sizeof text - n, "   %d %d\n", i, i % 2);
+    int rc = load_text(text);
+    if (rc) fail_msg("%s", errbuf);
+    assert_int_equal(cs.walls[0].ncoords, 202);
+    assert_near(cs.walls[0].coords[200], 100, 0);
+    /* past CASE_MAX_COORDS */
+    n = snprintf(text, sizeof text, BASE2 "[wall:bed]\npolyline = 0 0\n");
+    for (int i = 1; i <= 130; i++) n += snprintf(text + n, sizeof text - n, "   %d %d\n", i, i % 2);
+    expect_error(text, 7 + 128, "[wall:bed] polyline: too many numbers");
+    /* an overlong line is an error, not silently split */
+    n = snprintf(text, sizeof text, BASE2 "[wall:bed]\npolyline =");
+    for (int i = 0; i < 60; i++) n += snprintf(text + n, sizeof text - n, " %d.5 0", i);
+    snprintf(text + n, sizeof text - n, "\n");
+    expect_error(text, 7, "line too long");
+}
+
+/* ---------------------------------------------------------------- sound speed */
+
+static void test_sound_speed(void **state) {
+    (void)state;
+    assert_int_equal(load_text(BASE2 "[fluid]\nc0 = 33\n[block:b]\nbox = 0 0 1 2\n"), 0);
+    assert_near(case_sound_speed(&cs), 33, 0);
+
+    assert_int_equal(load_text(BASE2 "[block:a]\nbox = 0 0 1 2\n[block:b]\nbox = 2 1 3 1.5\nlevel = 3\n"),
+                     0);
+    /* Hmax = max(2 - 0, 3 - 1) = 2 */
+    assert_near(case_sound_speed(&cs), 10 * sqrt(2 * 9.81 * 2), 1e-12);
+
+    assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n"
+                               "velocity = 3 4\n"),
+                     0);
+    assert_near(case_sound_speed(&cs), 50, 1e-12);
+
+    /* no gravity, no flow: -1 with a message */
+    assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n"), 0);
+    fflush(stderr);
+    int saved = dup(2);
+    char ep[160];
+    snprintf(ep, sizeof ep, "%s/err.txt", tmpdir);
+    FILE *e = fopen(ep, "w+");
+    dup2(fileno(e), 2);
+    double c0 = case_sound_speed(&cs);
+    fflush(stderr);
+    dup2(saved, 2);
+    close(saved);
+    rewind(e);
+    size_t n = fread(errbuf, 1, sizeof errbuf - 1, e);
+    errbuf[n] = 0;
+    fclose(e);
+    assert_true(c0 == -1);
+    assert_non_null(strstr(errbuf, "case.ini: [fluid] c0: cannot be 'auto' without gravity or flow; set it"));
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_defaults),
+        cmocka_unit_test(test_minimal_derived_defaults),
+        cmocka_unit_test(test_every_key_2d),
+        cmocka_unit_test(test_every_key_3d),
+        cmocka_unit_test(test_error_malformed),
+        cmocka_unit_test(test_error_unknown),
+        cmocka_unit_test(test_error_missing),
+        cmocka_unit_test(test_error_ranges),
+        cmocka_unit_test(test_error_dim_dependent),
+        cmocka_unit_test(test_continuation_and_long_lines),
+        cmocka_unit_test(test_sound_speed),
+    };
+    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+}

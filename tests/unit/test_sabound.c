@@ -1,0 +1,257 @@
+/* Unit tests of the SA-SPH boundary integrals (common/sabound.c) against brute-force grid
+ * integration of the kernel over the region outside the fluid. Tolerance 1 % of the term's
+ * scale: what notes/sa-sph.md asks of the quadrature. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <string.h>
+
+#include "boundary.h"
+#include "sabound.h"
+
+typedef int (*outside_fn)(const double *x);
+
+static int out_below(const double *x) { return x[1] < 0; }                /* bed y = 0 */
+static int out_corner(const double *x) { return x[1] < 0 || x[0] < 0; }   /* tank corner */
+static int out_below3(const double *x) { return x[2] < 0; }
+static int out_corner3(const double *x) { return x[2] < 0 || x[0] < 0 || x[1] < 0; }
+
+/* brute force: gamma, gv, mg on a fine grid over the support of x0 */
+static void brute(const kern *k, const double *x0, outside_fn out, double *gamma, double gv[3],
+                  double mg[6]) {
+    int n = k->dim == 2 ? 1200 : 160;
+    double R = k->R, hstep = 2 * R / n, dv = pow(hstep, k->dim);
+    *gamma = 0;
+    memset(gv, 0, 3 * sizeof(double));
+    memset(mg, 0, 6 * sizeof(double));
+    int nz = k->dim == 3 ? n : 1;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            for (int l = 0; l < nz; l++) {
+                double r[3] = {-R + (i + 0.5) * hstep, -R + (j + 0.5) * hstep,
+                               k->dim == 3 ? -R + (l + 0.5) * hstep : 0};
+                double s = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+                if (s >= R) continue;
+                double x[3] = {x0[0] + r[0], x0[1] + r[1], x0[2] + r[2]};
+                if (!out(x)) continue;
+                *gamma += kern_w(k, s) * dv;
+                double dwr = kern_dwr(k, s);
+                for (int a = 0; a < 3; a++) gv[a] += dwr * r[a] * dv;
+                if (s > 0) {
+                    double e[3] = {r[0] / s, r[1] / s, r[2] / s}, ws = dwr * s * s * dv;
+                    mg[0] += ws * e[0] * e[0];
+                    mg[1] += ws * e[1] * e[1];
+                    mg[2] += ws * e[2] * e[2];
+                    mg[3] += ws * e[0] * e[1];
+                    mg[4] += ws * e[0] * e[2];
+                    mg[5] += ws * e[1] * e[2];
+                }
+            }
+}
+
+static double scale_of(const kern *k) { return kern_dw(k, k->h) * -1; } /* |W'(h)| */
+
+static void check_close(const char *what, double got, double want, double scale) {
+    if (fabs(got - want) > 0.01 * scale) {
+        print_error("%s: got %.6g want %.6g (scale %.3g)\n", what, got, want, scale);
+        fail();
+    }
+}
+
+static void compare(const kern *k, const sab_terms *t, const double *x0, outside_fn out) {
+    double g, gv[3], mg[6];
+    brute(k, x0, out, &g, gv, mg);
+    check_close("gamma", t->gamma, g, 0.5);
+    double sgv = scale_of(k) * pow(k->h, k->dim - 1) * 2;
+    for (int a = 0; a < k->dim; a++) check_close("gv", t->gv[a], gv[a], sgv);
+    for (int a = 0; a < 6; a++) check_close("mg", t->mg[a], mg[a], sgv * k->h);
+}
+
+static void build_2d_walls(bnd_set *b, const double *pts, int npts) {
+    bnd_init(b, 2);
+    for (int i = 0; i < npts; i++) bnd_add_vertex(b, pts[2 * i], pts[2 * i + 1], 0);
+    double vel[3] = {0, 0, 0};
+    for (int i = 0; i + 1 < npts; i++) {
+        int32_t idx[2] = {i, i + 1};
+        bnd_add_face(b, idx, 2, 0, vel, 0);
+    }
+}
+
+static void run_2d(int ktype, const double *pts, int npts, outside_fn out, const double *x0,
+                   int expect_fast_equal) {
+    kern k;
+    kern_init(&k, ktype, 2, 0.013);
+    sab_ctx c;
+    assert_int_equal(sab_init(&c, &k, 0), 0);
+    bnd_set b;
+    build_2d_walls(&b, pts, npts);
+    assert_int_equal(sab_set_faces(&c, &b), 0);
+    int32_t cand[16];
+    for (int i = 0; i < (int)b.nf; i++) cand[i] = i;
+    sab_terms t, tr;
+    assert_int_equal(sab_compute(&c, x0, cand, (int)b.nf, &t), 1);
+    compare(&k, &t, x0, out);
+    assert_int_equal(sab_compute_rays(&c, x0, cand, (int)b.nf, &tr), 1);
+    compare(&k, &tr, x0, out);
+    if (expect_fast_equal) check_close("fast vs rays gamma", t.gamma, tr.gamma, 0.5);
+    sab_free(&c);
+    bnd_free(&b);
+}
+
+static void test_plane_2d(void **state) {
+    (void)state;
+    double pts[] = {-1, 0, 1, 0};
+    for (int kt = 0; kt < 2; kt++)
+        for (double d = 1e-4; d < 0.026; d += 0.0041) {
+            double x0[3] = {0.01, d, 0};
+            run_2d(kt, pts, 2, out_below, x0, 1);
+        }
+}
+
+static void test_gamma_half_on_wall(void **state) {
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++)
+        for (int kt = 0; kt < 2; kt++) {
+            kern k;
+            kern_init(&k, kt, dim, 0.1);
+            sab_ctx c;
+            assert_int_equal(sab_init(&c, &k, 0), 0);
+            assert_true(fabs(c.pg[0] - 0.5) < 1e-3);
+            assert_true(fabs(c.pg[c.nplane]) < 1e-12);
+            assert_true(c.pf[0] > 0); /* gv points into the fluid */
+            sab_free(&c);
+        }
+}
+
+static void test_tiled_bed_2d(void **state) {
+    (void)state;
+    /* the bed made of 5 collinear sides must give the single-plane result */
+    double pts[] = {-1, 0, -0.01, 0, 0.003, 0, 0.011, 0, 0.02, 0, 1, 0};
+    double x0[3] = {0.004, 0.009, 0};
+    run_2d(0, pts, 6, out_below, x0, 1);
+}
+
+static void test_corner_2d(void **state) {
+    (void)state;
+    double pts[] = {0, 1, 0, 0, 1, 0};
+    for (int kt = 0; kt < 2; kt++) {
+        double x0a[3] = {0.0065, 0.0065, 0}, x0b[3] = {0.003, 0.017, 0}, x0c[3] = {0.0005, 0.001, 0};
+        run_2d(kt, pts, 3, out_corner, x0a, 0);
+        run_2d(kt, pts, 3, out_corner, x0b, 0);
+        run_2d(kt, pts, 3, out_corner, x0c, 0);
+    }
+}
+
+static void test_open_wall_top_2d(void **state) {
+    (void)state;
+    /* a wall that ends inside the support: the region above its top end is fluid */
+    double pts[] = {0, 0.005, 0, -1};
+    double x0[3] = {0.006, 0.0, 0};
+    kern k;
+    kern_init(&k, 0, 2, 0.013);
+    sab_ctx c;
+    sab_init(&c, &k, 0);
+    bnd_set b;
+    build_2d_walls(&b, pts, 2);
+    sab_set_faces(&c, &b);
+    int32_t cand[1] = {0};
+    sab_terms t;
+    assert_int_equal(sab_compute(&c, x0, cand, 1, &t), 1);
+    /* behind x = 0 only below y = 0.005: less than the full half plane, more than nothing */
+    double full = c.pg[(int)(0.006 / c.dplane)];
+    assert_true(t.gamma < 0.9 * full);
+    assert_true(t.gamma > 0.3 * full);
+    sab_free(&c);
+    bnd_free(&b);
+}
+
+static void build_3d(bnd_set *b, int corner) {
+    bnd_init(b, 3);
+    double vel[3] = {0, 0, 0};
+    /* bed z = 0 as 2 x 2 quads split into triangles, plus (corner) walls x = 0 and y = 0 */
+    double L = 1;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) bnd_add_vertex(b, (i - 1) * L * (corner ? 0 : 1) + (corner ? i * L : 0),
+                                                    (j - 1) * L * (corner ? 0 : 1) + (corner ? j * L : 0), 0);
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            int32_t a = i * 3 + j, bb = (i + 1) * 3 + j, cc = (i + 1) * 3 + j + 1, d = i * 3 + j + 1;
+            int32_t t1[3] = {a, bb, cc}, t2[3] = {a, cc, d};
+            bnd_add_face(b, t1, 3, 0, vel, 0);
+            bnd_add_face(b, t2, 3, 0, vel, 0);
+        }
+    if (corner) {
+        int v0 = bnd_add_vertex(b, 0, 0, 0), v1 = bnd_add_vertex(b, 0, 2, 0);
+        int v2 = bnd_add_vertex(b, 0, 2, 2), v3 = bnd_add_vertex(b, 0, 0, 2);
+        int32_t q1[4] = {v0, v1, v2, v3};
+        bnd_add_face(b, q1, 4, 0, vel, 1);
+        int w1 = bnd_add_vertex(b, 2, 0, 0), w2 = bnd_add_vertex(b, 2, 0, 2);
+        int32_t q2[4] = {v0, w1, w2, v3};
+        bnd_add_face(b, q2, 4, 0, vel, 2);
+    }
+}
+
+static void run_3d(int corner, const double *x0) {
+    kern k;
+    kern_init(&k, 0, 3, 0.1);
+    sab_ctx c;
+    assert_int_equal(sab_init(&c, &k, 0), 0);
+    bnd_set b;
+    build_3d(&b, corner);
+    assert_int_equal(sab_set_faces(&c, &b), 0);
+    int32_t cand[16];
+    for (int i = 0; i < (int)b.nf; i++) cand[i] = i;
+    sab_terms t;
+    assert_int_equal(sab_compute(&c, x0, cand, (int)b.nf, &t), 1);
+    compare(&k, &t, x0, corner ? out_corner3 : out_below3);
+    sab_free(&c);
+    bnd_free(&b);
+}
+
+static void test_tiled_bed_3d(void **state) {
+    (void)state;
+    double x0[3] = {0.013, -0.021, 0.07};
+    run_3d(0, x0);
+    double x1[3] = {0.0, 0.0, 0.03}; /* right above the shared vertex of 6 triangles */
+    run_3d(0, x1);
+}
+
+static void test_corner_3d(void **state) {
+    (void)state;
+    double x0[3] = {0.05, 0.05, 0.05};
+    run_3d(1, x0);
+    double x1[3] = {0.12, 0.03, 0.08};
+    run_3d(1, x1);
+}
+
+static void test_segment_crossing(void **state) {
+    (void)state;
+    kern k;
+    kern_init(&k, 0, 2, 0.01);
+    sab_ctx c;
+    sab_init(&c, &k, 0);
+    double pts[] = {-1, 0, 1, 0};
+    bnd_set b;
+    build_2d_walls(&b, pts, 2);
+    sab_set_faces(&c, &b);
+    double a[3] = {0, 0.001, 0}, bb[3] = {0, -0.001, 0}, frac;
+    assert_int_equal(sab_segment_crosses(&c, 0, a, bb, &frac), 1);
+    assert_true(fabs(frac - 0.5) < 1e-12);
+    double e[3] = {0, 0.002, 0};
+    assert_int_equal(sab_segment_crosses(&c, 0, a, e, &frac), 0);
+    sab_free(&c);
+    bnd_free(&b);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_gamma_half_on_wall), cmocka_unit_test(test_plane_2d),
+        cmocka_unit_test(test_tiled_bed_2d),       cmocka_unit_test(test_corner_2d),
+        cmocka_unit_test(test_open_wall_top_2d),   cmocka_unit_test(test_tiled_bed_3d),
+        cmocka_unit_test(test_corner_3d),          cmocka_unit_test(test_segment_crossing),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
