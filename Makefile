@@ -37,7 +37,7 @@ bin/spate-%: $$(addprefix build/,$$(subst .c,.o,$$(wildcard stages/$$*/*.c))) bu
 	@mkdir -p bin
 	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
-build/tests/%: tests/unit/%.c build/libspate.a | build/.deps
+build/tests/%: tests/unit/%.c build/libspate.a $(wildcard stages/*/*.c stages/*/*.h) | build/.deps
 	@mkdir -p build/tests
 	$(CC) $(CFLAGS) -o $@ $< build/libspate.a $(LDLIBS) -lcmocka
 

@@ -48,7 +48,7 @@ enum gkey {
     G_DIM, G_DX, G_HOVERDX, G_PERX, G_PERY, G_PERZ, G_BOX,
     G_RHO0, G_NU, G_C0, G_EOS, G_GRAVITY, G_BODY,
     G_KERNEL, G_INTEGRATOR, G_CFL, G_CV, G_ALPHA, G_THETAP, G_THETAU, G_DELTA, G_RHOMIN,
-    G_RHOMAX, G_DTMIN,
+    G_RHOMAX, G_DTMIN, G_BREFRESH, G_BRAYS,
     G_TEND, G_OUT, G_CKPT,
     G_N
 };
@@ -80,6 +80,8 @@ static const struct {
     [G_RHOMIN] = {SEC_NUMERICS, "rho_min"},
     [G_RHOMAX] = {SEC_NUMERICS, "rho_max"},
     [G_DTMIN] = {SEC_NUMERICS, "dt_min"},
+    [G_BREFRESH] = {SEC_NUMERICS, "boundary_refresh"},
+    [G_BRAYS] = {SEC_NUMERICS, "boundary_rays"},
     [G_TEND] = {SEC_RUN, "t_end"},
     [G_OUT] = {SEC_RUN, "output_interval"},
     [G_CKPT] = {SEC_RUN, "checkpoint_interval"},
@@ -105,6 +107,7 @@ typedef struct {
     int lineno;
     int cont;               /* the current line continues the previous key's value */
     int keys_since_header;  /* a key was handled since the last section header (inih's prev_name) */
+    int read_errno;         /* getline failed with this (0 = end of file) */
     /* current section */
     int sec, idx, secline;
     char secname[300];
@@ -526,6 +529,20 @@ static int global_key(ctx *x, int line, const char *name, const char *value, int
         if (get_num(x, line, name, value, &v) < 0 || need_gt(x, line, name, v, 1) < 0) return -1;
         c->rho_max = v;
         return 0;
+    case G_BREFRESH:
+        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 0, 1, 0) < 0)
+            return -1;
+        c->boundary_refresh = v;
+        return 0;
+    case G_BRAYS:
+        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 0, 4096, 0) < 0)
+            return -1;
+        if (v != (int)v) {
+            fail(x, line, "[numerics] %s: must be an integer, got %s", name, value);
+            return -1;
+        }
+        c->boundary_rays = (int)v;
+        return 0;
     case G_DTMIN:
     case G_TEND:
     case G_OUT:
@@ -660,8 +677,12 @@ static int looks_like_key(const char *s) {
 static char *reader(char *str, int num, void *stream) {
     ctx *x = stream;
     if (x->err) return NULL;
+    errno = 0;
     ssize_t len = getline(&x->buf, &x->bufcap, x->f);
-    if (len < 0) return NULL;
+    if (len < 0) {
+        if (ferror(x->f)) x->read_errno = errno ? errno : EIO;
+        return NULL;
+    }
     x->lineno++;
     int line = x->lineno;
     char *s = x->buf;
@@ -675,10 +696,20 @@ static char *reader(char *str, int num, void *stream) {
     x->cont = 0;
     if (*t == 0 || *t == ';' || *t == '#') {
         /* blank or comment */
-    } else if (indented && x->keys_since_header) {
-        if (looks_like_key(t)) out = t; /* an indented key, not a continuation */
-        else x->cont = 1;
-    } else if (*t == '[') {
+    } else if (indented && x->keys_since_header && *t != '[' && !looks_like_key(t)) {
+        x->cont = 1; /* inih passes it to the handler as more of the previous key's value */
+        /* inih keeps inline comments on continuation lines: cut them here (';' after a blank) */
+        for (char *p = t + 1; *p; p++)
+            if (*p == ';' && (p[-1] == ' ' || p[-1] == '\t')) {
+                p[0] = '\n';
+                p[1] = 0;
+                len = p + 1 - s;
+                break;
+            }
+    } else if (*t != '[') {
+        out = t; /* a key: de-indented, so that inih does not read it as a continuation */
+    } else {
+        out = t;
         char *q = strchr(t, ']');
         if (q) { /* without ']' inih reports the line as malformed */
             char *r = q + 1;
@@ -917,7 +948,6 @@ int case_load(const char *path, case_t *c) {
         return -1;
     }
     int ret = ini_parse_stream(reader, x, handler, x);
-    int read_error = ferror(x->f);
     fclose(x->f);
     free(x->buf);
     int rc = 0;
@@ -937,8 +967,8 @@ int case_load(const char *path, case_t *c) {
     } else if (x->err) {
         log_error("%s", x->msg);
         rc = -1;
-    } else if (read_error) {
-        log_error("%s: read error", path);
+    } else if (x->read_errno) {
+        log_error("%s: cannot read case file: %s", path, strerror(x->read_errno));
         rc = -1;
     } else if (ret != 0) {
         log_error("%s: cannot parse (inih returned %d)", path, ret);

@@ -77,6 +77,8 @@ typedef struct {
     double delta;                 /* delta-SPH density diffusion (Fourtakas), default 0 (off) */
     double rho_min, rho_max;      /* instability band as fractions of rho0, default 0.8 / 1.2 */
     double dt_min;                /* dt floor (s), default 1e-9 */
+    double boundary_refresh;      /* reuse ray-swept SA terms until a move of this * dx; default 0 */
+    int boundary_rays;            /* rays of the SA sweep: 2D count, 3D Gauss nodes; 0 = default */
     /* [run] */
     double t_end;                 /* simulated end time (s) (required, > 0) */
     double output_interval;       /* snapshot interval (s), default t_end / 20 */

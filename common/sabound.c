@@ -202,6 +202,14 @@ int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
         if (!(*p[j] = calloc(c->nplane + 1, sizeof(double)))) return -1;
     if (sab_build_rays(c, nray_hint)) return -1;
     sab_build_radial(c);
+    if (!(c->g5 = malloc(5 * (c->ntab + 1) * sizeof(double)))) return -1;
+    for (int i = 0; i <= c->ntab; i++) {
+        c->g5[5 * i] = c->gw[i];
+        c->g5[5 * i + 1] = c->gd[i];
+        c->g5[5 * i + 2] = c->gm[i];
+        c->g5[5 * i + 3] = c->gl[i];
+        c->g5[5 * i + 4] = c->gp[i];
+    }
     sab_build_planes(c);
     return 0;
 }
@@ -214,6 +222,7 @@ void sab_free(sab_ctx *c) {
     free(c->gm);
     free(c->gl);
     free(c->gp);
+    free(c->g5);
     free(c->pg);
     free(c->pf);
     free(c->pma);
@@ -352,27 +361,15 @@ double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n
     return d;
 }
 
-/* Ray x0 + t e, 0 < t < tmax, against face f: returns t or -1. */
-static double sab_ray_face(const sab_ctx *c, size_t f, const double *x0, const double *e,
-                           double tmax) {
+/* Is the point p of face f's plane inside the face? (2D: within the segment, half-open) */
+static inline int sab_in_face(const sab_ctx *c, size_t f, const double *p) {
     const double *v = c->fv + 12 * f;
     if (c->dim == 2) {
         double sx = v[3] - v[0], sy = v[4] - v[1];
-        double den = e[0] * sy - e[1] * sx;
-        if (fabs(den) < 1e-300) return -1;
-        double ax = v[0] - x0[0], ay = v[1] - x0[1];
-        double t = (ax * sy - ay * sx) / den;
-        double u = (ax * e[1] - ay * e[0]) / den;
-        if (t <= 0 || t >= tmax || u < 0 || u >= 1) return -1;
-        return t;
+        double u = ((p[0] - v[0]) * sx + (p[1] - v[1]) * sy) / (sx * sx + sy * sy);
+        return u >= 0 && u < 1;
     }
     const double *n = c->fn + 3 * f;
-    double den = sab_dot(n, e);
-    if (fabs(den) < 1e-300) return -1;
-    double t = ((v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2]) / den;
-    if (t <= 0 || t >= tmax) return -1;
-    double p[3] = {x0[0] + t * e[0], x0[1] + t * e[1], x0[2] + t * e[2]};
-    /* convex polygon: p inside when the edge cross products all point the same way along n */
     int nv = c->fnv[f], pos = 0, neg = 0;
     for (int j = 0; j < nv; j++) {
         const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
@@ -383,7 +380,19 @@ static double sab_ray_face(const sab_ctx *c, size_t f, const double *x0, const d
         if (s > 0) pos++;
         else if (s < 0) neg++;
     }
-    return (pos && neg) ? -1 : t;
+    return !(pos && neg);
+}
+
+/* Ray x0 + t e, 0 < t < tmax, against face f: returns t or -1. */
+static double sab_ray_face(const sab_ctx *c, size_t f, const double *x0, const double *e,
+                           double tmax) {
+    const double *v = c->fv + 12 * f, *n = c->fn + 3 * f;
+    double den = sab_dot(n, e);
+    if (fabs(den) < 1e-300) return -1;
+    double t = ((v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2]) / den;
+    if (!(t > 0 && t < tmax)) return -1;
+    double p[3] = {x0[0] + t * e[0], x0[1] + t * e[1], x0[2] + t * e[2]};
+    return sab_in_face(c, f, p) ? t : -1;
 }
 
 int sab_segment_crosses(const sab_ctx *c, size_t f, const double a[3], const double b[3],
@@ -431,14 +440,30 @@ static void sab_terms_from_plane(const sab_ctx *c, double d, const double *n, co
     }
 }
 
+/* the five radial primitives at t, from the interleaved table */
+static inline void sab_lookup5(const sab_ctx *c, double t, double out[5]) {
+    double u = t / c->dtab;
+    if (u >= c->ntab) {
+        for (int j = 0; j < 5; j++) out[j] = 0;
+        return;
+    }
+    if (u < 0) u = 0;
+    int i = (int)u;
+    double f = u - i;
+    const double *a = c->g5 + 5 * i, *b = a + 5;
+    for (int j = 0; j < 5; j++) out[j] = a[j] + f * (b[j] - a[j]);
+}
+
 /* adds the outside interval [a, b) of ray (e, w) leaving the fluid through face f */
 static void sab_add_interval(const sab_ctx *c, const double *e, double w, double a, double b,
                              size_t f, sab_terms *t) {
-    double gw = sab_lookup(c->gw, c->dtab, c->ntab, a) - sab_lookup(c->gw, c->dtab, c->ntab, b);
-    double gd = sab_lookup(c->gd, c->dtab, c->ntab, a) - sab_lookup(c->gd, c->dtab, c->ntab, b);
-    double gm = sab_lookup(c->gm, c->dtab, c->ntab, a) - sab_lookup(c->gm, c->dtab, c->ntab, b);
-    double gl = sab_lookup(c->gl, c->dtab, c->ntab, a) - sab_lookup(c->gl, c->dtab, c->ntab, b);
-    double gp = sab_lookup(c->gp, c->dtab, c->ntab, a) - sab_lookup(c->gp, c->dtab, c->ntab, b);
+    double ga[5], gb[5];
+    sab_lookup5(c, a, ga);
+    if (b < c->k.R) {
+        sab_lookup5(c, b, gb);
+        for (int j = 0; j < 5; j++) ga[j] -= gb[j];
+    }
+    double gw = ga[0], gd = ga[1], gm = ga[2], gl = ga[3], gp = ga[4];
     const double *nf = c->fn + 3 * f, *uw = c->fvel + 3 * f;
     double sg = sab_dot(nf, e) < 0 ? 1 : -1, n[3] = {sg * nf[0], sg * nf[1], sg * nf[2]};
     double gk[3] = {w * gd * e[0], w * gd * e[1], w * gd * e[2]};
@@ -465,13 +490,30 @@ static void sab_add_interval(const sab_ctx *c, const double *e, double w, double
 static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, int nnear,
                       sab_terms *t) {
     double R = c->k.R;
+    /* per near face: signed distance of its plane along its normal, and whether the face
+     * covers its whole chord of the support (then no inside test is needed) */
+    double sd[256];
+    uint8_t full[256];
+    for (int j = 0; j < nnear; j++) {
+        const double *v = c->fv + 12 * near[j], *n = c->fn + 3 * near[j];
+        sd[j] = (v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2];
+        double chord2 = R * R - sd[j] * sd[j];
+        double m = sab_foot_margin(c, near[j], x0);
+        full[j] = m > 0 && m * m >= chord2;
+    }
     for (int r = 0; r < c->nray; r++) {
         const double *e = c->dir + 3 * r;
         double ts[SAB_MAX_CROSS];
         int fs[SAB_MAX_CROSS], nc = 0;
         for (int j = 0; j < nnear && nc < SAB_MAX_CROSS; j++) {
-            double tc = sab_ray_face(c, near[j], x0, e, R);
-            if (tc < 0) continue;
+            const double *n = c->fn + 3 * near[j];
+            double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
+            double tc = sd[j] / den;
+            if (!(tc > 0 && tc < R)) continue;
+            if (!full[j]) {
+                double p[3] = {x0[0] + tc * e[0], x0[1] + tc * e[1], x0[2] + tc * e[2]};
+                if (!sab_in_face(c, near[j], p)) continue;
+            }
             int k = nc++;
             while (k > 0 && ts[k - 1] > tc) { /* insertion sort by distance */
                 ts[k] = ts[k - 1];
@@ -531,9 +573,9 @@ int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int n
         double sd = fabs((x0[0] - v[0]) * nf[0] + (x0[1] - v[1]) * nf[1] + (x0[2] - v[2]) * nf[2]);
         if (fabs(sd - d) < 1e-12 * R && sab_foot_margin(c, f, x0) >= chord) {
             sab_terms_from_plane(c, d, t->nmin, c->fvel + 3 * f, c->fslip[f], t);
-            return 1;
+            return SAB_PLANE;
         }
     }
     sab_sweep(c, x0, near, nnear, t);
-    return 1;
+    return SAB_SWEEP;
 }

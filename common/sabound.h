@@ -52,6 +52,7 @@ typedef struct {
     int ntab;               /* samples of the radial primitives on [0, R] */
     double dtab;
     double *gw, *gd, *gm, *gl, *gp; /* int_t^R of W, W', W' s, W'/s, W s  (times s^(d-1)) */
+    double *g5;             /* the same five interleaved, (ntab + 1) x 5 */
     int nplane;             /* samples of the plane tables on [0, R] */
     double dplane;
     double *pg, *pf, *pma, *pmb, *pl, *ppm; /* plane: gamma, F, n.mg.n, t.mg.t, lambda, n.pm */
@@ -75,8 +76,11 @@ int sab_set_faces(sab_ctx *c, const bnd_set *b);
 /* Distance from x to face f and the closest point's unit normal oriented towards x. */
 double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n_out[3]);
 
+enum { SAB_NONE = 0, SAB_PLANE = 1, SAB_SWEEP = 2 };
+
 /* Computes the terms for a particle at x0 seeing the candidate faces cand[0..ncand).
- * Returns 1 if some face is within R (terms filled), 0 otherwise (terms zeroed). */
+ * Returns SAB_NONE (no face within R, terms zeroed), SAB_PLANE (one face covering the chord:
+ * plane tables, cheap) or SAB_SWEEP (ray sweep: worth caching while the particle moves little). */
 int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                 sab_terms *t);
 

@@ -26,6 +26,11 @@ static void usage(FILE *f) {
             "exit status: 0 written, 1 error, 2 bad usage\n");
 }
 
+static void short_usage(void) {
+    fprintf(stderr, "usage: spate-particles [--particles FILE] [--boundary FILE] [--quiet] CASE.ini\n"
+                    "try 'spate-particles --help'\n");
+}
+
 int main(int argc, char **argv) {
     log_init("particles");
     const char *ppath = "particles.h5", *bpath = "boundary.h5";
@@ -46,18 +51,19 @@ int main(int argc, char **argv) {
         case 'h': usage(stdout); return 0;
         case ':':
             fprintf(stderr, "spate-particles: option '%s' needs a value\n", argv[optind - 1]);
-            usage(stderr);
+            short_usage();
             return 2;
         default:
-            fprintf(stderr, "spate-particles: unknown option '%s'\n", argv[optind - 1]);
-            usage(stderr);
+            if (optopt) fprintf(stderr, "spate-particles: unknown option '-%c'\n", optopt);
+            else fprintf(stderr, "spate-particles: unknown option '%s'\n", argv[optind - 1]);
+            short_usage();
             return 2;
         }
     }
     if (argc - optind != 1) {
         fprintf(stderr, "spate-particles: %s\n",
                 argc - optind == 0 ? "no case file given" : "more than one case file given");
-        usage(stderr);
+        short_usage();
         return 2;
     }
     if (!*ppath || !*bpath) {

@@ -24,7 +24,7 @@ double sol_eos_rho(const solver *s, double p) {
     return s->rho0 + p / (s->c0 * s->c0);
 }
 
-/* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)) */
+/* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times */
 double sol_dt(const solver *s) {
     double vmax2 = 0;
     size_t n = s->ps.n;
@@ -36,6 +36,10 @@ double sol_dt(const solver *s) {
     }
     double dt = s->cs.cfl * 2 * s->h / (s->c0 + sqrt(vmax2));
     if (s->nu > 0) dt = fmin(dt, s->cs.cv * 2 * s->h * s->h / s->nu);
+    /* land exactly on the next output time or the end; never shorten a step below half */
+    double next = fmin(s->next_out, s->cs.t_end), rem = next - s->t;
+    if (rem > 0 && rem < dt) dt = rem;
+    else if (rem > 0 && rem < 2 * dt) dt = 0.5 * rem;
     return dt;
 }
 

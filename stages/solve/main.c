@@ -72,7 +72,7 @@ int main(int argc, char **argv) {
     s.case_path = argv[optind];
     if (!s.threads) s.threads = omp_get_max_threads();
     int rc = sol_setup(&s);
-    if (!rc && restart) rc = out_restart(&s);
+    if (!rc) rc = restart ? out_restart(&s) : out_clean_run(&s);
     if (!rc) rc = sol_run(&s);
     sol_free(&s);
     return rc ? 1 : 0;

@@ -1,6 +1,7 @@
 /* Solver outputs: snapshots (run/snap_NNNNN.h5, kind "snapshot"), the ParaView index
  * run/particles.xdmf, and the checkpoint run/checkpoint.h5 (kind "checkpoint") that
  * --restart resumes from. Every file is written atomically (tmp + rename). */
+#include <dirent.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -170,4 +171,29 @@ int out_restart(solver *s) {
     free(d);
     log_info("restarting from %s at t = %.6g s, step %ld", path, s->t, s->step);
     return 0;
+}
+
+/* A fresh run owns its run directory's products: snapshots, index and checkpoint of an earlier
+ * run are removed first, so that no stale snapshot outlives the new run's. */
+int out_clean_run(solver *s) {
+    DIR *d = opendir(s->run_dir);
+    if (!d) return 0;
+    struct dirent *e;
+    char path[1400];
+    int rc = 0;
+    while ((e = readdir(d))) {
+        const char *n = e->d_name;
+        size_t l = strlen(n);
+        int snap = strncmp(n, "snap_", 5) == 0 && l > 3 && strcmp(n + l - 3, ".h5") == 0;
+        if (!snap && strcmp(n, "particles.xdmf") && strcmp(n, "checkpoint.h5") &&
+            strcmp(n, "summary.txt"))
+            continue;
+        snprintf(path, sizeof path, "%s/%s", s->run_dir, n);
+        if (remove(path)) {
+            log_error("%s: cannot remove the earlier run's output: %s", path, strerror(errno));
+            rc = -1;
+        }
+    }
+    closedir(d);
+    return rc;
 }

@@ -77,13 +77,14 @@ int sol_setup(solver *s) {
         s->fb[a] = a < s->dim ? c->body_force[a] : 0;
     }
     kern_init(&s->k, c->kernel == CASE_KERNEL_WENDLAND ? KERN_WENDLAND : KERN_CUBIC, s->dim, s->h);
-    if (sab_init(&s->sab, &s->k, 0) || sab_set_faces(&s->sab, &s->bnd)) {
+    if (sab_init(&s->sab, &s->k, c->boundary_rays) || sab_set_faces(&s->sab, &s->bnd)) {
         log_error("%s: cannot set up the boundary integrals", s->bnd_path);
         return -1;
     }
     if (grid_setup(s)) return -1;
     grid_bin_faces(s);
-    if (sol_alloc_arrays(s)) {
+    s->refresh = c->boundary_refresh;
+    if (sol_alloc_arrays(s) || bterms_alloc(s)) {
         log_error("out of memory for %zu particles", s->ps.n);
         return -1;
     }
@@ -114,6 +115,8 @@ void sol_free(solver *s) {
     free(s->gam);
     free(s->bi);
     free(s->bt);
+    free(s->bcx);
+    free(s->bcv);
     free(s->rho0v);
     free(s->drho0);
     free(s->tmp);
@@ -165,8 +168,8 @@ int sol_check(solver *s) {
 static void sol_summary(solver *s, double wall) {
     double rate = wall > 0 ? s->pstep_total / wall : 0, prate = wall > 0 ? s->pairs_total / wall : 0;
     log_info("done: %ld steps, %zu particles, t = %.6g s, wall %.3f s, %.4g particle-steps/s, "
-             "%.4g pair interactions/s, %ld wall reflections",
-             s->step, s->ps.n, s->t, wall, rate, prate, s->reflections);
+             "%.4g pair interactions/s, %ld boundary sweeps, %ld wall reflections",
+             s->step, s->ps.n, s->t, wall, rate, prate, s->sweeps, s->reflections);
     char path[1100];
     snprintf(path, sizeof path, "%s/summary.txt", s->run_dir);
     FILE *f = fopen(path, "w");

@@ -53,9 +53,12 @@ typedef struct {
     double *drho;             /* density rate */
     double *sp, *gam;         /* pressure smoothing sum, Shepard sum (with boundary) */
     double *su[3];            /* velocity smoothing sum */
-    int32_t *bi;              /* index into bt, -1 when no face is within R */
-    sab_terms *bt;
-    size_t nbt, btcap;
+    int32_t *bi;              /* per particle: index into bt (its id), -1 when no face is within R */
+    sab_terms *bt;            /* boundary terms by particle id */
+    double *bcx;              /* by id: position where swept terms were computed */
+    uint8_t *bcv;             /* by id: bt holds swept terms still valid near bcx */
+    double refresh;           /* recompute swept terms after a move of refresh * dx */
+    long sweeps;              /* ray sweeps done (statistics) */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
@@ -92,6 +95,7 @@ void grid_bin_faces(solver *s);
 void grid_free(sol_grid *g);
 
 /* boundary terms for every particle near a face (bterms.c) */
+int bterms_alloc(solver *s);
 int bterms_update(solver *s);
 
 /* interact.c: pair loop over all particles with the given pass flags */
@@ -105,6 +109,7 @@ int out_snapshot(solver *s);
 int out_checkpoint(solver *s);
 int out_restart(solver *s);
 int out_write_xdmf(solver *s);
+int out_clean_run(solver *s);
 
 /* equation of state (eq. 2.8 or Tait) */
 double sol_eos_p(const solver *s, double rho);

@@ -451,6 +451,14 @@ static void test_continuation_and_long_lines(void **state) {
     /* a continuation of a non-list key is an error */
     expect_error(BASE2 "[fluid]\ngravity = 0\n  -9.81\n", 8,
                  "[fluid] gravity: indented line continues the value of 'gravity'");
+    /* comments on continuation lines; indented keys and section headers after keys */
+    int rc0 = load_text(BASE2 "[wall:t]\npolyline = 0 2 0 0 ; left\n   4 0 ; floor\n   4 2\n"
+                              "  slip = no\n  [block:b]\n  box = 0 0 1 1\n");
+    if (rc0) fail_msg("%s", errbuf);
+    assert_int_equal(cs.walls[0].ncoords, 8);
+    assert_int_equal(cs.walls[0].slip, CASE_SLIP_NO);
+    assert_int_equal(cs.nblocks, 1);
+    assert_int_equal(cs.blocks[0].line, 11);
     /* a polyline over many continuation lines */
     char text[8192];
     int n = snprintf(text, sizeof text, BASE2 "[wall:bed]\npolyline = 0 0\n");
@@ -486,6 +494,15 @@ static void test_sound_speed(void **state) {
                                "velocity = 3 4\n"),
                      0);
     assert_near(case_sound_speed(&cs), 50, 1e-12);
+
+    /* faster than free fall: 10 max|v| keeps the Mach number near 0.1 */
+    assert_int_equal(load_text(BASE2 "[block:b]\nbox = 0 0 1 0.1\nvelocity = 6 8\n"), 0);
+    assert_near(case_sound_speed(&cs), 100, 1e-12);
+    /* a moving lid without gravity (lid-driven cavity) */
+    assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[wall:lid]\npolyline = 0 1 1 1\n"
+                               "velocity = 2 0\n[block:b]\nbox = 0 0 1 1\n"),
+                     0);
+    assert_near(case_sound_speed(&cs), 20, 1e-12);
 
     /* no gravity, no flow: -1 with a message */
     assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n"), 0);

@@ -92,7 +92,7 @@ static void run_2d(int ktype, const double *pts, int npts, outside_fn out, const
     int32_t cand[16];
     for (int i = 0; i < (int)b.nf; i++) cand[i] = i;
     sab_terms t, tr;
-    assert_int_equal(sab_compute(&c, x0, cand, (int)b.nf, &t), 1);
+    assert_true(sab_compute(&c, x0, cand, (int)b.nf, &t) != SAB_NONE);
     compare(&k, &t, x0, out);
     assert_int_equal(sab_compute_rays(&c, x0, cand, (int)b.nf, &tr), 1);
     compare(&k, &tr, x0, out);
@@ -159,7 +159,7 @@ static void test_open_wall_top_2d(void **state) {
     sab_set_faces(&c, &b);
     int32_t cand[1] = {0};
     sab_terms t;
-    assert_int_equal(sab_compute(&c, x0, cand, 1, &t), 1);
+    assert_true(sab_compute(&c, x0, cand, 1, &t) != SAB_NONE);
     /* behind x = 0 only below y = 0.005: less than the full half plane, more than nothing */
     double full = c.pg[(int)(0.006 / c.dplane)];
     assert_true(t.gamma < 0.9 * full);
@@ -205,7 +205,7 @@ static void run_3d(int corner, const double *x0) {
     int32_t cand[16];
     for (int i = 0; i < (int)b.nf; i++) cand[i] = i;
     sab_terms t;
-    assert_int_equal(sab_compute(&c, x0, cand, (int)b.nf, &t), 1);
+    assert_true(sab_compute(&c, x0, cand, (int)b.nf, &t) != SAB_NONE);
     compare(&k, &t, x0, corner ? out_corner3 : out_below3);
     sab_free(&c);
     bnd_free(&b);

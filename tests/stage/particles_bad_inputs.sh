@@ -1,0 +1,151 @@
+#!/bin/bash
+# Black-box test of spate-particles on good and bad inputs. Run from the repository root:
+#   tests/stage/particles_bad_inputs.sh
+# Every bad input must exit non-zero, print an error naming the case file (and line/key where
+# there is one), and leave existing particles.h5/boundary.h5 byte-identical.
+# Exits 0 only if every check passes; prints each failed check.
+set -u
+
+BIN=${SPATE_PARTICLES:-./bin/spate-particles}
+if [ ! -x "$BIN" ]; then
+    echo "particles_bad_inputs: $BIN not found; run make first" >&2
+    exit 1
+fi
+BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
+
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+checks=0
+
+fail() {
+    echo "FAIL: $*"
+    fails=$((fails + 1))
+}
+
+write_good() {
+    cat >"$1" <<'EOF'
+; 2D dam break, small
+[domain]
+dim = 2
+dx = 0.1
+
+[fluid]
+c0 = auto
+
+[run]
+t_end = 1
+
+[wall:tank]
+box = 0 0 4 2
+
+[block:column]
+box = 0 0 1 1
+EOF
+}
+
+# --help
+checks=$((checks + 1))
+out=$("$BIN" --help 2>&1)
+rc=$?
+[ $rc -eq 0 ] || fail "--help exited $rc"
+for opt in --particles --boundary --quiet --help; do
+    case $out in *"$opt"*) ;; *) fail "--help does not mention $opt" ;; esac
+done
+
+# bad usage exits 2
+checks=$((checks + 1))
+"$BIN" >/dev/null 2>&1
+rc=$?
+[ $rc -eq 2 ] || fail "no case file: exit $rc, expected 2"
+"$BIN" --no-such-option x.ini >/dev/null 2>&1
+rc=$?
+[ $rc -eq 2 ] || fail "unknown option: exit $rc, expected 2"
+
+# a good case writes both files
+checks=$((checks + 1))
+write_good "$T/good.ini"
+(cd "$T" && "$BIN" good.ini >"$T/out" 2>&1)
+rc=$?
+[ $rc -eq 0 ] || fail "good case exited $rc: $(cat "$T/out")"
+[ -s "$T/particles.h5" ] || fail "good case did not write particles.h5"
+[ -s "$T/boundary.h5" ] || fail "good case did not write boundary.h5"
+grep -q "100 particles" "$T/out" || fail "summary does not say '100 particles': $(cat "$T/out")"
+ls "$T"/*.tmp >/dev/null 2>&1 && fail "good case left tmp files: $(ls "$T"/*.tmp)"
+if command -v h5dump >/dev/null 2>&1; then
+    h5dump -a /spate_kind "$T/particles.h5" 2>/dev/null | grep -q '"particles"' ||
+        fail "particles.h5 has no spate_kind \"particles\""
+    h5dump -a /spate_kind "$T/boundary.h5" 2>/dev/null | grep -q '"boundary"' ||
+        fail "boundary.h5 has no spate_kind \"boundary\""
+fi
+# --quiet prints nothing on success; --particles/--boundary pick the names
+(cd "$T" && "$BIN" --quiet --particles p2.h5 --boundary b2.h5 good.ini >"$T/out" 2>&1)
+rc=$?
+[ $rc -eq 0 ] || fail "--quiet run exited $rc"
+[ -s "$T/out" ] && fail "--quiet printed: $(cat "$T/out")"
+[ -s "$T/p2.h5" ] && [ -s "$T/b2.h5" ] || fail "--particles/--boundary files not written"
+
+cp "$T/particles.h5" "$T/particles.ref"
+cp "$T/boundary.h5" "$T/boundary.ref"
+
+# bad_case NAME EXPECT...: runs the stage in $T on case file NAME; every EXPECT must appear in
+# the error output
+bad_case() {
+    local name=$1
+    shift
+    checks=$((checks + 1))
+    (cd "$T" && "$BIN" "$name" >"$T/out" 2>&1)
+    local rc=$?
+    [ $rc -ne 0 ] || fail "$name: exited 0"
+    [ $rc -eq 1 ] || fail "$name: exited $rc, expected 1"
+    grep -q "error" "$T/out" || fail "$name: no error message: $(cat "$T/out")"
+    for want in "$@"; do
+        grep -qF -- "$want" "$T/out" || fail "$name: message lacks '$want': $(cat "$T/out")"
+    done
+    cmp -s "$T/particles.h5" "$T/particles.ref" || fail "$name: particles.h5 changed"
+    cmp -s "$T/boundary.h5" "$T/boundary.ref" || fail "$name: boundary.h5 changed"
+    ls "$T"/*.tmp >/dev/null 2>&1 && fail "$name: left tmp files: $(ls "$T"/*.tmp)"
+}
+
+# malformed line
+write_good "$T/malformed.ini"
+sed -i 's/^dx = 0.1$/dx 0.1/' "$T/malformed.ini"
+bad_case malformed.ini "malformed.ini:4:" "malformed line"
+
+# unknown key
+write_good "$T/unknown.ini"
+sed -i 's/^c0 = auto$/c00 = auto/' "$T/unknown.ini"
+bad_case unknown.ini "unknown.ini:7:" "unknown key 'c00' in [fluid]"
+
+# out of range
+write_good "$T/range.ini"
+sed -i 's/^dx = 0.1$/dx = -0.1/' "$T/range.ini"
+bad_case range.ini "range.ini:4:" "[domain] dx: must be > 0, got -0.1"
+
+# missing case file
+bad_case missing.ini "missing.ini" "cannot open"
+
+# block outside the tank
+write_good "$T/outside.ini"
+sed -i 's/^box = 0 0 1 1$/box = 3.5 0 4.5 1/' "$T/outside.ini"
+bad_case outside.ini "outside.ini:15:" "[block:column]" "outside the tank"
+
+# a wall through the block
+write_good "$T/through.ini"
+printf '\n[wall:baffle]\npolyline = 0.5 0.2 0.5 3\n' >>"$T/through.ini"
+bad_case through.ini "through.ini:15:" "[wall:baffle]" "cuts through"
+
+# unwritable output: nothing changes
+checks=$((checks + 1))
+(cd "$T" && "$BIN" --boundary nodir/boundary.h5 good.ini >"$T/out" 2>&1)
+rc=$?
+[ $rc -eq 1 ] || fail "unwritable boundary: exit $rc, expected 1"
+cmp -s "$T/particles.h5" "$T/particles.ref" || fail "unwritable boundary: particles.h5 changed"
+ls "$T"/*.tmp >/dev/null 2>&1 && fail "unwritable boundary: left tmp files"
+
+if [ $fails -eq 0 ]; then
+    echo "particles_bad_inputs: $checks checks passed"
+    exit 0
+fi
+echo "particles_bad_inputs: $fails failure(s)"
+exit 1
