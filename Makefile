@@ -5,7 +5,7 @@
 CC      ?= gcc
 PKGS    := hdf5-serial inih
 CFLAGS  ?= -O2 -g
-CFLAGS  += -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -fopenmp -Icommon \
+CFLAGS  += -fno-math-errno -fno-trapping-math -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -fopenmp -Icommon \
            $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 LDLIBS  += $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
 LDFLAGS += -fopenmp
@@ -41,7 +41,12 @@ build/tests/%: tests/unit/%.c build/libspate.a $(wildcard stages/*/*.c stages/*/
 	@mkdir -p build/tests
 	$(CC) $(CFLAGS) -o $@ $< build/libspate.a $(LDLIBS) -lcmocka
 
-test: all $(UNIT_BINS)
+# measurement tool of the physics tests (tests/physics/*.sh); not named test_* so run.sh skips it
+build/tests/analyze: tests/physics/analyze.c build/libspate.a | build/.deps
+	@mkdir -p build/tests
+	$(CC) $(CFLAGS) -o $@ $< build/libspate.a $(LDLIBS)
+
+test: all $(UNIT_BINS) build/tests/analyze
 	@tests/run.sh
 
 demo: all

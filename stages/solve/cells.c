@@ -54,6 +54,7 @@ int grid_setup(solver *s) {
     g->ncell = 1;
     for (int a = 0; a < 3; a++) {
         g->periodic[a] = a < s->dim && s->cs.periodic[a];
+        if (g->periodic[a]) g->any_periodic = 1;
         if (a >= s->dim) {
             g->n[a] = 1;
             g->cs[a] = 1;

@@ -123,7 +123,9 @@ static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
 
 static int integ_leapfrog(solver *s) {
     size_t n = s->ps.n;
-    s->pairs_total += interact(s, SOL_MOMENTUM);
+    double np = interact(s, SOL_FIND | SOL_MOMENTUM);
+    if (np < 0) return -1;
+    s->pairs_total += np;
     double dt = sol_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
@@ -132,7 +134,7 @@ static int integ_leapfrog(solver *s) {
         for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += kick * s->a[a][i];
     /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
-    interact(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    if (interact(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0)) < 0) return -1;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) s->ps.rho[i] += dt * s->drho[i];
     integ_pressure_and_smoothing(s, dt, sm);
@@ -144,7 +146,9 @@ static int integ_leapfrog(solver *s) {
 static int integ_euler(solver *s) {
     size_t n = s->ps.n;
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
-    s->pairs_total += interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    double np = interact(s, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    if (np < 0) return -1;
+    s->pairs_total += np;
     double dt = sol_dt(s);
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {
@@ -162,7 +166,9 @@ static int integ_euler(solver *s) {
 static int integ_heun(solver *s) {
     size_t n = s->ps.n;
     int dim = s->dim, sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
-    s->pairs_total += interact(s, SOL_MOMENTUM | SOL_CONTINUITY);
+    double np = interact(s, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY);
+    if (np < 0) return -1;
+    s->pairs_total += np;
     double dt = sol_dt(s);
     s->stage_live = 1;
     integ_copy(s->x0, s->ps.x, dim, n);
@@ -178,7 +184,9 @@ static int integ_heun(solver *s) {
     }
     integ_drift(s, (const double *const *)s->x0, (const double *const *)s->v0, dt);
     if (grid_sort(s) || bterms_update(s)) return -1;
-    s->pairs_total += interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    np = interact(s, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    if (np < 0) return -1;
+    s->pairs_total += np;
     /* corrector from the stage-1 state; x moves with the mean velocity */
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {

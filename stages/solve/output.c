@@ -117,11 +117,40 @@ int out_checkpoint(solver *s) {
              h5f_write_f64(w.file, "solver/scalars", d, 5) ||
              h5f_write_f64(w.file, "solver/snap_times", s->snap_times, s->snap_count) ||
              h5f_attr_set_i64(w.file, "solver/scalars", "flags", iv, 4);
+    if (!rc && s->refresh > 0) /* reused boundary terms are state too (raw bytes, by id) */
+        rc = h5f_write_u8(w.file, "solver/bt", (const uint8_t *)s->bt, s->ps.n * sizeof(sab_terms)) ||
+             h5f_write_f64(w.file, "solver/bcx", s->bcx, 3 * s->ps.n) ||
+             h5f_write_u8(w.file, "solver/bcv", s->bcv, s->ps.n);
     if (rc) {
         h5f_abort(&w);
         return -1;
     }
     return h5f_commit(&w);
+}
+
+static int out_restart_bterms(solver *s, const char *path) {
+    hid_t f = h5f_open(path, "checkpoint", OUT_CHECKPOINT_VERSION);
+    if (f < 0) return -1;
+    uint8_t *bt = NULL, *bcv = NULL;
+    double *bcx = NULL;
+    size_t nbt = 0, nbcv = 0, nbcx = 0;
+    int rc = h5f_read_u8(f, "solver/bt", &bt, &nbt) || h5f_read_u8(f, "solver/bcv", &bcv, &nbcv) ||
+             h5f_read_f64(f, "solver/bcx", &bcx, &nbcx);
+    h5f_close(f);
+    size_t n = s->ps.n;
+    if (!rc && (nbt != n * sizeof(sab_terms) || nbcv != n || nbcx != 3 * n)) {
+        log_error("%s: /solver/bt: boundary-term state of the wrong size", path);
+        rc = -1;
+    }
+    if (!rc) {
+        memcpy(s->bt, bt, nbt);
+        memcpy(s->bcv, bcv, n);
+        memcpy(s->bcx, bcx, 3 * n * sizeof(double));
+    }
+    free(bt);
+    free(bcv);
+    free(bcx);
+    return rc;
 }
 
 int out_restart(solver *s) {
@@ -169,6 +198,7 @@ int out_restart(solver *s) {
     free(s->snap_times);
     s->snap_times = st;
     free(d);
+    if (s->refresh > 0 && out_restart_bterms(s, path)) return -1;
     log_info("restarting from %s at t = %.6g s, step %ld", path, s->t, s->step);
     return 0;
 }

@@ -84,7 +84,7 @@ int sol_setup(solver *s) {
     if (grid_setup(s)) return -1;
     grid_bin_faces(s);
     s->refresh = c->boundary_refresh;
-    if (sol_alloc_arrays(s) || bterms_alloc(s)) {
+    if (sol_alloc_arrays(s) || bterms_alloc(s) || interact_alloc(s)) {
         log_error("out of memory for %zu particles", s->ps.n);
         return -1;
     }
@@ -122,6 +122,7 @@ void sol_free(solver *s) {
     free(s->tmp);
     free(s->tmpi);
     free(s->snap_times);
+    interact_free(s);
     grid_free(&s->grid);
     sab_free(&s->sab);
     part_free(&s->ps);

@@ -24,6 +24,7 @@ typedef struct {
     double lo[3], hi[3];      /* grid box (domain) */
     double cs[3];             /* cell side per axis (>= R) */
     int periodic[3];
+    int any_periodic;
     size_t ncell;
     size_t *start;            /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
     size_t *cell_of;          /* per particle, during the sort */
@@ -34,8 +35,17 @@ typedef struct {
     int32_t *fidx;
 } sol_grid;
 
-/* pass flags of the pair loop */
-enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4 };
+/* pass flags of the pair loop: SOL_FIND walks the cells and records the neighbour lists that a
+ * later pass at the same positions reuses */
+enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4, SOL_FIND = 8 };
+
+/* one thread's neighbour lists: particle i's neighbours are j[nb_start[i] .. + nb_count[i]),
+ * code = the stencil cell they came from (fixes the periodic shift) */
+typedef struct {
+    size_t n, cap;
+    int32_t *j;
+    uint8_t *code;
+} sol_nblist;
 
 typedef struct {
     case_t cs;
@@ -59,6 +69,12 @@ typedef struct {
     uint8_t *bcv;             /* by id: bt holds swept terms still valid near bcx */
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     long sweeps;              /* ray sweeps done (statistics) */
+    /* neighbour lists, one per thread (interact.c) */
+    sol_nblist *nbl;
+    int nbl_threads;
+    size_t *nb_start;
+    int32_t *nb_count;
+    double *pr, *irho, *vol;  /* p/rho^2, 1/rho, m/rho per particle, refreshed by each pass */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
@@ -98,8 +114,11 @@ void grid_free(sol_grid *g);
 int bterms_alloc(solver *s);
 int bterms_update(solver *s);
 
-/* interact.c: pair loop over all particles with the given pass flags */
+/* interact.c: pair loop over all particles with the given pass flags; returns the number of
+ * pair interactions, or -1 (out of memory, after log_error) */
 double interact(solver *s, int flags);
+int interact_alloc(solver *s);
+void interact_free(solver *s);
 
 /* integrate.c */
 int integrate_step(solver *s);
