@@ -49,8 +49,10 @@ build/tests/analyze: tests/physics/analyze.c build/libspate.a | build/.deps
 test: all $(UNIT_BINS) build/tests/analyze
 	@tests/run.sh
 
+# the default study (a 2D dam break until the georeferenced demo lands)
+DEMO ?= pipelines/dambreak2d
 demo: all
-	@$(MAKE) --no-print-directory -C pipelines/demo
+	@$(MAKE) --no-print-directory -C $(DEMO)
 
 bench: all
 	@bench/run.sh full

@@ -1,0 +1,2 @@
+SPATE := ../..
+include $(SPATE)/pipelines/rules.mk
