@@ -81,6 +81,9 @@ int sol_setup(solver *s) {
         log_error("%s: cannot set up the boundary integrals", s->bnd_path);
         return -1;
     }
+    if (c->integrator == CASE_INT_EULER && c->cfl > 0.05)
+        log_warn("%s: [numerics] integrator = euler is only conditionally stable: cfl %.3g > 0.05 "
+                 "(the 2D dam break goes unstable at 0.1)", s->case_path, c->cfl);
     if (grid_setup(s)) return -1;
     grid_bin_faces(s);
     s->refresh = c->boundary_refresh;
