@@ -12,6 +12,9 @@ BIN   := $(SPATE)/bin
 CASE  ?= case.ini
 RUN   ?= run
 SOLVE_FLAGS ?=
+# OpenMP threads that spin while they wait make the solver several times slower on a machine
+# busy with other work; passive waiting costs little on an idle one
+export OMP_WAIT_POLICY ?= passive
 
 .PHONY: all particles solve restart clean
 all: solve

@@ -162,7 +162,7 @@ int sol_check(solver *s) {
     if (bad < 0) return 0;
     size_t i = (size_t)bad;
     log_error("unstable: step %ld, t = %.6g s: particle %d at (%.6g, %.6g, %.6g) v = (%.4g, %.4g, "
-              "%.4g) rho = %.6g kg/m3: %s (band %.3g-%.3g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
+              "%.4g) rho = %.6g kg/m3: %s (band %.6g-%.6g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
               s->step, s->t, ps->id[i], ps->x[0][i], ps->x[1][i], s->dim == 3 ? ps->x[2][i] : 0.0,
               ps->v[0][i], ps->v[1][i], s->dim == 3 ? ps->v[2][i] : 0.0, ps->rho[i], cause,
               s->cs.rho_min, s->cs.rho_max, g->lo[0], g->hi[0], g->lo[1], g->hi[1]);
@@ -203,7 +203,12 @@ int sol_run(solver *s) {
         s->pstep_total += (double)s->ps.n;
         if (sol_check(s)) {
             log_progress_end(&pr);
-            log_error("the last good snapshot and checkpoint are in %s/", s->run_dir);
+            char ck[1100];
+            snprintf(ck, sizeof ck, "%s/checkpoint.h5", s->run_dir);
+            struct stat st;
+            log_error("the last good snapshot (t = %.6g s)%s is in %s/",
+                      s->snap_count ? s->snap_times[s->snap_count - 1] : 0.0,
+                      stat(ck, &st) == 0 ? " and checkpoint" : "", s->run_dir);
             return -1;
         }
         if (s->t >= s->next_out - eps) {

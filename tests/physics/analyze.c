@@ -1,0 +1,826 @@
+/* analyze: measurements on spate-solve run directories for the physics tests (tests/physics/).
+ *
+ *   analyze still RUN_DIR --depth H --dx DX --dim D [--rho0 1000] [--g 9.81] [--floor 0]
+ *                 [--x0 A --x1 B --y0 A --y1 B --z0 A --z1 B] --max-rms R --max-drift D
+ *                 --max-speed S
+ *       Water at rest in a tank. On the first and the last snapshot: RMS over the particles deeper
+ *       than 3 dx below the initial free surface (floor + H) of (p - rho0 g (floor + H - z)) /
+ *       (rho0 g H) (z: the vertical axis, y in 2D); free-surface drift = |mean height of the top
+ *       layer now - initially| / dx, the top layer being the particles within 0.5 dx of the highest
+ *       one in the first snapshot, followed by id; max speed / sqrt(g H). Every snapshot: every
+ *       particle inside the given tank bounds (axes without bounds are not checked), the same
+ *       particle count and ids as the first snapshot, and every particle's mass and so the total
+ *       mass bitwise identical to the first snapshot. Criteria on the last snapshot.
+ *
+ *   analyze front RUN_DIR --a A --ref CSV [--ref CSV ...] [--tmax 3] [--g 9.81] [--x-wall 0]
+ *                 --max-err E
+ *       Dam-break surge front: per snapshot the largest x of any fluid particle; Z = (x - x_wall)/a,
+ *       T = t sqrt(2 g / a). For each reference CSV (# comments, header with columns T and Z) the
+ *       RMS over its points with 0 < T <= tmax of (Z_sim(T) - Z_ref) / Z_ref, Z_sim interpolated
+ *       linearly in T. A reference point beyond the simulated time is an error. Passes if every
+ *       reference is within E.
+ *
+ *   analyze profile RUN_DIR --ref CSV --column NAME --time T [--axis y] [--component x] --max-l2 E
+ *       Velocity profile: at the snapshot whose time is T within 1e-9 relative (an error if there
+ *       is none), L2 = sqrt(sum_i (u_i - u_ref(y_i))^2 / sum_i u_ref(y_i)^2) over the fluid
+ *       particles, u the velocity component --component, y the coordinate --axis, u_ref linearly
+ *       interpolated from the CSV (first column: the coordinate; column NAME: the velocity).
+ *
+ *   analyze same RUN_A RUN_B
+ *       The last snapshots of two runs hold bitwise identical /particles datasets (every field, in
+ *       file order) and the same time and step.
+ *
+ * Exit status: 0 within tolerance, 1 outside it, 2 bad usage or an unreadable file. */
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "h5f.h"
+#include "log.h"
+#include "particles.h"
+
+#define SNAP_VERSION 1
+
+/* ---------------------------------------------------------------- snapshots of a run dir */
+
+typedef struct {
+    int n;
+    int *num;      /* snapshot numbers NNNNN, ascending */
+} snap_list;
+
+static int cmp_int(const void *a, const void *b) {
+    int x = *(const int *)a, y = *(const int *)b;
+    return (x > y) - (x < y);
+}
+
+static int list_snaps(const char *dir, snap_list *l) {
+    memset(l, 0, sizeof *l);
+    DIR *d = opendir(dir);
+    if (!d) {
+        fprintf(stderr, "analyze: %s: cannot open run directory: %s\n", dir, strerror(errno));
+        return -1;
+    }
+    struct dirent *e;
+    int cap = 0;
+    while ((e = readdir(d))) {
+        int k;
+        char tail[8];
+        if (strncmp(e->d_name, "snap_", 5) || strlen(e->d_name) != 13) continue;
+        if (sscanf(e->d_name, "snap_%5d%7s", &k, tail) != 2 || strcmp(tail, ".h5")) continue;
+        if (l->n == cap) {
+            cap = cap ? 2 * cap : 64;
+            int *p = realloc(l->num, cap * sizeof(int));
+            if (!p) {
+                closedir(d);
+                return -1;
+            }
+            l->num = p;
+        }
+        l->num[l->n++] = k;
+    }
+    closedir(d);
+    if (l->n == 0) {
+        fprintf(stderr, "analyze: %s: no snapshots (snap_NNNNN.h5)\n", dir);
+        free(l->num);
+        return -1;
+    }
+    qsort(l->num, l->n, sizeof(int), cmp_int);
+    return 0;
+}
+
+static void snap_path(char *buf, size_t cap, const char *dir, int num) {
+    snprintf(buf, cap, "%s/snap_%05d.h5", dir, num);
+}
+
+typedef struct {
+    part_set ps;
+    double t;
+    int64_t step;
+} snap;
+
+static int read_snap(const char *dir, int num, snap *s) {
+    char path[2048];
+    snap_path(path, sizeof path, dir, num);
+    memset(s, 0, sizeof *s);
+    hid_t f = h5f_open(path, "snapshot", SNAP_VERSION);
+    if (f < 0) return -1;
+    int rc = part_read_group(f, path, &s->ps);
+    if (!rc)
+        rc = h5f_attr_get_f64(f, ".", "time", &s->t, 1) ||
+             h5f_attr_get_i64(f, ".", "step", &s->step, 1);
+    h5f_close(f);
+    if (rc) part_free(&s->ps);
+    return rc ? -1 : 0;
+}
+
+/* ---------------------------------------------------------------- option parsing */
+
+typedef struct {
+    const char *name;
+    double *val;      /* numeric option */
+    const char **str; /* string option */
+    int required, seen;
+} opt;
+
+/* Parses "--name value" pairs from argv[first..]; repeated --ref goes to refs. */
+static int parse_opts(int argc, char **argv, int first, opt *o, int no, const char **refs,
+                      int *nref, int maxref) {
+    for (int i = first; i < argc; i++) {
+        const char *a = argv[i];
+        if (strncmp(a, "--", 2) || i + 1 >= argc) {
+            fprintf(stderr, "analyze: unexpected argument '%s'\n", a);
+            return -1;
+        }
+        const char *v = argv[++i];
+        if (refs && !strcmp(a + 2, "ref")) {
+            if (*nref >= maxref) {
+                fprintf(stderr, "analyze: too many --ref\n");
+                return -1;
+            }
+            refs[(*nref)++] = v;
+            continue;
+        }
+        int k;
+        for (k = 0; k < no; k++)
+            if (!strcmp(a + 2, o[k].name)) break;
+        if (k == no) {
+            fprintf(stderr, "analyze: unknown option '%s'\n", a);
+            return -1;
+        }
+        if (o[k].seen) {
+            fprintf(stderr, "analyze: option '%s' given twice\n", a);
+            return -1;
+        }
+        o[k].seen = 1;
+        if (o[k].str) {
+            *o[k].str = v;
+        } else {
+            char *end;
+            errno = 0;
+            double d = strtod(v, &end);
+            if (end == v || *end || errno || !isfinite(d)) {
+                fprintf(stderr, "analyze: %s: expected a number, got '%s'\n", a, v);
+                return -1;
+            }
+            *o[k].val = d;
+        }
+    }
+    for (int k = 0; k < no; k++)
+        if (o[k].required && !o[k].seen) {
+            fprintf(stderr, "analyze: missing required option --%s\n", o[k].name);
+            return -1;
+        }
+    return 0;
+}
+
+/* ---------------------------------------------------------------- CSV tables */
+
+typedef struct {
+    int ncol, nrow;
+    char **names;
+    double *v; /* nrow x ncol */
+} table;
+
+static void table_free(table *t) {
+    for (int c = 0; c < t->ncol; c++) free(t->names[c]);
+    free(t->names);
+    free(t->v);
+    memset(t, 0, sizeof *t);
+}
+
+static int table_col(const table *t, const char *name) {
+    for (int c = 0; c < t->ncol; c++)
+        if (!strcmp(t->names[c], name)) return c;
+    return -1;
+}
+
+static void strip(char *s) {
+    size_t l = strlen(s);
+    while (l && (s[l - 1] == '\n' || s[l - 1] == '\r' || s[l - 1] == ' ' || s[l - 1] == '\t'))
+        s[--l] = 0;
+}
+
+/* Reads a CSV: lines starting with '#' and blank lines skipped, first other line the header. */
+static int read_csv(const char *path, table *t) {
+    memset(t, 0, sizeof *t);
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        fprintf(stderr, "analyze: %s: cannot open: %s\n", path, strerror(errno));
+        return -1;
+    }
+    char line[8192];
+    int lineno = 0, cap = 0;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        strip(line);
+        char *s = line;
+        while (*s == ' ' || *s == '\t') s++;
+        if (!*s || *s == '#') continue;
+        if (!t->names) {
+            for (char *tok = strtok(s, ","); tok; tok = strtok(NULL, ",")) {
+                while (*tok == ' ') tok++;
+                char **nn = realloc(t->names, (t->ncol + 1) * sizeof(char *));
+                if (!nn) goto oom;
+                t->names = nn;
+                t->names[t->ncol] = strdup(tok);
+                strip(t->names[t->ncol]);
+                t->ncol++;
+            }
+            continue;
+        }
+        if (t->nrow == cap) {
+            cap = cap ? 2 * cap : 64;
+            double *nv = realloc(t->v, (size_t)cap * t->ncol * sizeof(double));
+            if (!nv) goto oom;
+            t->v = nv;
+        }
+        int c = 0;
+        char *p = s;
+        for (; c < t->ncol; c++) {
+            char *end;
+            double d = strtod(p, &end);
+            if (end == p) break;
+            t->v[(size_t)t->nrow * t->ncol + c] = d;
+            while (*end == ' ') end++;
+            if (c < t->ncol - 1) {
+                if (*end != ',') break;
+                p = end + 1;
+            } else if (*end) {
+                c = -1;
+                break;
+            }
+        }
+        if (c != t->ncol) {
+            fprintf(stderr, "analyze: %s:%d: expected %d numbers separated by commas\n", path,
+                    lineno, t->ncol);
+            fclose(f);
+            table_free(t);
+            return -1;
+        }
+        t->nrow++;
+    }
+    fclose(f);
+    if (!t->names || t->nrow == 0) {
+        fprintf(stderr, "analyze: %s: no header or no data rows\n", path);
+        table_free(t);
+        return -1;
+    }
+    return 0;
+oom:
+    fclose(f);
+    table_free(t);
+    fprintf(stderr, "analyze: out of memory\n");
+    return -1;
+}
+
+/* Linear interpolation of y(x) at xq over ascending x[0..n-1]; outside the range -> NAN. */
+static double interp(const double *x, const double *y, int n, double xq) {
+    if (n == 0 || xq < x[0] || xq > x[n - 1]) return NAN;
+    if (n == 1) return y[0];
+    int lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        int m = (lo + hi) / 2;
+        if (x[m] <= xq) lo = m;
+        else hi = m;
+    }
+    double w = x[hi] > x[lo] ? (xq - x[lo]) / (x[hi] - x[lo]) : 0;
+    return y[lo] + w * (y[hi] - y[lo]);
+}
+
+/* ---------------------------------------------------------------- still */
+
+typedef struct {
+    int32_t id;
+    size_t i;
+} id_idx;
+
+static int cmp_id(const void *a, const void *b) {
+    int32_t x = ((const id_idx *)a)->id, y = ((const id_idx *)b)->id;
+    return (x > y) - (x < y);
+}
+
+/* Index of each particle sorted by id. */
+static id_idx *sort_by_id(const part_set *ps) {
+    id_idx *o = malloc((ps->n ? ps->n : 1) * sizeof *o);
+    if (!o) return NULL;
+    for (size_t i = 0; i < ps->n; i++) {
+        o[i].id = ps->id[i];
+        o[i].i = i;
+    }
+    qsort(o, ps->n, sizeof *o, cmp_id);
+    return o;
+}
+
+typedef struct {
+    double rms, max_abs, drift, speed;
+    double at[3]; /* position of the largest |p error| */
+    size_t ndeep;
+} still_res;
+
+static void still_measure(const part_set *ps, int vert, double floor_z, double H, double dx,
+                          double rho0, double g, const int32_t *top_ids, size_t ntop,
+                          const id_idx *by_id, still_res *r) {
+    double surf = floor_z + H, pscale = rho0 * g * H, s2 = 0, mx = 0, vmax2 = 0;
+    size_t nd = 0;
+    for (size_t i = 0; i < ps->n; i++) {
+        double z = ps->x[vert][i];
+        double v2 = 0;
+        for (int a = 0; a < ps->dim; a++) v2 += ps->v[a][i] * ps->v[a][i];
+        if (v2 > vmax2) vmax2 = v2;
+        if (z >= surf - 3 * dx) continue;
+        double e = (ps->p[i] - rho0 * g * (surf - z)) / pscale;
+        s2 += e * e;
+        if (fabs(e) > mx) {
+            mx = fabs(e);
+            for (int a = 0; a < 3; a++) r->at[a] = a < ps->dim ? ps->x[a][i] : 0;
+        }
+        nd++;
+    }
+    r->ndeep = nd;
+    r->rms = nd ? sqrt(s2 / nd) : NAN;
+    r->max_abs = mx;
+    r->speed = sqrt(vmax2) / sqrt(g * H);
+    /* mean height of the top layer (ids from the first snapshot), found by binary search */
+    double sum = 0;
+    size_t found = 0;
+    for (size_t k = 0; k < ntop; k++) {
+        size_t lo = 0, hi = ps->n;
+        while (lo < hi) {
+            size_t m = (lo + hi) / 2;
+            if (by_id[m].id < top_ids[k]) lo = m + 1;
+            else hi = m;
+        }
+        if (lo < ps->n && by_id[lo].id == top_ids[k]) {
+            sum += ps->x[vert][by_id[lo].i];
+            found++;
+        }
+    }
+    r->drift = found == ntop && ntop ? sum / (double)ntop : NAN; /* mean height; drift later */
+}
+
+static int cmd_still(int argc, char **argv) {
+    if (argc < 3) {
+        fprintf(stderr, "analyze still: usage: analyze still RUN_DIR --depth H --dx DX --dim D ...\n");
+        return 2;
+    }
+    const char *dir = argv[2];
+    double H = 0, dx = 0, dimd = 0, rho0 = 1000, g = 9.81, floor_z = 0, max_rms = 0, max_drift = 0,
+           max_speed = 0, b[3][2] = {{0}};
+    opt o[] = {{"depth", &H, NULL, 1, 0},         {"dx", &dx, NULL, 1, 0},
+               {"dim", &dimd, NULL, 1, 0},        {"rho0", &rho0, NULL, 0, 0},
+               {"g", &g, NULL, 0, 0},             {"floor", &floor_z, NULL, 0, 0},
+               {"max-rms", &max_rms, NULL, 1, 0}, {"max-drift", &max_drift, NULL, 1, 0},
+               {"max-speed", &max_speed, NULL, 1, 0},
+               {"x0", &b[0][0], NULL, 0, 0},      {"x1", &b[0][1], NULL, 0, 0},
+               {"y0", &b[1][0], NULL, 0, 0},      {"y1", &b[1][1], NULL, 0, 0},
+               {"z0", &b[2][0], NULL, 0, 0},      {"z1", &b[2][1], NULL, 0, 0}};
+    int no = (int)(sizeof o / sizeof o[0]);
+    if (parse_opts(argc, argv, 3, o, no, NULL, NULL, 0)) return 2;
+    int dim = (int)dimd;
+    if ((dim != 2 && dim != 3) || dimd != dim || H <= 0 || dx <= 0 || g <= 0 || rho0 <= 0) {
+        fprintf(stderr, "analyze still: need --dim 2|3 and positive --depth, --dx, --g, --rho0\n");
+        return 2;
+    }
+    int has[3][2];
+    for (int a = 0; a < 3; a++)
+        for (int s = 0; s < 2; s++) has[a][s] = o[9 + 2 * a + s].seen;
+    if (dim == 2 && (has[2][0] || has[2][1])) {
+        fprintf(stderr, "analyze still: --z0/--z1 in 2D\n");
+        return 2;
+    }
+    int vert = dim - 1;
+    snap_list sl;
+    if (list_snaps(dir, &sl)) return 2;
+    snap s0;
+    if (read_snap(dir, sl.num[0], &s0)) return 2;
+    if (s0.ps.dim != dim) {
+        fprintf(stderr, "analyze still: snapshot has dim %d, --dim %d\n", s0.ps.dim, dim);
+        return 2;
+    }
+    id_idx *ref = sort_by_id(&s0.ps);
+    if (!ref) return 2;
+    /* top layer of the first snapshot */
+    double ztop = -INFINITY;
+    for (size_t i = 0; i < s0.ps.n; i++) ztop = fmax(ztop, s0.ps.x[vert][i]);
+    size_t ntop = 0;
+    int32_t *top = malloc((s0.ps.n ? s0.ps.n : 1) * sizeof *top);
+    if (!top) return 2;
+    for (size_t k = 0; k < s0.ps.n; k++)
+        if (s0.ps.x[vert][ref[k].i] >= ztop - 0.5 * dx) top[ntop++] = ref[k].id; /* ascending */
+    double mass0 = 0;
+    for (size_t k = 0; k < s0.ps.n; k++) mass0 += s0.ps.mass[ref[k].i];
+
+    still_res r0 = {0}, r1 = {0};
+    still_measure(&s0.ps, vert, floor_z, H, dx, rho0, g, top, ntop, ref, &r0);
+    double ztop0 = r0.drift;
+    r0.drift = 0;
+
+    int fail = 0, outside = 0, mass_bad = 0;
+    double worst_out = 0, mass_last = mass0;
+    char out_msg[512] = "";
+    snap last = {0};
+    double speed_all = r0.speed;
+    for (int k = 0; k < sl.n; k++) {
+        snap s;
+        if (k == 0) s = s0;
+        else if (read_snap(dir, sl.num[k], &s)) return 2;
+        const part_set *ps = &s.ps;
+        /* bounds */
+        for (size_t i = 0; i < ps->n; i++)
+            for (int a = 0; a < dim; a++) {
+                double x = ps->x[a][i], d = 0;
+                if (has[a][0] && x < b[a][0]) d = b[a][0] - x;
+                if (has[a][1] && x > b[a][1]) d = x - b[a][1];
+                if (d > 0) {
+                    if (!outside)
+                        snprintf(out_msg, sizeof out_msg,
+                                 "first: snap_%05d t = %.6g s particle id %d axis %c at %.9g",
+                                 sl.num[k], s.t, ps->id[i], "xyz"[a], x);
+                    outside++;
+                    worst_out = fmax(worst_out, d);
+                }
+            }
+        /* count, ids and masses */
+        if (k > 0) {
+            id_idx *cur = sort_by_id(ps);
+            if (!cur) return 2;
+            double m = 0;
+            if (ps->n != s0.ps.n) {
+                if (!mass_bad)
+                    printf("  mass: snap_%05d has %zu particles, first has %zu\n", sl.num[k], ps->n,
+                           s0.ps.n);
+                mass_bad = 1;
+            } else {
+                for (size_t j = 0; j < ps->n; j++) {
+                    double ma = ps->mass[cur[j].i], mb = s0.ps.mass[ref[j].i];
+                    if (cur[j].id != ref[j].id || memcmp(&ma, &mb, sizeof ma)) {
+                        if (!mass_bad)
+                            printf("  mass: snap_%05d: particle %zu (by id) has id %d mass %.17g, "
+                                   "first snapshot id %d mass %.17g\n",
+                                   sl.num[k], j, cur[j].id, ma, ref[j].id, mb);
+                        mass_bad = 1;
+                        break;
+                    }
+                    m += ma;
+                }
+                mass_last = m;
+            }
+            free(cur);
+        }
+        if (k > 0) {
+            double v2 = 0;
+            for (size_t i = 0; i < ps->n; i++) {
+                double w = 0;
+                for (int a = 0; a < dim; a++) w += ps->v[a][i] * ps->v[a][i];
+                v2 = fmax(v2, w);
+            }
+            speed_all = fmax(speed_all, sqrt(v2 / (g * H)));
+        }
+        if (k == sl.n - 1) last = s;
+        else if (k > 0) part_free(&s.ps);
+    }
+    if (last.ps.n != s0.ps.n) {
+        mass_bad = 1;
+        r1 = r0;
+        r1.rms = r1.drift = NAN;
+    } else {
+        id_idx *cur = sort_by_id(&last.ps);
+        if (!cur) return 2;
+        still_measure(&last.ps, vert, floor_z, H, dx, rho0, g, top, ntop, cur, &r1);
+        free(cur);
+        r1.drift = fabs(r1.drift - ztop0) / dx;
+    }
+    if (mass_last != mass0) mass_bad = 1;
+
+    printf("still: %s: %d snapshots, %zu particles, H = %g m, dx = %g m, dim %d\n", dir, sl.n,
+           s0.ps.n, H, dx, dim);
+    printf("  %-32s %14s %14s %10s\n", "", "first", "last", "limit");
+    printf("  %-32s %14.6g %14.6g\n", "t", s0.t, last.t);
+    printf("  %-32s %14zu %14zu\n", "particles deeper than 3 dx", r0.ndeep, r1.ndeep);
+    printf("  %-32s %14.6g %14.6g %10g\n", "RMS p error / (rho0 g H)", r0.rms, r1.rms, max_rms);
+    printf("  %-32s %14.6g %14.6g\n", "max |p error| / (rho0 g H)", r0.max_abs, r1.max_abs);
+    if (dim == 2) printf("  %-32s %14s (%.4g, %.4g)\n", "  at (last)", "", r1.at[0], r1.at[1]);
+    else printf("  %-32s %14s (%.4g, %.4g, %.4g)\n", "  at (last)", "", r1.at[0], r1.at[1], r1.at[2]);
+    printf("  %-32s %14.6g %14.6g %10g\n", "free-surface drift / dx", 0.0, r1.drift, max_drift);
+    printf("  %-32s %14.6g %14.6g %10g\n", "max speed / sqrt(g H)", r0.speed, r1.speed, max_speed);
+    printf("  top layer: %zu particles, mean height %.9g m initially\n", ntop, ztop0);
+    printf("  max speed / sqrt(g H) over all snapshots: %.6g\n", speed_all);
+    printf("  particles outside the tank bounds (all snapshots): %d", outside);
+    if (outside) printf(" (%s; worst by %.3g m)", out_msg, worst_out);
+    printf("\n  total mass: first %.17g kg, last %.17g kg: %s\n", mass0, mass_last,
+           mass_bad ? "DIFFERENT" : "identical (bitwise, per particle)");
+
+    if (!(r1.rms <= max_rms)) {
+        printf("  FAIL: RMS pressure error %.4g above %.4g\n", r1.rms, max_rms);
+        fail = 1;
+    }
+    if (!(r1.drift <= max_drift)) {
+        printf("  FAIL: free-surface drift %.4g dx above %.4g dx\n", r1.drift, max_drift);
+        fail = 1;
+    }
+    if (!(r1.speed <= max_speed)) {
+        printf("  FAIL: max speed %.4g sqrt(gH) above %.4g sqrt(gH)\n", r1.speed, max_speed);
+        fail = 1;
+    }
+    if (outside) {
+        printf("  FAIL: %d particle positions outside the tank\n", outside);
+        fail = 1;
+    }
+    if (mass_bad) {
+        printf("  FAIL: mass not conserved exactly\n");
+        fail = 1;
+    }
+    if (!r1.ndeep) {
+        printf("  FAIL: no particle deeper than 3 dx\n");
+        fail = 1;
+    }
+    printf("still: %s\n", fail ? "FAIL" : "pass");
+    free(top);
+    free(ref);
+    part_free(&s0.ps);
+    if (sl.n > 1) part_free(&last.ps);
+    free(sl.num);
+    return fail;
+}
+
+/* ---------------------------------------------------------------- front */
+
+static int cmd_front(int argc, char **argv) {
+    if (argc < 3) {
+        fprintf(stderr, "analyze front: usage: analyze front RUN_DIR --a A --ref CSV ... --max-err E\n");
+        return 2;
+    }
+    const char *dir = argv[2];
+    double A = 0, tmax = 3, g = 9.81, xw = 0, max_err = 0;
+    const char *refs[16];
+    int nref = 0;
+    opt o[] = {{"a", &A, NULL, 1, 0},    {"tmax", &tmax, NULL, 0, 0},
+               {"g", &g, NULL, 0, 0},    {"x-wall", &xw, NULL, 0, 0},
+               {"max-err", &max_err, NULL, 1, 0}};
+    if (parse_opts(argc, argv, 3, o, 5, refs, &nref, 16)) return 2;
+    if (A <= 0 || g <= 0 || tmax <= 0 || nref == 0) {
+        fprintf(stderr, "analyze front: need --a > 0, --g > 0, --tmax > 0 and at least one --ref\n");
+        return 2;
+    }
+    snap_list sl;
+    if (list_snaps(dir, &sl)) return 2;
+    double *T = malloc(sl.n * sizeof(double)), *Z = malloc(sl.n * sizeof(double));
+    if (!T || !Z) return 2;
+    double tscale = sqrt(2 * g / A);
+    for (int k = 0; k < sl.n; k++) {
+        snap s;
+        if (read_snap(dir, sl.num[k], &s)) return 2;
+        double xm = -INFINITY;
+        for (size_t i = 0; i < s.ps.n; i++)
+            if (s.ps.kind[i] == PART_FLUID) xm = fmax(xm, s.ps.x[0][i]);
+        T[k] = s.t * tscale;
+        Z[k] = (xm - xw) / A;
+        if (k > 0 && !(T[k] > T[k - 1])) {
+            fprintf(stderr, "analyze front: %s: snapshot times not increasing at snap_%05d\n", dir,
+                    sl.num[k]);
+            return 2;
+        }
+        part_free(&s.ps);
+    }
+    printf("front: %s: %d snapshots, a = %g m, T = t sqrt(2g/a) up to %.4g, Z = x/a\n", dir, sl.n,
+           A, T[sl.n - 1]);
+    int fail = 0;
+    for (int r = 0; r < nref; r++) {
+        table t;
+        if (read_csv(refs[r], &t)) return 2;
+        int cT = table_col(&t, "T"), cZ = table_col(&t, "Z");
+        if (cT < 0 || cZ < 0) {
+            fprintf(stderr, "analyze front: %s: no T and Z columns in the header\n", refs[r]);
+            return 2;
+        }
+        printf("  reference %s\n  %8s %8s %8s %9s\n", refs[r], "T", "Z_ref", "Z_sim", "rel.err");
+        double s2 = 0;
+        int np = 0, beyond = 0;
+        for (int i = 0; i < t.nrow; i++) {
+            double tt = t.v[(size_t)i * t.ncol + cT], zr = t.v[(size_t)i * t.ncol + cZ];
+            if (!(tt > 0 && tt <= tmax)) continue;
+            double zs = interp(T, Z, sl.n, tt);
+            if (isnan(zs)) {
+                printf("  %8.4g %8.4g %8s  (beyond the simulated time)\n", tt, zr, "-");
+                beyond = 1;
+                continue;
+            }
+            double e = (zs - zr) / zr;
+            printf("  %8.4g %8.4g %8.4g %+9.4f\n", tt, zr, zs, e);
+            s2 += e * e;
+            np++;
+        }
+        double rms = np ? sqrt(s2 / np) : NAN;
+        int bad = beyond || !(rms <= max_err);
+        printf("  RMS relative error over %d points with 0 < T <= %g: %.4f (limit %g): %s\n", np,
+               tmax, rms, max_err, bad ? "FAIL" : "pass");
+        if (beyond) printf("  FAIL: reference points beyond the simulated time\n");
+        fail |= bad;
+        table_free(&t);
+    }
+    printf("front: %s\n", fail ? "FAIL" : "pass");
+    free(T);
+    free(Z);
+    free(sl.num);
+    return fail;
+}
+
+/* ---------------------------------------------------------------- profile */
+
+static int axis_of(const char *s) {
+    if (!strcmp(s, "x")) return 0;
+    if (!strcmp(s, "y")) return 1;
+    if (!strcmp(s, "z")) return 2;
+    return -1;
+}
+
+static int cmd_profile(int argc, char **argv) {
+    if (argc < 3) {
+        fprintf(stderr, "analyze profile: usage: analyze profile RUN_DIR --ref CSV --column NAME "
+                        "--time T [--axis y] [--component x] --max-l2 E\n");
+        return 2;
+    }
+    const char *dir = argv[2], *ref = NULL, *col = NULL, *axis_s = "y", *comp_s = "x";
+    double tq = 0, max_l2 = 0;
+    opt o[] = {{"ref", NULL, &ref, 1, 0},      {"column", NULL, &col, 1, 0},
+               {"time", &tq, NULL, 1, 0},      {"axis", NULL, &axis_s, 0, 0},
+               {"component", NULL, &comp_s, 0, 0}, {"max-l2", &max_l2, NULL, 1, 0}};
+    if (parse_opts(argc, argv, 3, o, 6, NULL, NULL, 0)) return 2;
+    int axis = axis_of(axis_s), comp = axis_of(comp_s);
+    if (axis < 0 || comp < 0) {
+        fprintf(stderr, "analyze profile: --axis and --component must be x, y or z\n");
+        return 2;
+    }
+    table t;
+    if (read_csv(ref, &t)) return 2;
+    int c = table_col(&t, col);
+    if (c < 0) {
+        fprintf(stderr, "analyze profile: %s: no column '%s'\n", ref, col);
+        return 2;
+    }
+    if (c == 0) {
+        fprintf(stderr, "analyze profile: %s: column '%s' is the coordinate column\n", ref, col);
+        return 2;
+    }
+    double *yr = malloc(t.nrow * sizeof(double)), *ur = malloc(t.nrow * sizeof(double));
+    if (!yr || !ur) return 2;
+    for (int i = 0; i < t.nrow; i++) {
+        yr[i] = t.v[(size_t)i * t.ncol];
+        ur[i] = t.v[(size_t)i * t.ncol + c];
+        if (i > 0 && !(yr[i] > yr[i - 1])) {
+            fprintf(stderr, "analyze profile: %s: coordinate column not increasing at row %d\n", ref,
+                    i + 1);
+            return 2;
+        }
+    }
+    snap_list sl;
+    if (list_snaps(dir, &sl)) return 2;
+    snap s = {0};
+    int found = -1;
+    double tclose = NAN;
+    for (int k = 0; k < sl.n && found < 0; k++) {
+        snap tmp;
+        if (read_snap(dir, sl.num[k], &tmp)) return 2;
+        if (fabs(tmp.t - tq) <= 1e-9 * fabs(tq) || (tq == 0 && tmp.t == 0)) {
+            found = k;
+            s = tmp;
+        } else {
+            if (isnan(tclose) || fabs(tmp.t - tq) < fabs(tclose - tq)) tclose = tmp.t;
+            part_free(&tmp.ps);
+        }
+    }
+    if (found < 0) {
+        fprintf(stderr, "analyze profile: %s: no snapshot at t = %.9g s (closest %.9g s)\n", dir, tq,
+                tclose);
+        return 2;
+    }
+    if (axis >= s.ps.dim || comp >= s.ps.dim) {
+        fprintf(stderr, "analyze profile: axis or component beyond dim %d\n", s.ps.dim);
+        return 2;
+    }
+    double se = 0, sr = 0, umax = -INFINITY, urmax = -INFINITY;
+    size_t n = 0, outside = 0;
+    for (size_t i = 0; i < s.ps.n; i++) {
+        if (s.ps.kind[i] != PART_FLUID) continue;
+        double y = s.ps.x[axis][i], u = s.ps.v[comp][i], u0 = interp(yr, ur, t.nrow, y);
+        if (isnan(u0)) {
+            outside++;
+            continue;
+        }
+        se += (u - u0) * (u - u0);
+        sr += u0 * u0;
+        umax = fmax(umax, u);
+        urmax = fmax(urmax, u0);
+        n++;
+    }
+    double l2 = sr > 0 ? sqrt(se / sr) : NAN;
+    int fail = outside > 0 || !(l2 <= max_l2);
+    printf("profile: %s: snap_%05d t = %.9g s, %zu fluid particles, reference %s column %s\n", dir,
+           sl.num[found], s.t, n, ref, col);
+    printf("  max u_%c: simulated %.6g m/s, reference at the particles %.6g m/s (ratio %.4f)\n",
+           "xyz"[comp], umax, urmax, umax / urmax);
+    printf("  L2 error %.5f (limit %g)\n", l2, max_l2);
+    if (outside) printf("  FAIL: %zu particles outside the reference's %c range\n", outside, "xyz"[axis]);
+    printf("profile: %s\n", fail ? "FAIL" : "pass");
+    part_free(&s.ps);
+    table_free(&t);
+    free(yr);
+    free(ur);
+    free(sl.num);
+    return fail;
+}
+
+/* ---------------------------------------------------------------- same */
+
+static const char *f64_fields[] = {"x", "y", "z", "vx", "vy", "vz", "rho", "p", "mass"};
+
+static int cmd_same(int argc, char **argv) {
+    if (argc != 4) {
+        fprintf(stderr, "analyze same: usage: analyze same RUN_A RUN_B\n");
+        return 2;
+    }
+    const char *dirs[2] = {argv[2], argv[3]};
+    char paths[2][2048];
+    hid_t f[2];
+    int nsnap[2];
+    for (int r = 0; r < 2; r++) {
+        snap_list sl;
+        if (list_snaps(dirs[r], &sl)) return 2;
+        nsnap[r] = sl.n;
+        snap_path(paths[r], sizeof paths[r], dirs[r], sl.num[sl.n - 1]);
+        free(sl.num);
+        f[r] = h5f_open(paths[r], "snapshot", SNAP_VERSION);
+        if (f[r] < 0) return 2;
+    }
+    printf("same: %s (%d snapshots) vs %s (%d snapshots)\n", paths[0], nsnap[0], paths[1], nsnap[1]);
+    int diff = 0;
+    double t[2];
+    int64_t st[2], cnt[2];
+    for (int r = 0; r < 2; r++)
+        if (h5f_attr_get_f64(f[r], ".", "time", &t[r], 1) ||
+            h5f_attr_get_i64(f[r], ".", "step", &st[r], 1) ||
+            h5f_attr_get_i64(f[r], "particles", "count", &cnt[r], 1))
+            return 2;
+    printf("  time %.17g / %.17g, step %ld / %ld, count %ld / %ld\n", t[0], t[1], (long)st[0],
+           (long)st[1], (long)cnt[0], (long)cnt[1]);
+    if (memcmp(&t[0], &t[1], sizeof t[0]) || st[0] != st[1] || cnt[0] != cnt[1]) diff = 1;
+    for (int k = 0; k < 11; k++) {
+        char path[64];
+        const char *name = k < 9 ? f64_fields[k] : k == 9 ? "id" : "kind";
+        snprintf(path, sizeof path, "particles/%s", name);
+        void *d[2] = {NULL, NULL};
+        size_t n[2] = {0, 0}, es = k < 9 ? sizeof(double) : k == 9 ? sizeof(int32_t) : 1;
+        for (int r = 0; r < 2; r++) {
+            int e = k < 9 ? h5f_read_f64(f[r], path, (double **)&d[r], &n[r])
+                    : k == 9 ? h5f_read_i32(f[r], path, (int32_t **)&d[r], &n[r])
+                             : h5f_read_u8(f[r], path, (uint8_t **)&d[r], &n[r]);
+            if (e) return 2;
+        }
+        size_t nd = 0, first = 0;
+        double maxd = 0;
+        if (n[0] != n[1]) {
+            printf("  %-5s lengths differ: %zu / %zu\n", name, n[0], n[1]);
+            diff = 1;
+        } else {
+            for (size_t i = 0; i < n[0]; i++)
+                if (memcmp((char *)d[0] + i * es, (char *)d[1] + i * es, es)) {
+                    if (!nd) first = i;
+                    nd++;
+                    if (k < 9) maxd = fmax(maxd, fabs(((double *)d[0])[i] - ((double *)d[1])[i]));
+                }
+            if (nd) {
+                printf("  %-5s %zu of %zu values differ (first at index %zu", name, nd, n[0], first);
+                if (k < 9) printf(": %.17g / %.17g; max |diff| %.3g", ((double *)d[0])[first],
+                                  ((double *)d[1])[first], maxd);
+                printf(")\n");
+                diff = 1;
+            } else {
+                printf("  %-5s identical (%zu values)\n", name, n[0]);
+            }
+        }
+        free(d[0]);
+        free(d[1]);
+    }
+    h5f_close(f[0]);
+    h5f_close(f[1]);
+    printf("same: %s\n", diff ? "FAIL: the last snapshots differ" : "pass: bitwise identical");
+    return diff;
+}
+
+int main(int argc, char **argv) {
+    log_init("analyze");
+    if (argc < 2) {
+        fprintf(stderr, "usage: analyze still|front|profile|same RUN_DIR ... (see the source)\n");
+        return 2;
+    }
+    if (!strcmp(argv[1], "still")) return cmd_still(argc, argv);
+    if (!strcmp(argv[1], "front")) return cmd_front(argc, argv);
+    if (!strcmp(argv[1], "profile")) return cmd_profile(argc, argv);
+    if (!strcmp(argv[1], "same")) return cmd_same(argc, argv);
+    fprintf(stderr, "analyze: unknown subcommand '%s' (still, front, profile, same)\n", argv[1]);
+    return 2;
+}

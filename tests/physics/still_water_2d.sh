@@ -1,0 +1,32 @@
+#!/bin/bash
+# Physics test (issue 2): water at rest in a 2D tank stays at rest.
+# Tank 1 m wide, 0.8 m high (box wall, open top), water 0.5 m deep, dx = 0.02 m, default
+# numerics, 2 s. On the last snapshot: RMS of (p - rho0 g (H - y)) over the particles deeper than
+# 3 dx below the initial free surface < 2 % of rho0 g H, free-surface drift < 0.5 dx, max speed
+# < 0.02 sqrt(g H); in every snapshot no particle outside the tank; mass exactly conserved.
+# Checks the SA-SPH wall terms (floor, side walls and the two corners), the EOS and gravity.
+set -u
+source "$(dirname "$0")/common.bash"
+
+mkdir -p "$T/still2d"
+cat >"$T/still2d/case.ini" <<'INI'
+; still_water_2d (tests/physics/still_water_2d.sh): hydrostatic rest in a 2D tank, 1 m x 0.8 m,
+; water 0.5 m deep. Checks pressure against rho0 g (H - y), surface drift, spurious speed, mass.
+[domain]
+dim = 2
+dx = 0.02
+
+[run]
+t_end = 2
+output_interval = 0.1
+
+[wall:tank]
+box = 0 0 1 0.8
+open = top
+
+[block:water]
+box = 0 0 1 0.5
+INI
+run_case "$T/still2d" || exit 1
+"$ANALYZE" still "$T/still2d/run" --depth 0.5 --dx 0.02 --dim 2 --rho0 1000 --g 9.81 \
+    --x0 0 --x1 1 --y0 0 --y1 0.8 --max-rms 0.02 --max-drift 0.5 --max-speed 0.02

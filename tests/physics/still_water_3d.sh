@@ -1,0 +1,32 @@
+#!/bin/bash
+# Physics test (issue 2): water at rest in a coarse 3D box stays at rest.
+# Tank 0.5 m x 0.5 m, 0.8 m high (box wall, open top), water 0.5 m deep, dx = 0.05 m, default
+# numerics, 2 s. Same criteria as still_water_2d.sh: RMS pressure error < 2 % of rho0 g H for
+# particles deeper than 3 dx, free-surface drift < 0.5 dx, max speed < 0.02 sqrt(g H), no
+# particle outside the tank, mass exact. Checks the 3D SA-SPH terms at faces, edges and corners.
+set -u
+source "$(dirname "$0")/common.bash"
+
+mkdir -p "$T/still3d"
+cat >"$T/still3d/case.ini" <<'INI'
+; still_water_3d (tests/physics/still_water_3d.sh): hydrostatic rest in a coarse 3D box,
+; 0.5 m x 0.5 m x 0.8 m, water 0.5 m deep. Checks pressure against rho0 g (H - z), surface drift,
+; spurious speed and mass next to faces, edges and corners.
+[domain]
+dim = 3
+dx = 0.05
+
+[run]
+t_end = 2
+output_interval = 0.1
+
+[wall:tank]
+box = 0 0 0  0.5 0.5 0.8
+open = top
+
+[block:water]
+box = 0 0 0  0.5 0.5 0.5
+INI
+run_case "$T/still3d" || exit 1
+"$ANALYZE" still "$T/still3d/run" --depth 0.5 --dx 0.05 --dim 3 --rho0 1000 --g 9.81 \
+    --x0 0 --x1 0.5 --y0 0 --y1 0.5 --z0 0 --z1 0.8 --max-rms 0.02 --max-drift 0.5 --max-speed 0.02
