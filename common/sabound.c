@@ -6,7 +6,8 @@
 
 #include "log.h"
 
-#define SAB_MAX_CROSS 32
+#define SAB_MAX_CROSS 32   /* crossings kept per ray (more means a pathological mesh) */
+#define SAB_STACK_FACES 256
 
 /* ---------------------------------------------------------------- small vector helpers */
 
@@ -492,8 +493,17 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
     double R = c->k.R;
     /* per near face: signed distance of its plane along its normal, and whether the face
      * covers its whole chord of the support (then no inside test is needed) */
-    double sd[256];
-    uint8_t full[256];
+    double sdbuf[SAB_STACK_FACES], *sd = sdbuf;
+    uint8_t fullbuf[SAB_STACK_FACES], *full = fullbuf;
+    if (nnear > SAB_STACK_FACES) {
+        sd = malloc((size_t)nnear * sizeof(double));
+        full = malloc((size_t)nnear);
+        if (!sd || !full) {
+            free(sd);
+            free(full);
+            return;
+        }
+    }
     for (int j = 0; j < nnear; j++) {
         const double *v = c->fv + 12 * near[j], *n = c->fn + 3 * near[j];
         sd[j] = (v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2];
@@ -528,6 +538,10 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
             sab_add_interval(c, e, c->wt[r], ts[k], b, fs[k], t);
         }
     }
+    if (sd != sdbuf) {
+        free(sd);
+        free(full);
+    }
 }
 
 static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t *cand,
@@ -549,23 +563,37 @@ static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t 
     return nnear;
 }
 
+static int sab_classify(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                        int32_t *near, sab_terms *t, int allow_plane);
+
+/* The near faces go into a stack buffer, or a heap one when there are many (fine terrain). */
+static int sab_compute_mode(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                            sab_terms *t, int allow_plane) {
+    int32_t stackbuf[SAB_STACK_FACES], *near = stackbuf;
+    if (ncand > SAB_STACK_FACES && !(near = malloc((size_t)ncand * sizeof(int32_t)))) {
+        memset(t, 0, sizeof *t);
+        return -1;
+    }
+    int kind = sab_classify(c, x0, cand, ncand, near, t, allow_plane);
+    if (near != stackbuf) free(near);
+    return kind;
+}
+
 int sab_compute_rays(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                      sab_terms *t) {
-    int32_t near[256];
-    if (ncand > 256) ncand = 256;
-    int nnear = sab_collect_near(c, x0, cand, ncand, near, t);
-    if (!nnear) return 0;
-    sab_sweep(c, x0, near, nnear, t);
-    return 1;
+    return sab_compute_mode(c, x0, cand, ncand, t, 0);
 }
 
 int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                 sab_terms *t) {
-    int32_t near[256];
-    if (ncand > 256) ncand = 256;
+    return sab_compute_mode(c, x0, cand, ncand, t, 1);
+}
+
+static int sab_classify(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                        int32_t *near, sab_terms *t, int allow_plane) {
     int nnear = sab_collect_near(c, x0, cand, ncand, near, t);
-    if (!nnear) return 0;
-    if (nnear == 1) {
+    if (!nnear) return SAB_NONE;
+    if (allow_plane && nnear == 1) {
         /* fast path: the face's chord of the support lies inside the face */
         double d = t->dmin, R = c->k.R, chord = sqrt(R * R - d * d);
         size_t f = t->fmin;

@@ -65,6 +65,13 @@ typedef struct {
     uint8_t *fslip;
 } sab_ctx;
 
+/* out = m v for a symmetric tensor m stored xx yy zz xy xz yz */
+static inline void sab_sym_mul(const double m[6], const double v[3], double out[3]) {
+    out[0] = m[0] * v[0] + m[3] * v[1] + m[4] * v[2];
+    out[1] = m[3] * v[0] + m[1] * v[1] + m[5] * v[2];
+    out[2] = m[4] * v[0] + m[5] * v[1] + m[2] * v[2];
+}
+
 /* Builds the ray set and the tables for a kernel. nray_hint = 0 selects the default resolution
  * (2D: 96 rays; 3D: 16 x 32). Returns 0 or -1 (allocation). */
 int sab_init(sab_ctx *c, const kern *k, int nray_hint);

@@ -11,18 +11,6 @@
 #include "log.h"
 #include "solver.h"
 
-static size_t bterms_cell_of(const solver *s, size_t i) {
-    const sol_grid *g = &s->grid;
-    size_t c = 0;
-    for (int a = s->dim - 1; a >= 0; a--) {
-        int k = (int)((s->ps.x[a][i] - g->lo[a]) / g->cs[a]);
-        if (k < 0) k = 0;
-        if (k >= g->n[a]) k = g->n[a] - 1;
-        c = c * g->n[a] + k;
-    }
-    return c;
-}
-
 int bterms_alloc(solver *s) {
     size_t n = s->ps.n;
     s->bt = calloc(n + 1, sizeof(sab_terms));
@@ -40,9 +28,10 @@ int bterms_update(solver *s) {
     const sol_grid *g = &s->grid;
     double lim2 = s->refresh * s->dx * s->refresh * s->dx;
     long sweeps = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : sweeps)
+    int err = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : sweeps, err)
     for (size_t i = 0; i < n; i++) {
-        size_t c = bterms_cell_of(s, i);
+        size_t c = grid_cell_of(&s->grid, s->dim, s->ps.x, i);
         int32_t id = s->ps.id[i];
         s->bi[i] = -1;
         if (g->fstart[c + 1] == g->fstart[c]) {
@@ -62,6 +51,10 @@ int bterms_update(solver *s) {
         const int32_t *cand = g->fidx + g->fstart[c];
         int ncand = (int)(g->fstart[c + 1] - g->fstart[c]);
         int kind = sab_compute(&s->sab, x0, cand, ncand, &s->bt[id]);
+        if (kind < 0) {
+            err = 1;
+            continue;
+        }
         s->bcv[id] = kind == SAB_SWEEP;
         if (kind == SAB_SWEEP) {
             for (int a = 0; a < 3; a++) s->bcx[3 * (size_t)id + a] = x0[a];
@@ -70,5 +63,6 @@ int bterms_update(solver *s) {
         if (kind != SAB_NONE) s->bi[i] = id;
     }
     s->sweeps += sweeps;
-    return 0;
+    if (err) log_error("out of memory in the boundary integrals");
+    return err ? -1 : 0;
 }

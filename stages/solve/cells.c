@@ -106,6 +106,12 @@ static inline int grid_axis_index(const sol_grid *g, int a, double x) {
     return i;
 }
 
+size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i) {
+    size_t c = 0;
+    for (int a = dim - 1; a >= 0; a--) c = c * g->n[a] + grid_axis_index(g, a, x[a][i]);
+    return c;
+}
+
 /* permutes one array by perm using the scratch buffer */
 static void grid_permute_f64(double *a, const size_t *perm, size_t n, double *tmp) {
     if (!a) return;
@@ -129,8 +135,7 @@ int grid_sort(solver *s) {
     }
     memset(g->count, 0, (g->ncell + 1) * sizeof(size_t));
     for (size_t i = 0; i < n; i++) {
-        size_t c = 0;
-        for (int a = s->dim - 1; a >= 0; a--) c = c * g->n[a] + grid_axis_index(g, a, ps->x[a][i]);
+        size_t c = grid_cell_of(g, s->dim, ps->x, i);
         g->cell_of[i] = c;
         g->count[c]++;
     }

@@ -81,12 +81,8 @@ static void integ_drift(solver *s, const double *const *xfrom, const double *con
             b[d] = a[d] + vel[d][i] * dt;
         }
         if (s->bi[i] >= 0) {
-            size_t c = 0;
-            for (int d = s->dim - 1; d >= 0; d--) {
-                int k = (int)((a[d] - g->lo[d]) / g->cs[d]);
-                k = k < 0 ? 0 : k >= g->n[d] ? g->n[d] - 1 : k;
-                c = c * g->n[d] + k;
-            }
+            /* the faces of the cell the move starts from (positions before the move) */
+            size_t c = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
             for (size_t q = g->fstart[c]; q < g->fstart[c + 1]; q++) {
                 int32_t f = g->fidx[q];
                 double frac;

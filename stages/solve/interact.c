@@ -270,16 +270,14 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
         const sab_terms *t = &s->bt[s->bi[i]];
         if (flags & SOL_MOMENTUM) {
             double pr2 = 2 * pi / rhoi;
-            double mg3[3] = {t->mg[0] * g0 + t->mg[3] * g1 + t->mg[4] * g2,
-                             t->mg[3] * g0 + t->mg[1] * g1 + t->mg[5] * g2,
-                             t->mg[4] * g0 + t->mg[5] * g1 + t->mg[2] * g2};
+            double mg3[3];
+            sab_sym_mul(t->mg, s->g, mg3);
             for (int a = 0; a < dim; a++) acc[a] += pr2 * t->gv[a] + mg3[a];
             /* wall viscosity: ghost velocity mirrored (no slip) or its normal part (free slip);
              * artificial viscosity as its equivalent laminar viscosity, for approaching walls */
             if (nu > 0) {
-                double lf[3] = {t->lfn[0] * vi[0] + t->lfn[3] * vi[1] + t->lfn[4] * vi[2],
-                                t->lfn[3] * vi[0] + t->lfn[1] * vi[1] + t->lfn[5] * vi[2],
-                                t->lfn[4] * vi[0] + t->lfn[5] * vi[1] + t->lfn[2] * vi[2]};
+                double lf[3];
+                sab_sym_mul(t->lfn, vi, lf);
                 for (int a = 0; a < dim; a++)
                     acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
             }
@@ -288,9 +286,8 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
                 double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +
                             (vi[2] - uw[2]) * t->nmin[2];
                 if (un < 0) {
-                    double la[3] = {t->lan[0] * vi[0] + t->lan[3] * vi[1] + t->lan[4] * vi[2],
-                                    t->lan[3] * vi[0] + t->lan[1] * vi[1] + t->lan[5] * vi[2],
-                                    t->lan[4] * vi[0] + t->lan[5] * vi[1] + t->lan[2] * vi[2]};
+                    double la[3];
+                    sab_sym_mul(t->lan, vi, la);
                     for (int a = 0; a < dim; a++)
                         acc[a] += 4 * s->nu_art_wall * (la[a] - t->lanw[a]);
                 }

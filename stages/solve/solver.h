@@ -108,6 +108,8 @@ int sol_check(solver *s);
 int grid_setup(solver *s);
 int grid_sort(solver *s);
 void grid_bin_faces(solver *s);
+/* cell index of particle i (positions outside the grid clamp to its edge cells) */
+size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i);
 void grid_free(sol_grid *g);
 
 /* boundary terms for every particle near a face (bterms.c) */

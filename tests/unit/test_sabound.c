@@ -94,7 +94,7 @@ static void run_2d(int ktype, const double *pts, int npts, outside_fn out, const
     sab_terms t, tr;
     assert_true(sab_compute(&c, x0, cand, (int)b.nf, &t) != SAB_NONE);
     compare(&k, &t, x0, out);
-    assert_int_equal(sab_compute_rays(&c, x0, cand, (int)b.nf, &tr), 1);
+    assert_int_equal(sab_compute_rays(&c, x0, cand, (int)b.nf, &tr), SAB_SWEEP);
     compare(&k, &tr, x0, out);
     if (expect_fast_equal) check_close("fast vs rays gamma", t.gamma, tr.gamma, 0.5);
     sab_free(&c);
