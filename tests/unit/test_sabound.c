@@ -89,7 +89,7 @@ static void run_2d(int ktype, const double *pts, int npts, outside_fn out, const
     bnd_set b;
     build_2d_walls(&b, pts, npts);
     assert_int_equal(sab_set_faces(&c, &b), 0);
-    int32_t cand[16];
+    static int32_t cand[512];
     for (int i = 0; i < (int)b.nf; i++) cand[i] = i;
     sab_terms t, tr;
     assert_true(sab_compute(&c, x0, cand, (int)b.nf, &t) != SAB_NONE);
@@ -132,6 +132,19 @@ static void test_tiled_bed_2d(void **state) {
     double pts[] = {-1, 0, -0.01, 0, 0.003, 0, 0.011, 0, 0.02, 0, 1, 0};
     double x0[3] = {0.004, 0.009, 0};
     run_2d(0, pts, 6, out_below, x0, 1);
+}
+
+static void test_many_faces_2d(void **state) {
+    (void)state;
+    /* a bed of 400 collinear sides (more than the stack buffer of near faces) must still give
+     * the single-plane result */
+    static double pts[802];
+    for (int i = 0; i <= 400; i++) {
+        pts[2 * i] = -0.04 + 0.0002 * i;
+        pts[2 * i + 1] = 0;
+    }
+    double x0[3] = {0.0001, 0.007, 0};
+    run_2d(0, pts, 401, out_below, x0, 1);
 }
 
 static void test_corner_2d(void **state) {
@@ -249,7 +262,7 @@ static void test_segment_crossing(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_gamma_half_on_wall), cmocka_unit_test(test_plane_2d),
-        cmocka_unit_test(test_tiled_bed_2d),       cmocka_unit_test(test_corner_2d),
+        cmocka_unit_test(test_tiled_bed_2d),       cmocka_unit_test(test_many_faces_2d),       cmocka_unit_test(test_corner_2d),
         cmocka_unit_test(test_open_wall_top_2d),   cmocka_unit_test(test_tiled_bed_3d),
         cmocka_unit_test(test_corner_3d),          cmocka_unit_test(test_segment_crossing),
     };
