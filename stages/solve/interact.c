@@ -3,7 +3,7 @@
  *
  * A pass that finds neighbours (SOL_FIND) walks the 3^d cells around the particle (periodic
  * axes wrap with a coordinate shift) and records each neighbour's index and the stencil cell it
- * came from (which fixes the periodic shift) in a per-thread list; a later pass at the same
+ * came from (which fixes the periodic shift) in the list of its chunk of particles; a later pass at the same
  * positions (leapfrog's continuity pass) reads the list instead of walking cells again. The
  * per-particle work runs over the neighbours in a branch-free loop (`omp simd`), so the
  * compiler vectorises the kernel and the terms.
@@ -38,8 +38,7 @@ typedef struct {
     double *rx, *ry, *rz;
 } nb_scratch;
 
-static int nb_scratch_grow(nb_scratch *sc, size_t need) {
-    if (need <= sc->cap) return 0;
+static int nb_scratch_grow_slow(nb_scratch *sc, size_t need) {
     size_t cap = need + need / 2 + 64;
     int32_t *j = realloc(sc->j, cap * sizeof(int32_t));
     if (j) sc->j = j;
@@ -54,8 +53,11 @@ static int nb_scratch_grow(nb_scratch *sc, size_t need) {
     return 0;
 }
 
-static int nb_list_grow(sol_nblist *l, size_t need) {
-    if (need <= l->cap) return 0;
+static inline int nb_scratch_grow(nb_scratch *sc, size_t need) {
+    return need <= sc->cap ? 0 : nb_scratch_grow_slow(sc, need);
+}
+
+static int nb_list_grow_slow(sol_nblist *l, size_t need) {
     size_t cap = need + need / 2 + 1024;
     int32_t *j = realloc(l->j, cap * sizeof(int32_t));
     if (j) l->j = j;
@@ -64,6 +66,10 @@ static int nb_list_grow(sol_nblist *l, size_t need) {
     if (!j || !c) return -1;
     l->cap = cap;
     return 0;
+}
+
+static inline int nb_list_grow(sol_nblist *l, size_t need) {
+    return need <= l->cap ? 0 : nb_list_grow_slow(l, need);
 }
 
 /* The cell of x along each axis and the periodic shift of each of the 3^d stencil cells
@@ -120,26 +126,45 @@ static inline __attribute__((always_inline)) long nb_find(solver *s, size_t i, c
     stencil(g, dim, xi, ci, shift, valid, cell);
     long nk = 0;
     s->nb_start[i] = l->n;
-    /* the candidates of all stencil cells, for the capacity of the scratch and the list */
+    /* Candidate ranges: the three cells of a stencil row along x are contiguous in the sorted
+     * order, so a row is one range unless it wraps a periodic x edge or leaves the grid. */
+    size_t r0[27], r1[27];
+    int rcode[27], nr = 0;
     size_t ncand = 0;
-    for (int code = dim == 3 ? 0 : 9; code < (dim == 3 ? 27 : 18); code++)
-        if (valid[code]) ncand += g->start[cell[code] + 1] - g->start[cell[code]];
+    for (int row = dim == 3 ? 0 : 3; row < (dim == 3 ? 9 : 6); row++) {
+        int cl = 3 * row, cm = cl + 1, cr = cl + 2; /* codes of dx = -1, 0, +1 */
+        if (!valid[cm]) continue;
+        int plain = valid[cl] && valid[cr] && shift[cl][0] == 0 && shift[cr][0] == 0;
+        if (plain) {
+            r0[nr] = g->start[cell[cl]];
+            r1[nr] = g->start[cell[cr] + 1];
+            rcode[nr++] = cm;
+        } else {
+            for (int code = cl; code <= cr; code++) {
+                if (!valid[code]) continue;
+                r0[nr] = g->start[cell[code]];
+                r1[nr] = g->start[cell[code] + 1];
+                rcode[nr++] = code;
+            }
+        }
+    }
+    for (int q = 0; q < nr; q++) ncand += r1[q] - r0[q];
     if (nb_list_grow(l, l->n + ncand + 1) || nb_scratch_grow(sc, ncand + 1)) return -1;
-    for (int code = dim == 3 ? 0 : 9; code < (dim == 3 ? 27 : 18); code++) {
-        if (!valid[code]) continue;
-        size_t c = cell[code], j0 = g->start[c], j1 = g->start[c + 1];
+    for (int q = 0; q < nr; q++) {
+        int code = rcode[q];
         double sx = xi[0] - shift[code][0], sy = xi[1] - shift[code][1], sz = xi[2] - shift[code][2];
+        uint8_t *lc = l->code + l->n;
         /* branch-free compaction: every candidate is written, the count advances for those
          * inside the support */
-        for (size_t j = j0; j < j1; j++) {
+        for (size_t j = r0[q]; j < r1[q]; j++) {
             double rx = sx - ps->x[0][j], ry = sy - ps->x[1][j];
             double rz = dim == 3 ? sz - ps->x[2][j] : 0;
             double r2 = rx * rx + ry * ry + rz * rz;
             sc->j[nk] = (int32_t)j;
             sc->rx[nk] = rx;
             sc->ry[nk] = ry;
-            sc->rz[nk] = rz;
-            l->code[l->n + nk] = (uint8_t)code;
+            if (dim == 3) sc->rz[nk] = rz;
+            lc[nk] = (uint8_t)code;
             nk += (r2 < R2) & (j != i);
         }
     }
@@ -163,7 +188,7 @@ static inline __attribute__((always_inline)) long nb_load(solver *s, size_t i, c
             sc->j[k] = j;
             sc->rx[k] = xi[0] - ps->x[0][j];
             sc->ry[k] = xi[1] - ps->x[1][j];
-            sc->rz[k] = dim == 3 ? xi[2] - ps->x[2][j] : 0;
+            if (dim == 3) sc->rz[k] = xi[2] - ps->x[2][j];
         }
         return nk;
     }
@@ -179,7 +204,7 @@ static inline __attribute__((always_inline)) long nb_load(solver *s, size_t i, c
         sc->j[k] = j;
         sc->rx[k] = xi[0] - sh[0] - ps->x[0][j];
         sc->ry[k] = xi[1] - sh[1] - ps->x[1][j];
-        sc->rz[k] = dim == 3 ? xi[2] - sh[2] - ps->x[2][j] : 0;
+        if (dim == 3) sc->rz[k] = xi[2] - sh[2] - ps->x[2][j];
     }
     return nk;
 }
@@ -310,28 +335,31 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
     }
 }
 
-/* The thread's particles are a fixed contiguous block, so that a pass reading the lists sees
- * the blocks the finding pass wrote. */
+/* Particles are taken in chunks of SOL_CHUNK (dynamic schedule, for balance); each chunk has
+ * its own list buffer, so a pass that reads the lists finds a chunk's lists wherever the thread
+ * that found them ran. */
 #define INTERACT_PASS(NAME, FLAGS, DIM, KT)                                                  \
     static double NAME(solver *s) {                                                          \
         double np = 0;                                                                       \
         int err = 0;                                                                         \
-        size_t n = s->ps.n;                                                                  \
+        size_t n = s->ps.n, nchunk = (n + SOL_CHUNK - 1) / SOL_CHUNK;                        \
         _Pragma("omp parallel reduction(+ : np, err)") {                                     \
-            int t = omp_get_thread_num(), T = omp_get_num_threads();                         \
-            size_t i0 = n * t / T, i1 = n * (t + 1) / T;                                     \
-            sol_nblist *l = &s->nbl[t];                                                      \
             nb_scratch sc = {0, 0, 0, 0, 0};                                                 \
-            if ((FLAGS) & SOL_FIND) l->n = 0;                                                \
-            for (size_t i = i0; i < i1 && !err; i++) {                                       \
-                long nk = ((FLAGS) & SOL_FIND) ? nb_find(s, i, DIM, l, &sc)                  \
-                                               : nb_load(s, i, DIM, l, &sc);                 \
-                if (nk < 0) {                                                                \
-                    err = 1;                                                                 \
-                    break;                                                                   \
+            _Pragma("omp for schedule(dynamic, 1)")                                          \
+            for (size_t ch = 0; ch < nchunk; ch++) {                                         \
+                sol_nblist *l = &s->nbl[ch];                                                 \
+                size_t i1 = (ch + 1) * SOL_CHUNK < n ? (ch + 1) * SOL_CHUNK : n;             \
+                if ((FLAGS) & SOL_FIND) l->n = 0;                                            \
+                for (size_t i = ch * SOL_CHUNK; i < i1 && !err; i++) {                       \
+                    long nk = ((FLAGS) & SOL_FIND) ? nb_find(s, i, DIM, l, &sc)              \
+                                                   : nb_load(s, i, DIM, l, &sc);             \
+                    if (nk < 0) {                                                            \
+                        err = 1;                                                             \
+                        break;                                                               \
+                    }                                                                        \
+                    interact_one(s, i, (FLAGS), DIM, KT, &sc, nk);                           \
+                    np += (double)nk;                                                        \
                 }                                                                            \
-                interact_one(s, i, (FLAGS), DIM, KT, &sc, nk);                               \
-                np += (double)nk;                                                            \
             }                                                                                \
             free(sc.j);                                                                      \
             free(sc.rx);                                                                     \
@@ -366,8 +394,8 @@ INTERACT_DIM_KERNEL(2, KERN_WENDLAND, 2w)
 INTERACT_DIM_KERNEL(3, KERN_WENDLAND, 3w)
 
 int interact_alloc(solver *s) {
-    s->nbl_threads = omp_get_max_threads();
-    s->nbl = calloc((size_t)s->nbl_threads, sizeof(sol_nblist));
+    s->nbl_chunks = (s->ps.n + SOL_CHUNK - 1) / SOL_CHUNK;
+    s->nbl = calloc(s->nbl_chunks + 1, sizeof(sol_nblist));
     s->nb_start = calloc(s->ps.n + 1, sizeof(size_t));
     s->nb_count = calloc(s->ps.n + 1, sizeof(int32_t));
     s->pr = calloc(s->ps.n + 1, sizeof(double));
@@ -381,7 +409,7 @@ int interact_alloc(solver *s) {
 }
 
 void interact_free(solver *s) {
-    for (int t = 0; t < s->nbl_threads && s->nbl; t++) {
+    for (size_t t = 0; t < s->nbl_chunks && s->nbl; t++) {
         free(s->nbl[t].j);
         free(s->nbl[t].code);
     }

@@ -39,8 +39,10 @@ typedef struct {
  * later pass at the same positions reuses */
 enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4, SOL_FIND = 8 };
 
-/* one thread's neighbour lists: particle i's neighbours are j[nb_start[i] .. + nb_count[i]),
- * code = the stencil cell they came from (fixes the periodic shift) */
+/* the neighbour lists of one chunk of SOL_CHUNK particles: particle i's neighbours are
+ * j[nb_start[i] .. + nb_count[i]), code = the stencil cell they came from (fixes the periodic
+ * shift) */
+#define SOL_CHUNK 256
 typedef struct {
     size_t n, cap;
     int32_t *j;
@@ -69,9 +71,9 @@ typedef struct {
     uint8_t *bcv;             /* by id: bt holds swept terms still valid near bcx */
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     long sweeps;              /* ray sweeps done (statistics) */
-    /* neighbour lists, one per thread (interact.c) */
-    sol_nblist *nbl;
-    int nbl_threads;
+    /* neighbour lists (interact.c) */
+    sol_nblist *nbl;          /* one per chunk of SOL_CHUNK particles */
+    size_t nbl_chunks;
     size_t *nb_start;
     int32_t *nb_count;
     double *pr, *irho, *vol;  /* p/rho^2, 1/rho, m/rho per particle, refreshed by each pass */
