@@ -29,7 +29,7 @@ int bterms_update(solver *s) {
     double lim2 = s->refresh * s->dx * s->refresh * s->dx;
     long sweeps = 0;
     int err = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : sweeps, err)
+#pragma omp parallel for schedule(static) reduction(+ : sweeps, err)
     for (size_t i = 0; i < n; i++) {
         size_t c = grid_cell_of(&s->grid, s->dim, s->ps.x, i);
         int32_t id = s->ps.id[i];

@@ -115,8 +115,12 @@ size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i) {
 /* permutes one array by perm using the scratch buffer */
 static void grid_permute_f64(double *a, const size_t *perm, size_t n, double *tmp) {
     if (!a) return;
+    /* in parallel with the same static partition as the other particle loops, so that each
+     * thread's particles end up in its own core's cache */
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) tmp[i] = a[perm[i]];
-    memcpy(a, tmp, n * sizeof(double));
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) a[i] = tmp[i];
 }
 
 int grid_sort(solver *s) {
@@ -134,11 +138,9 @@ int grid_sort(solver *s) {
         }
     }
     memset(g->count, 0, (g->ncell + 1) * sizeof(size_t));
-    for (size_t i = 0; i < n; i++) {
-        size_t c = grid_cell_of(g, s->dim, ps->x, i);
-        g->cell_of[i] = c;
-        g->count[c]++;
-    }
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) g->cell_of[i] = grid_cell_of(g, s->dim, ps->x, i);
+    for (size_t i = 0; i < n; i++) g->count[g->cell_of[i]]++;
     size_t acc = 0;
     for (size_t c = 0; c < g->ncell; c++) {
         g->start[c] = acc;
@@ -169,10 +171,15 @@ int grid_sort(solver *s) {
         grid_permute_f64(s->rho0v, g->perm, n, s->tmp);
         grid_permute_f64(s->drho0, g->perm, n, s->tmp);
     }
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) s->tmpi[i] = ps->id[g->perm[i]];
-    memcpy(ps->id, s->tmpi, n * sizeof(int32_t));
-    for (size_t i = 0; i < n; i++) ((uint8_t *)s->tmpi)[i] = ps->kind[g->perm[i]];
-    memcpy(ps->kind, s->tmpi, n);
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) ps->id[i] = s->tmpi[i];
+    uint8_t *tk = (uint8_t *)s->tmpi;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) tk[i] = ps->kind[g->perm[i]];
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < n; i++) ps->kind[i] = tk[i];
     return 0;
 }
 

@@ -150,20 +150,26 @@ static inline __attribute__((always_inline)) long nb_find(solver *s, size_t i, c
     }
     for (int q = 0; q < nr; q++) ncand += r1[q] - r0[q];
     if (nb_list_grow(l, l->n + ncand + 1) || nb_scratch_grow(sc, ncand + 1)) return -1;
+    /* local restrict pointers: the byte stores of the codes must not make the compiler reload
+     * the list and scratch headers (a char store may alias anything) */
+    int32_t *restrict sj = sc->j;
+    double *restrict srx = sc->rx, *restrict sry = sc->ry, *restrict srz = sc->rz;
+    uint8_t *restrict lc = l->code + l->n;
+    const double *restrict X = ps->x[0], *restrict Y = ps->x[1];
+    const double *restrict Z = dim == 3 ? ps->x[2] : ps->x[0];
     for (int q = 0; q < nr; q++) {
         int code = rcode[q];
         double sx = xi[0] - shift[code][0], sy = xi[1] - shift[code][1], sz = xi[2] - shift[code][2];
-        uint8_t *lc = l->code + l->n;
         /* branch-free compaction: every candidate is written, the count advances for those
          * inside the support */
         for (size_t j = r0[q]; j < r1[q]; j++) {
-            double rx = sx - ps->x[0][j], ry = sy - ps->x[1][j];
-            double rz = dim == 3 ? sz - ps->x[2][j] : 0;
+            double rx = sx - X[j], ry = sy - Y[j];
+            double rz = dim == 3 ? sz - Z[j] : 0;
             double r2 = rx * rx + ry * ry + rz * rz;
-            sc->j[nk] = (int32_t)j;
-            sc->rx[nk] = rx;
-            sc->ry[nk] = ry;
-            if (dim == 3) sc->rz[nk] = rz;
+            sj[nk] = (int32_t)j;
+            srx[nk] = rx;
+            sry[nk] = ry;
+            if (dim == 3) srz[nk] = rz;
             lc[nk] = (uint8_t)code;
             nk += (r2 < R2) & (j != i);
         }
@@ -335,9 +341,10 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
     }
 }
 
-/* Particles are taken in chunks of SOL_CHUNK (dynamic schedule, for balance); each chunk has
- * its own list buffer, so a pass that reads the lists finds a chunk's lists wherever the thread
- * that found them ran. */
+/* Particles are taken in chunks of SOL_CHUNK, each with its own list buffer, so a pass that
+ * reads the lists finds a chunk's lists wherever the thread that found them ran. The schedule
+ * is static (each thread a contiguous block of chunks): a dynamic one moved particle data
+ * between the cores' caches every pass and was measured no faster on 2 threads than on 1. */
 #define INTERACT_PASS(NAME, FLAGS, DIM, KT)                                                  \
     static double NAME(solver *s) {                                                          \
         double np = 0;                                                                       \
@@ -345,7 +352,7 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
         size_t n = s->ps.n, nchunk = (n + SOL_CHUNK - 1) / SOL_CHUNK;                        \
         _Pragma("omp parallel reduction(+ : np, err)") {                                     \
             nb_scratch sc = {0, 0, 0, 0, 0};                                                 \
-            _Pragma("omp for schedule(dynamic, 1)")                                          \
+            _Pragma("omp for schedule(static)")                                              \
             for (size_t ch = 0; ch < nchunk; ch++) {                                         \
                 sol_nblist *l = &s->nbl[ch];                                                 \
                 size_t i1 = (ch + 1) * SOL_CHUNK < n ? (ch + 1) * SOL_CHUNK : n;             \
@@ -395,7 +402,9 @@ INTERACT_DIM_KERNEL(3, KERN_WENDLAND, 3w)
 
 int interact_alloc(solver *s) {
     s->nbl_chunks = (s->ps.n + SOL_CHUNK - 1) / SOL_CHUNK;
-    s->nbl = calloc(s->nbl_chunks + 1, sizeof(sol_nblist));
+    /* cache-line aligned: the lists of two chunks never share a line */
+    s->nbl = aligned_alloc(64, (s->nbl_chunks + 1) * sizeof(sol_nblist));
+    if (s->nbl) memset(s->nbl, 0, (s->nbl_chunks + 1) * sizeof(sol_nblist));
     s->nb_start = calloc(s->ps.n + 1, sizeof(size_t));
     s->nb_count = calloc(s->ps.n + 1, sizeof(int32_t));
     s->pr = calloc(s->ps.n + 1, sizeof(double));

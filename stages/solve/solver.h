@@ -47,6 +47,7 @@ typedef struct {
     size_t n, cap;
     int32_t *j;
     uint8_t *code;
+    char pad[32];             /* one cache line each: chunks of two threads never share one */
 } sol_nblist;
 
 typedef struct {
