@@ -6,7 +6,6 @@
 
 #include "log.h"
 
-#define SAB_MAX_CROSS 32   /* crossings kept per ray (more means a pathological mesh) */
 #define SAB_STACK_FACES 256
 
 /* ---------------------------------------------------------------- small vector helpers */
@@ -513,30 +512,22 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
     }
     for (int r = 0; r < c->nray; r++) {
         const double *e = c->dir + 3 * r;
-        double ts[SAB_MAX_CROSS];
-        int fs[SAB_MAX_CROSS], nc = 0;
-        for (int j = 0; j < nnear && nc < SAB_MAX_CROSS; j++) {
+        /* the first face the ray meets: beyond it the support is outside the fluid */
+        double tmin = R;
+        int fmin = -1;
+        for (int j = 0; j < nnear; j++) {
             const double *n = c->fn + 3 * near[j];
             double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
             double tc = sd[j] / den;
-            if (!(tc > 0 && tc < R)) continue;
+            if (!(tc > 0 && tc < tmin)) continue;
             if (!full[j]) {
                 double p[3] = {x0[0] + tc * e[0], x0[1] + tc * e[1], x0[2] + tc * e[2]};
                 if (!sab_in_face(c, near[j], p)) continue;
             }
-            int k = nc++;
-            while (k > 0 && ts[k - 1] > tc) { /* insertion sort by distance */
-                ts[k] = ts[k - 1];
-                fs[k] = fs[k - 1];
-                k--;
-            }
-            ts[k] = tc;
-            fs[k] = near[j];
+            tmin = tc;
+            fmin = near[j];
         }
-        for (int k = 0; k < nc; k += 2) {
-            double b = k + 1 < nc ? ts[k + 1] : R;
-            sab_add_interval(c, e, c->wt[r], ts[k], b, fs[k], t);
-        }
+        if (fmin >= 0) sab_add_interval(c, e, c->wt[r], tmin, R, (size_t)fmin, t);
     }
     if (sd != sdbuf) {
         free(sd);

@@ -1,12 +1,13 @@
 /* sab: semi-analytic (SA-SPH) boundary integrals over the part V' of a particle's kernel support
  * that lies outside the fluid (SPHERA eqs. 2.2-2.7; ../shared/notes/sa-sph.md).
  *
- * V' is found exactly for any arrangement of faces: the support is swept by a fixed set of rays
- * from the particle; along each ray the crossings with the nearby faces split [0, R] into fluid
- * and outside intervals (crossing parity), and the radial integral over each outside interval is
- * a difference of tabulated primitives G(t) = int_t^R f(s) s^(d-1) ds. A region behind two walls
- * (a corner) is therefore counted once, and a bed tiled with many faces gives the same result as
- * one plane. Where a single face covers the whole chord of the support (most near-wall
+ * V' is found for any arrangement of faces: the support is swept by a fixed set of rays from
+ * the particle; along each ray everything beyond the first face it meets is outside the fluid,
+ * and the radial integral over [t_first, R] is a difference of tabulated primitives
+ * G(t) = int_t^R f(s) s^(d-1) ds. A region behind two walls (a corner) is therefore counted once,
+ * a bed tiled with many faces (rays through shared edges included) gives the same result as one
+ * plane, and solids that touch (an obstacle standing on the bed) need no hole in the bed. What
+ * lies behind a solid thinner than R is counted as solid too. Where a single face covers the whole chord of the support (most near-wall
  * particles), the integrals come from 1D tables in the wall distance d instead (same numbers,
  * cheaper). Every ray interval is attributed to the face through which the ray left the fluid,
  * oriented towards the particle; that face's slip condition and velocity apply to it.
