@@ -3,8 +3,9 @@
  *
  * A pass that finds neighbours (SOL_FIND) walks the 3^d cells around the particle (periodic
  * axes wrap with a coordinate shift) and records each neighbour's index and the stencil cell it
- * came from (which fixes the periodic shift) in the list of its chunk of particles; a later pass at the same
- * positions (leapfrog's continuity pass) reads the list instead of walking cells again. The
+ * came from (which fixes the periodic shift) in the list of its chunk of particles; a later
+ * pass at the same positions (leapfrog's continuity pass) reads the list instead of walking
+ * cells again. The
  * per-particle work runs over the neighbours in a branch-free loop (`omp simd`), so the
  * compiler vectorises the kernel and the terms.
  *
@@ -112,7 +113,7 @@ static inline __attribute__((always_inline)) void stencil(const sol_grid *g, int
 }
 
 /* Walks the stencil cells of particle i, appends its neighbours (j != i, r < R) to the
- * thread's list and fills the scratch offsets. Returns the neighbour count or -1. */
+ * list of its chunk and fills the scratch offsets. Returns the neighbour count or -1. */
 static inline __attribute__((always_inline)) long nb_find(solver *s, size_t i, const int dim,
                                                           sol_nblist *l, nb_scratch *sc) {
     const part_set *ps = &s->ps;
