@@ -18,6 +18,8 @@ UNIT_SRC   := $(wildcard tests/unit/test_*.c)
 UNIT_BINS  := $(UNIT_SRC:tests/unit/%.c=build/tests/%)
 
 .PHONY: all deps test demo bench bench-quick clean
+# objects are kept (they are not intermediate files to delete after linking)
+.SECONDARY:
 all: build/.deps $(BINS)
 
 build/.deps: tools/deps.sh

@@ -22,9 +22,10 @@ all: solve
 particles: particles.h5
 solve: $(RUN)/summary.txt
 
-# the stages themselves are products of the spate build
+# the stages themselves are products of the spate build (without this make's flags: `make -B`
+# in a study reruns the study's stages, it does not rebuild spate)
 $(BIN)/spate-%: FORCE
-	@$(MAKE) --no-print-directory -C $(SPATE) bin/spate-$*
+	@MAKEFLAGS= $(MAKE) --no-print-directory -C $(SPATE) bin/spate-$*
 FORCE:
 
 particles.h5 boundary.h5 &: $(CASE) $(BIN)/spate-particles

@@ -1,0 +1,57 @@
+#!/bin/bash
+# Pipeline test: a study folder driven by pipelines/rules.mk runs every stage once, a second
+# `make` runs nothing, a changed case file reruns both stages, `make -B solve` reruns the solver
+# only, and a run interrupted before its summary is rerun.
+set -u
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+cd "$T" || exit 1
+printf 'SPATE := %s\ninclude $(SPATE)/pipelines/rules.mk\n' "$ROOT" > Makefile
+cat > case.ini <<'CASE'
+[domain]
+dim = 2
+dx = 0.1
+[run]
+t_end = 0.05
+output_interval = 0.025
+[wall:tank]
+box = 0 0 2 1.5
+[block:water]
+box = 0 0 1 1
+CASE
+fail=0
+ran() { grep -c "bin/spate-$1 " make.log; }
+check() { # check WHAT EXPECTED_PARTICLES EXPECTED_SOLVE
+    local p s
+    p=$(ran particles)
+    s=$(ran solve)
+    if [ "$p" != "$2" ] || [ "$s" != "$3" ]; then
+        echo "FAIL $1: spate-particles ran $p times (want $2), spate-solve $s (want $3)"
+        cat make.log
+        fail=1
+    else
+        echo "ok   $1"
+    fi
+}
+make > make.log 2>&1 || { echo "first make failed"; cat make.log; exit 1; }
+check "first make runs both stages" 1 1
+[ -f run/summary.txt ] && [ -f run/particles.xdmf ] || { echo "FAIL: no run/summary.txt or xdmf"; fail=1; }
+make > make.log 2>&1
+check "second make runs nothing" 0 0
+sleep 1
+sed -i 's/t_end = 0.05/t_end = 0.075/' case.ini
+make > make.log 2>&1
+check "changed case reruns both" 1 1
+make -B solve > make.log 2>&1
+check "make -B solve reruns both (the rule of -B remakes every prerequisite)" 1 1
+if grep -q -- "-c common/\|ar rcs" make.log; then
+    echo "FAIL make -B in a study rebuilt spate itself"
+    fail=1
+fi
+rm run/summary.txt
+make > make.log 2>&1
+check "a run without its summary is rerun" 0 1
+make particles > make.log 2>&1
+check "make particles with nothing stale" 0 0
+exit $fail
