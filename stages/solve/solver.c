@@ -81,9 +81,14 @@ int sol_setup(solver *s) {
         log_error("%s: cannot set up the boundary integrals", s->bnd_path);
         return -1;
     }
-    if (c->integrator == CASE_INT_EULER && c->cfl > 0.05)
-        log_warn("%s: [numerics] integrator = euler is only conditionally stable: cfl %.3g > 0.05 "
-                 "(the 2D dam break goes unstable at 0.1)", s->case_path, c->cfl);
+    /* largest stable cfl measured by the stress bench (bench/cases/60_stress.sh): euler 0.0375
+     * (still tank) / 0.075 (dam break), heun 0.4 / 0.45, leapfrog 0.8 / 0.85 */
+    if (c->integrator == CASE_INT_EULER && c->cfl > 0.0375)
+        log_warn("%s: [numerics] integrator = euler is only conditionally stable: cfl %.3g > 0.0375 "
+                 "(the 2D still tank goes wrong at 0.05, the dam break at 0.1)", s->case_path, c->cfl);
+    if (c->integrator == CASE_INT_HEUN && c->cfl > 0.4)
+        log_warn("%s: [numerics] integrator = heun: cfl %.3g > 0.4, above its measured stability "
+                 "limit (the 2D still tank goes wrong at 0.45)", s->case_path, c->cfl);
     if (grid_setup(s)) return -1;
     grid_bin_faces(s);
     s->refresh = c->boundary_refresh;
