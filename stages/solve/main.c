@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "log.h"
 #include "solver.h"
@@ -20,11 +21,25 @@ static void usage(FILE *f) {
             "  --threads N        OpenMP threads (default: OMP_NUM_THREADS or all cores)\n"
             "  --max-steps N      stop after N steps (a checkpoint is written)\n"
             "  --quiet            no progress or info lines\n"
+            "Threads wait passively (OMP_WAIT_POLICY=passive) unless OMP_WAIT_POLICY or\n"
+            "GOMP_SPINCOUNT is set.\n"
             "  --help             this text\n"
             "Exit status: 0 done, 1 error or instability (last good snapshot/checkpoint kept), 2 usage.\n");
 }
 
+/* libgomp reads its wait policy once, before main: by default idle threads spin for a while at
+ * every barrier, which on a machine busy with other work made a run 10-20 times slower
+ * (measured: 73 s spinning against 3.7 s passive for the same 400 steps, 2 threads, load 6 on 2
+ * cores). Unless the user chose a policy, the solver restarts itself with the passive one. */
+static void main_passive_wait(char **argv) {
+    if (getenv("OMP_WAIT_POLICY") || getenv("GOMP_SPINCOUNT")) return;
+    if (setenv("OMP_WAIT_POLICY", "passive", 1)) return;
+    execv("/proc/self/exe", argv);
+    /* no /proc: carry on with the default policy */
+}
+
 int main(int argc, char **argv) {
+    main_passive_wait(argv);
     log_init("solve");
     static solver s;
     s.part_path = "particles.h5";
