@@ -168,7 +168,11 @@ fi
 mkdir -p "$RES/bin"
 : >"$FAILS"
 # the binaries are copied first, so that a rebuild during the bench does not change them midway
-cp "$PARTICLES" "$SOLVE" "$RES/bin/" || exit 1
+# (copied under a temporary name and renamed: a binary another bench run is executing stays
+# valid, where cp over it fails with "Text file busy")
+for b in "$PARTICLES" "$SOLVE"; do
+    cp "$b" "$RES/bin/.$(basename "$b").$$" && mv -f "$RES/bin/.$(basename "$b").$$" "$RES/bin/$(basename "$b")" || exit 1
+done
 PARTICLES=$ROOT/$RES/bin/spate-particles
 SOLVE=$ROOT/$RES/bin/spate-solve
 start=$(date +%s)

@@ -8,8 +8,8 @@
 #include "solver.h"
 
 /* domain box: the case's [domain] box, or the walls' and particles' bounding box with a margin
- * of 2R, and as much again as the fluid's height above it (room for splashes); periodic axes
- * are exactly their period. */
+ * of 2R, and three times its height above it (room for run-up jets: the Lobovsky impact throws
+ * water more than twice the tank height); periodic axes are exactly their period. */
 static void grid_domain(solver *s, double lo[3], double hi[3]) {
     const case_t *c = &s->cs;
     int dim = s->dim;
@@ -32,7 +32,7 @@ static void grid_domain(solver *s, double lo[3], double hi[3]) {
         lo[a] -= 2 * s->R;
         hi[a] += 2 * s->R;
     }
-    hi[s->vert] += height;
+    hi[s->vert] += 3 * height;
     if (c->has_box)
         for (int a = 0; a < dim; a++) {
             lo[a] = c->box_lo[a];
