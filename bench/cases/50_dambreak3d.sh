@@ -8,14 +8,15 @@ CASES_ALL+=(dambreak3d)
 # y = 0.2985-0.7015 standing on the bed (a closed box wall open at zmin: the SA sweep treats
 # everything behind the first face as solid, so the bed under it needs no hole). Default fluid and
 # numerics. Resolution W/dx (W = 1 m, the tank width, so dx = 1/N fills the width exactly): quick
-# 20 25, full 20 25 30. The water block is round(1.228/dx) x round(0.55/dx) particles placed
+# 20 (one resolution keeps make bench-quick under 10 minutes), full 20 25 30. The water block is round(1.228/dx) x round(0.55/dx) particles placed
 # against the x = 3.22 wall (1.228 and 0.55 are not whole multiples of any of these dx; the block
 # is sized to whole particles so that no particle row sits closer than dx/2 to a wall): its actual
 # length and depth are in the case file and the report. Run to t = 2 s, a snapshot every 5 ms.
 # Cost measured before choosing (shared 2-core machine, 0.34 M particle-steps/s at dx = 0.04:
 # 10,850 particles, 339 steps to t = 0.2 s): W/dx = 20 ~1 min, 25 ~2 min, 30 (18,870 particles)
-# ~4-5 min; quick ~3 min, full ~8 min (estimated for a quiet machine). Measured while others
-# used 1.2-1.6 of the 2 cores: 208 s, 366 s and 463 s (0.08, 0.11, 0.18 M particle-steps/s).
+# ~4-5 min (estimated for a quiet machine). Measured while others used 1.2-1.6 of the 2 cores:
+# 208 s, 366 s and 463 s (0.08, 0.11, 0.18 M particle-steps/s); on a quiet machine 68 s and
+# 136 s for W/dx = 20 and 25 (0.23, 0.29 M particle-steps/s).
 # BENCH_DB3D_RES overrides the list. The tank is CLOSED at the top (a roof at z = 1 m): with an
 # open top the run-up jet on the x = 0 wall rises above the 1 m walls (1.19 m at W/dx = 20) and at
 # W/dx = 30 a particle went over the wall and fell outside the tank, which stopped the run at
@@ -40,7 +41,7 @@ db3d_case() { # db3d_case W_OVER_DX > case.ini
 case_dambreak3d() {
     local mode=$1 res n dir ok=0
     if [ -n "${BENCH_DB3D_RES:-}" ]; then res=$BENCH_DB3D_RES
-    elif [ "$mode" = quick ]; then res="20 25"
+    elif [ "$mode" = quick ]; then res="20"
     else res="20 25 30"; fi
     local base=$RUNS/dambreak3d
     mkdir -p "$base"
