@@ -26,7 +26,7 @@ build/.deps: tools/deps.sh
 	@tools/deps.sh
 	@mkdir -p build && touch $@
 
-build/%.o: %.c $(wildcard common/*.h) | build/.deps
+build/%.o: %.c $(wildcard common/*.h stages/*/*.h) | build/.deps
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 

@@ -112,27 +112,70 @@ size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i) {
     return c;
 }
 
-/* permutes one array by perm using the scratch buffer */
-static void grid_permute_f64(double *a, const size_t *perm, size_t n, double *tmp) {
-    if (!a) return;
-    /* in parallel with the same static partition as the other particle loops, so that each
-     * thread's particles end up in its own core's cache */
+/* Gathers every per-particle state array into its alternate buffer in the sorted order, in one
+ * parallel loop (the same static partition as the other particle loops, so each thread's
+ * particles land in its own core's cache), then swaps the buffers. */
+static int grid_permute_all(solver *s, const size_t *perm, size_t n) {
+    part_set *ps = &s->ps;
+    double **fld[24];
+    int nf = 0;
+    for (int a = 0; a < s->dim; a++) {
+        fld[nf++] = &ps->x[a];
+        fld[nf++] = &ps->v[a];
+    }
+    fld[nf++] = &ps->rho;
+    fld[nf++] = &ps->p;
+    fld[nf++] = &ps->mass;
+    if (s->stage_live) {
+        for (int a = 0; a < s->dim; a++) {
+            fld[nf++] = &s->x0[a];
+            fld[nf++] = &s->v0[a];
+            fld[nf++] = &s->a0[a];
+        }
+        fld[nf++] = &s->rho0v;
+        fld[nf++] = &s->drho0;
+    }
+    for (int f = 0; f < nf; f++)
+        if (!s->alt[f] && !(s->alt[f] = malloc((n + 1) * sizeof(double)))) return -1;
+    if ((!s->alt_id && !(s->alt_id = malloc((n + 1) * sizeof(int32_t)))) ||
+        (!s->alt_kind && !(s->alt_kind = malloc(n + 1))))
+        return -1;
+    double *src[24], *dst[24];
+    for (int f = 0; f < nf; f++) {
+        src[f] = *fld[f];
+        dst[f] = s->alt[f];
+    }
+    const int32_t *id = ps->id;
+    const uint8_t *kind = ps->kind;
+    int32_t *did = s->alt_id;
+    uint8_t *dkind = s->alt_kind;
 #pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) tmp[i] = a[perm[i]];
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) a[i] = tmp[i];
+    for (size_t i = 0; i < n; i++) {
+        size_t k = perm[i];
+        for (int f = 0; f < nf; f++) dst[f][i] = src[f][k];
+        did[i] = id[k];
+        dkind[i] = kind[k];
+    }
+    for (int f = 0; f < nf; f++) {
+        s->alt[f] = *fld[f];
+        *fld[f] = dst[f];
+    }
+    s->alt_id = ps->id;
+    ps->id = did;
+    s->alt_kind = ps->kind;
+    ps->kind = dkind;
+    ps->cap = n; /* the arrays are now the n + 1 long buffers */
+    return 0;
 }
 
 int grid_sort(solver *s) {
     sol_grid *g = &s->grid;
     part_set *ps = &s->ps;
     size_t n = ps->n;
-    if (!g->cell_of || !g->perm || !s->tmp) {
+    if (!g->cell_of || !g->perm) {
         g->cell_of = realloc(g->cell_of, (ps->cap + 1) * sizeof(size_t));
         g->perm = realloc(g->perm, (ps->cap + 1) * sizeof(size_t));
-        s->tmp = realloc(s->tmp, (ps->cap + 1) * sizeof(double));
-        s->tmpi = realloc(s->tmpi, (ps->cap + 1) * sizeof(int32_t));
-        if (!g->cell_of || !g->perm || !s->tmp || !s->tmpi) {
+        if (!g->cell_of || !g->perm) {
             log_error("out of memory sorting %zu particles", n);
             return -1;
         }
@@ -155,31 +198,10 @@ int grid_sort(solver *s) {
         if (dst != i) sorted = 0;
     }
     if (sorted) return 0;
-    for (int a = 0; a < s->dim; a++) {
-        grid_permute_f64(ps->x[a], g->perm, n, s->tmp);
-        grid_permute_f64(ps->v[a], g->perm, n, s->tmp);
+    if (grid_permute_all(s, g->perm, n)) {
+        log_error("out of memory sorting %zu particles", n);
+        return -1;
     }
-    grid_permute_f64(ps->rho, g->perm, n, s->tmp);
-    grid_permute_f64(ps->p, g->perm, n, s->tmp);
-    grid_permute_f64(ps->mass, g->perm, n, s->tmp);
-    if (s->stage_live) {
-        for (int a = 0; a < s->dim; a++) {
-            grid_permute_f64(s->x0[a], g->perm, n, s->tmp);
-            grid_permute_f64(s->v0[a], g->perm, n, s->tmp);
-            grid_permute_f64(s->a0[a], g->perm, n, s->tmp);
-        }
-        grid_permute_f64(s->rho0v, g->perm, n, s->tmp);
-        grid_permute_f64(s->drho0, g->perm, n, s->tmp);
-    }
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) s->tmpi[i] = ps->id[g->perm[i]];
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) ps->id[i] = s->tmpi[i];
-    uint8_t *tk = (uint8_t *)s->tmpi;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) tk[i] = ps->kind[g->perm[i]];
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) ps->kind[i] = tk[i];
     return 0;
 }
 

@@ -127,8 +127,9 @@ void sol_free(solver *s) {
     free(s->bcv);
     free(s->rho0v);
     free(s->drho0);
-    free(s->tmp);
-    free(s->tmpi);
+    for (int f = 0; f < 24; f++) free(s->alt[f]);
+    free(s->alt_id);
+    free(s->alt_kind);
     free(s->snap_times);
     interact_free(s);
     grid_free(&s->grid);

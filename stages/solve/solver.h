@@ -81,9 +81,10 @@ typedef struct {
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
-    /* scratch for sorting */
-    double *tmp;
-    int32_t *tmpi;
+    /* alternate buffers the sort gathers into (cells.c), swapped with the state arrays */
+    double *alt[24];
+    int32_t *alt_id;
+    uint8_t *alt_kind;
     /* time */
     double t, dt, dt_prev;
     long step;
