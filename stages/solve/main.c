@@ -21,25 +21,27 @@ static void usage(FILE *f) {
             "  --threads N        OpenMP threads (default: OMP_NUM_THREADS or all cores)\n"
             "  --max-steps N      stop after N steps (a checkpoint is written)\n"
             "  --quiet            no progress or info lines\n"
-            "Threads wait passively (OMP_WAIT_POLICY=passive) unless OMP_WAIT_POLICY or\n"
-            "GOMP_SPINCOUNT is set.\n"
+            "Idle threads spin briefly, then sleep (GOMP_SPINCOUNT=30000) unless OMP_WAIT_POLICY\n"
+            "or GOMP_SPINCOUNT is set; on a busy machine OMP_WAIT_POLICY=passive is faster.\n"
             "  --help             this text\n"
             "Exit status: 0 done, 1 error or instability (last good snapshot/checkpoint kept), 2 usage.\n");
 }
 
-/* libgomp reads its wait policy once, before main: by default idle threads spin for a while at
- * every barrier, which on a machine busy with other work made a run 10-20 times slower
- * (measured: 73 s spinning against 3.7 s passive for the same 400 steps, 2 threads, load 6 on 2
- * cores). Unless the user chose a policy, the solver restarts itself with the passive one. */
-static void main_passive_wait(char **argv) {
+/* libgomp reads its wait policy once, before main. By default idle threads spin for about
+ * 300,000 rounds at every barrier, which on a machine busy with other work made a run 10-20
+ * times slower (measured, 400 steps of the a/dx = 80 dam break, 2 threads, load 6 on 2 cores:
+ * 73 s spinning, 8.1 s with GOMP_SPINCOUNT=10000, 3.7 s passive); on an idle machine a short
+ * spin is as fast as the long one (1.52 s with 30,000 against 1.50 s, passive 1.65 s). Unless
+ * the user chose, the solver restarts itself with GOMP_SPINCOUNT=30000. */
+static void main_wait_policy(char **argv) {
     if (getenv("OMP_WAIT_POLICY") || getenv("GOMP_SPINCOUNT")) return;
-    if (setenv("OMP_WAIT_POLICY", "passive", 1)) return;
+    if (setenv("GOMP_SPINCOUNT", "30000", 1)) return;
     execv("/proc/self/exe", argv);
     /* no /proc: carry on with the default policy */
 }
 
 int main(int argc, char **argv) {
-    main_passive_wait(argv);
+    main_wait_policy(argv);
     log_init("solve");
     static solver s;
     s.part_path = "particles.h5";
