@@ -41,7 +41,7 @@ EOF
 case_dambreak2d() {
     local mode=$1 res adx dir ok=0 mid sq
     if [ -n "${BENCH_DB2D_RES:-}" ]; then res=$BENCH_DB2D_RES
-    elif [ "$mode" = quick ]; then res="20 40"
+    elif [ "$mode" = quick ]; then res="20 40 80" # issue 2's table, ~100 s at a/dx = 80
     else res="20 40 80"; fi
     mid=40 # the square column and the 1-thread run use a/dx = 40 in both modes
     local base=$RUNS/dambreak2d
