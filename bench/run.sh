@@ -14,7 +14,7 @@
 # Environment:
 #   BENCH_CASES="dambreak2d ..."  run only these cases (default: every case in bench/cases/)
 #   BENCH_THREADS=N               OpenMP threads of the timed runs (default 2)
-#   BENCH_DB2D_RES="20 40 80"     a/dx list of the 2D dam break (default: quick 20 40, full 20 40 80)
+#   BENCH_DB2D_RES="20 40 80"     a/dx list of the 2D dam break (default 20 40 80 in both modes)
 #   BENCH_KEEP_SNAPSHOTS=1        keep the snapshots once a case is analysed (default 0: delete;
 #                                 the full dam break writes ~230 MB of them)
 #   BENCH_REPORT=0                do not rewrite docs/benchmarks.md (while developing one case)

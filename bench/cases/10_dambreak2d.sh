@@ -5,11 +5,10 @@ CASES_ALL+=(dambreak2d)
 # --- case 1: 2D dam break, column a x 2a (and a x a) against the left wall, tank 15a ---------
 # a = 1 m. Tank: [wall:tank] box 0 0 15 2.5, open top, free slip; default fluid and numerics.
 # Both modes run to t = 2.1 s: T = t sqrt(2g/a) = 9.30 (Martin & Moyce a = 2.25 in has front data
-# up to T = 9.24) and tau = t sqrt(g/a) = 6.58 (residual-height data up to tau = 6.29). The cost
-# was measured before choosing (quiet machine, 2 cores, 1.4-1.8 M particle-steps/s): a/dx = 80 is
-# 12,800 particles x 22,574 steps, ~165 s; the whole full bench took ~4 min and the quick one
-# ~1 min plus any waiting for a quiet machine, well inside the 30 and 10 minute budgets, so the
-# end time is not shortened. (a/dx = 160 to the same end time would take about 25-30 min:
+# up to T = 9.24) and tau = t sqrt(g/a) = 6.58 (residual-height data up to tau = 6.29). Both
+# modes run a/dx = 20, 40, 80 (issue 2's table); measured on a quiet machine, 2 cores: a/dx = 80
+# is 12,800 particles x 22,574 steps in ~96 s (3.0 M particle-steps/s), the case ~2.5 min, so the
+# end time is not shortened. (a/dx = 160 to the same end time would take about 15 min:
 # BENCH_DB2D_RES="20 40 80 160" adds it.)
 DB2D_T_END=2.1
 DB2D_OUT=0.01
