@@ -281,23 +281,31 @@ static int get_open(ctx *x, int line, const char *key, const char *value, int *f
 
 /* ---------------------------------------------------------------- keys */
 
+/* Index of `name` in the key table of a named section, or -1 after an "unknown key" error. */
+static int section_key_index(ctx *x, int line, const char *name, const char *const *names, int n) {
+    for (int i = 0; i < n; i++)
+        if (strcmp(name, names[i]) == 0) return i;
+    fail(x, line, "unknown key '%s' in [%s]", name, x->secname);
+    return -1;
+}
+
+/* The error for an indented line that would continue a key other than polyline or face. */
+static int fail_continuation(ctx *x, int line, const char *name) {
+    fail(x, line,
+         "[%s] %s: indented line continues the value of '%s', but only polyline and face "
+         "lists may continue; remove the indentation",
+         x->secname, name, name);
+    return -1;
+}
+
 static int wall_key(ctx *x, int line, const char *name, const char *value, int cont) {
     case_wall *w = &x->c->walls[x->idx];
     wall_raw *r = &x->w[x->idx];
-    int k = -1;
-    for (int i = 0; i < WK_N; i++)
-        if (strcmp(name, wall_keys[i]) == 0) k = i;
-    if (k < 0) {
-        fail(x, line, "unknown key '%s' in [%s]", name, x->secname);
-        return -1;
-    }
+    int k = section_key_index(x, line, name, wall_keys, WK_N);
+    if (k < 0) return -1;
     if (cont) {
         if (k != WK_POLYLINE && k != WK_FACE) {
-            fail(x, line,
-                 "[%s] %s: indented line continues the value of '%s', but only polyline and face "
-                 "lists may continue; remove the indentation",
-                 x->secname, name, name);
-            return -1;
+            return fail_continuation(x, line, name);
         }
         if (get_list(x, line, name, value, w->coords, CASE_MAX_COORDS, &w->ncoords) < 0) return -1;
         goto check_coords;
@@ -350,19 +358,10 @@ check_coords:
 static int block_key(ctx *x, int line, const char *name, const char *value, int cont) {
     case_block *b = &x->c->blocks[x->idx];
     block_raw *r = &x->b[x->idx];
-    int k = -1;
-    for (int i = 0; i < BK_N; i++)
-        if (strcmp(name, block_keys[i]) == 0) k = i;
-    if (k < 0) {
-        fail(x, line, "unknown key '%s' in [%s]", name, x->secname);
-        return -1;
-    }
+    int k = section_key_index(x, line, name, block_keys, BK_N);
+    if (k < 0) return -1;
     if (cont) {
-        fail(x, line,
-             "[%s] %s: indented line continues the value of '%s', but only polyline and face "
-             "lists may continue; remove the indentation",
-             x->secname, name, name);
-        return -1;
+        return fail_continuation(x, line, name);
     }
     if (r->keyline[k]) {
         fail(x, line, "[%s] %s: set twice (first on line %d)", x->secname, name, r->keyline[k]);
@@ -409,11 +408,7 @@ static int global_key(ctx *x, int line, const char *name, const char *value, int
         return -1;
     }
     if (cont) {
-        fail(x, line,
-             "[%s] %s: indented line continues the value of '%s', but only polyline and face "
-             "lists may continue; remove the indentation",
-             x->secname, name, name);
-        return -1;
+        return fail_continuation(x, line, name);
     }
     if (x->gline[k]) {
         fail(x, line, "[%s] %s: set twice (first on line %d)", x->secname, name, x->gline[k]);
