@@ -122,3 +122,22 @@ def fmt(v, spec):
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "—"
     return format(v, spec)
+
+
+def cell(v):
+    """A CSV cell: floats with 6 significant digits, missing values empty."""
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return "" if not math.isfinite(v) else f"{v:.6g}"
+    return str(v)
+
+
+def write_csv(path, cols, rows):
+    """Writes rows (dicts) as a CSV with the columns cols, missing keys as empty cells."""
+    import csv
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        for r in rows:
+            w.writerow([cell(r.get(c)) for c in cols])

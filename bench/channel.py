@@ -149,18 +149,7 @@ def main():
             "particle_steps_per_s", "threads"] + [f"l2_{lab}" for lab in labels] + \
         [f"order_{lab}" for lab in labels] + ["other_cores"]
 
-    def cell(v):
-        if v is None:
-            return ""
-        if isinstance(v, float):
-            return "" if not math.isfinite(v) else f"{v:.6g}"
-        return str(v)
-
-    with open(os.path.join(args.out, "channel.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([cell(r.get(c)) for c in cols])
+    bl.write_csv(os.path.join(args.out, "channel.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.8))

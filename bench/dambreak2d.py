@@ -175,24 +175,13 @@ def main():
         ["res_height_rms_vs_n2_1", "particle_steps_per_s_1thread", "wall_s_1thread", "speedup",
          "other_cores", "attempts", "other_cores_1thread"]
 
-    def cell(v):
-        if v is None:
-            return ""
-        if isinstance(v, float):
-            return "" if not math.isfinite(v) else f"{v:.6g}"
-        return str(v)
-
-    with open(os.path.join(args.out, "dambreak2d.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([cell(r.get(c)) for c in cols])
+    bl.write_csv(os.path.join(args.out, "dambreak2d.csv"), cols, rows)
     scols = ["a_over_dx", "status", "particles", "steps", "wall_s", "particle_steps_per_s",
              "res_height_rms", "res_height_max", "n_points"]
     with open(os.path.join(args.out, "dambreak2d_square.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(scols)
-        w.writerow([cell(sq.get(c)) for c in scols])
+        w.writerow([bl.cell(sq.get(c)) for c in scols])
 
     # --- plots ----------------------------------------------------------------------------------
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))

@@ -151,11 +151,7 @@ def main():
     # the Pa / m suffixes of the peak columns
     cols = [c + ("_Pa" if c.startswith("peak_") else "_m" if c.startswith("max_") else "")
             for c in cols]
-    with open(os.path.join(args.out, "dambreak3d.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([pr.cell(r.get(c)) for c in cols])
+    bl.write_csv(os.path.join(args.out, "dambreak3d.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))

@@ -145,11 +145,7 @@ def main():
         [f"{p}_{1000 * z:g}mm" for z in PROBE_Z for p in ("peak_p", "T_peak", "peak_p_in",
                                                            "T_peak_in")] + \
         ["peak_width_snapshots", "reflections", "escaped_max", "ymax", "other_cores", "attempts"]
-    with open(os.path.join(args.out, "lobovsky2d.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([pr.cell(r.get(c)) for c in cols])
+    bl.write_csv(os.path.join(args.out, "lobovsky2d.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))

@@ -113,10 +113,4 @@ def particles_log(case_dir):
     return out
 
 
-def cell(v):
-    """A CSV cell: floats with 6 significant digits, missing values empty."""
-    if v is None:
-        return ""
-    if isinstance(v, float):
-        return "" if not math.isfinite(v) else f"{v:.6g}"
-    return str(v)
+from benchlib import cell  # noqa: E402,F401  (kept for callers of probes.cell)

@@ -207,18 +207,7 @@ def main():
             "all_particle_steps_per_s", "threads", "snapshots", "err_ko", "err_mm225", "n_ko",
             "n_mm225", "left_tank_at_end", "other_cores", "attempts", "exit", "note"]
 
-    def cell(v):
-        if v is None:
-            return ""
-        if isinstance(v, float):
-            return "" if not math.isfinite(v) else f"{v:.6g}"
-        return str(v)
-
-    with open(os.path.join(args.out, "pysph.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([cell(r.get(c)) for c in cols])
+    bl.write_csv(os.path.join(args.out, "pysph.csv"), cols, rows)
 
     # --- plot -----------------------------------------------------------------------------------
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.8))

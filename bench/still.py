@@ -157,18 +157,7 @@ def main():
             "ke_trend", "drift_last", "drift_rate", "drift_max_abs", "vmax_last", "vmax_max",
             "vmax_max_last_half", "verdict", "other_cores", "attempts"]
 
-    def cell(v):
-        if v is None:
-            return ""
-        if isinstance(v, float):
-            return "" if not math.isfinite(v) else f"{v:.6g}"
-        return str(v)
-
-    with open(os.path.join(args.out, "still.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([cell(r.get(c)) for c in cols])
+    bl.write_csv(os.path.join(args.out, "still.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
     fig, axs = plt.subplots(2, 2, figsize=(12, 8))
