@@ -99,13 +99,6 @@ void grid_free(sol_grid *g) {
     memset(g, 0, sizeof *g);
 }
 
-static inline int grid_axis_index(const sol_grid *g, int a, double x) {
-    int i = (int)floor((x - g->lo[a]) / g->cs[a]);
-    if (i < 0) i = 0;
-    if (i >= g->n[a]) i = g->n[a] - 1;
-    return i;
-}
-
 size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i) {
     size_t c = 0;
     for (int a = dim - 1; a >= 0; a--) c = c * g->n[a] + grid_axis_index(g, a, x[a][i]);

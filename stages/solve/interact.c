@@ -82,8 +82,7 @@ static inline __attribute__((always_inline)) void stencil(const sol_grid *g, int
             ci[a] = 0;
             continue;
         }
-        int c = (int)floor((xi[a] - g->lo[a]) / g->cs[a]);
-        ci[a] = c < 0 ? 0 : c >= g->n[a] ? g->n[a] - 1 : c;
+        ci[a] = grid_axis_index(g, a, xi[a]);
     }
     int c0 = dim == 3 ? 0 : 9, c1 = dim == 3 ? 27 : 18; /* 2D: the dz = 0 layer only */
     for (int code = 0; code < 27; code++) valid[code] = 0;
@@ -444,7 +443,9 @@ static void interact_prepare(solver *s) {
 }
 
 double interact(solver *s, int flags) {
-    interact_prepare(s);
+    /* a pass that reuses the lists runs at the state of the pass that found them (leapfrog's
+     * continuity pass: only v changed since), so the factors are still current */
+    if (flags & SOL_FIND) interact_prepare(s);
     int wend = s->k.type == KERN_WENDLAND;
     double np = s->dim == 2 ? (wend ? pass_2w(s, flags) : pass_2c(s, flags))
                             : (wend ? pass_3w(s, flags) : pass_3c(s, flags));

@@ -8,6 +8,7 @@
 #ifndef SPATE_SOLVER_H
 #define SPATE_SOLVER_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -100,6 +101,14 @@ typedef struct {
     long max_steps;           /* stop after this many steps (0 = no limit), for tests */
     int threads;
 } solver;
+
+/* cell of coordinate x along axis a (outside the grid: its edge cell) */
+static inline int grid_axis_index(const sol_grid *g, int a, double x) {
+    int i = (int)floor((x - g->lo[a]) / g->cs[a]);
+    if (i < 0) i = 0;
+    if (i >= g->n[a]) i = g->n[a] - 1;
+    return i;
+}
 
 /* solver.c */
 int sol_setup(solver *s);
