@@ -119,7 +119,7 @@ static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
 
 static int integ_leapfrog(solver *s) {
     size_t n = s->ps.n;
-    double np = interact(s, SOL_FIND | SOL_MOMENTUM);
+    double np = interact(s, SOL_MOMENTUM);
     if (np < 0) return -1;
     s->pairs_total += np;
     double dt = sol_dt(s);
@@ -142,7 +142,7 @@ static int integ_leapfrog(solver *s) {
 static int integ_euler(solver *s) {
     size_t n = s->ps.n;
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
-    double np = interact(s, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
     s->pairs_total += np;
     double dt = sol_dt(s);
@@ -162,7 +162,7 @@ static int integ_euler(solver *s) {
 static int integ_heun(solver *s) {
     size_t n = s->ps.n;
     int dim = s->dim, sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
-    double np = interact(s, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY);
+    double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY);
     if (np < 0) return -1;
     s->pairs_total += np;
     double dt = sol_dt(s);
@@ -180,7 +180,7 @@ static int integ_heun(solver *s) {
     }
     integ_drift(s, (const double *const *)s->x0, (const double *const *)s->v0, dt);
     if (grid_sort(s) || bterms_update(s)) return -1;
-    np = interact(s, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
+    np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
     s->pairs_total += np;
     /* corrector from the stage-1 state; x moves with the mean velocity */

@@ -1,18 +1,27 @@
-/* The pair loop: for every particle, a gather over its neighbours within R = 2h, then the SA
+/* The pair loop: for every particle, a gather over the particles within R = 2h, then the SA
  * boundary terms.
  *
- * A pass that finds neighbours (SOL_FIND) walks the 3^d cells around the particle (periodic
- * axes wrap with a coordinate shift) and records each neighbour's index and the stencil cell it
- * came from (which fixes the periodic shift) in the list of its chunk of particles; a later
- * pass at the same positions (leapfrog's continuity pass) reads the list instead of walking
- * cells again. The
- * per-particle work runs over the neighbours in a branch-free loop (`omp simd`), so the
- * compiler vectorises the kernel and the terms.
+ * Neighbours are not listed. Particles are sorted by cell (cells.c), so the three cells of a
+ * stencil row along x are one contiguous index range: each particle runs over the 3 (2D) or 9
+ * (3D) ranges of its cell's stencil with contiguous loads and no gathers, computing every
+ * candidate's terms and letting the kernel's compact support zero those with r >= R. About a
+ * third of the candidates are inside the support in 2D (a sixth in 3D); measured on this
+ * machine, the masked loop over contiguous ranges beat a compacted neighbour list with gathered
+ * loads by ~1.8x in 2D and 3D (docs/architecture.md, "Pair loop"). The particle itself is one
+ * of its candidates: it adds exactly zero to the gradient terms (r = 0, v_ij = 0) and its own
+ * W(0) V_i to the Shepard sum.
  *
- * One source, specialised at compile time: interact_one() is always inlined into one function
- * per (pass flags, dimension, kernel), so a 2D pass without continuity carries no dead code.
- * Gather (each pair seen from both sides) sums every particle's terms in a fixed order, so
- * results do not depend on the thread count.
+ * Precision: offsets r_ij are differences of the double positions, rounded to float32 only
+ * after the subtraction; the per-particle factors are float32 copies made at the start of each
+ * pass, with the density as rho - rho0 (so density differences keep their digits). Kernel,
+ * terms and the sums over one particle's neighbours are float32 (16 lanes on AVX-512); the SA
+ * boundary terms and everything after the sums are double.
+ *
+ * One source, specialised at compile time: pair_terms() is always inlined into one function
+ * per (pass flags, dimension, kernel), and each of those is compiled for x86-64-v4, -v3 and the
+ * baseline (target_clones, picked at load time), so a 2D pass without continuity carries no dead
+ * code and the binary still runs on any x86-64. Gather (each pair seen from both sides) sums
+ * every particle's terms in a fixed order, so results do not depend on the thread count.
  *
  * Terms (r_ij = x_i - x_j, grad_i W_ij = W'/r r_ij, V_j = m_j/rho_j):
  *   momentum (eq. 2.7):   a_i = g + f - sum m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
@@ -32,271 +41,243 @@
 #include "log.h"
 #include "solver.h"
 
-/* per-thread scratch: the current particle's neighbours and their offsets */
+/* the hot passes are built for these instruction sets and chosen at load time */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(SPATE_NO_CLONES)
+#define PAIR_TARGETS                                                                            \
+    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define PAIR_TARGETS
+#endif
+
+/* One contiguous candidate range of a stencil and the periodic shift of its cells. */
 typedef struct {
-    size_t cap;
-    int32_t *j;
-    double *rx, *ry, *rz;
-} nb_scratch;
+    size_t j0, j1;
+    double sh[3];
+} nb_range;
 
-static int nb_scratch_grow_slow(nb_scratch *sc, size_t need) {
-    size_t cap = need + need / 2 + 64;
-    int32_t *j = realloc(sc->j, cap * sizeof(int32_t));
-    if (j) sc->j = j;
-    double *a = realloc(sc->rx, cap * sizeof(double));
-    if (a) sc->rx = a;
-    double *b = realloc(sc->ry, cap * sizeof(double));
-    if (b) sc->ry = b;
-    double *c = realloc(sc->rz, cap * sizeof(double));
-    if (c) sc->rz = c;
-    if (!j || !a || !b || !c) return -1;
-    sc->cap = cap;
-    return 0;
-}
-
-static inline int nb_scratch_grow(nb_scratch *sc, size_t need) {
-    return need <= sc->cap ? 0 : nb_scratch_grow_slow(sc, need);
-}
-
-static int nb_list_grow_slow(sol_nblist *l, size_t need) {
-    size_t cap = need + need / 2 + 1024;
-    int32_t *j = realloc(l->j, cap * sizeof(int32_t));
-    if (j) l->j = j;
-    uint8_t *c = realloc(l->code, cap);
-    if (c) l->code = c;
-    if (!j || !c) return -1;
-    l->cap = cap;
-    return 0;
-}
-
-static inline int nb_list_grow(sol_nblist *l, size_t need) {
-    return need <= l->cap ? 0 : nb_list_grow_slow(l, need);
-}
-
-/* The cell of x along each axis and the periodic shift of each of the 3^d stencil cells
- * (code = (dz+1) 9 + (dy+1) 3 + (dx+1)); returns 0 for cells outside a non-periodic grid. */
-static inline __attribute__((always_inline)) void stencil(const sol_grid *g, int dim, const double *xi, int ci[3],
-                           double shift[27][3], uint8_t valid[27], size_t cell[27]) {
-    for (int a = 0; a < 3; a++) {
-        if (a >= dim) {
-            ci[a] = 0;
-            continue;
-        }
-        ci[a] = grid_axis_index(g, a, xi[a]);
-    }
-    int c0 = dim == 3 ? 0 : 9, c1 = dim == 3 ? 27 : 18; /* 2D: the dz = 0 layer only */
-    for (int code = 0; code < 27; code++) valid[code] = 0;
-    for (int code = c0; code < c1; code++) {
-        int d[3] = {code % 3 - 1, (code / 3) % 3 - 1, code / 9 - 1}, cc[3];
-        valid[code] = 1;
-        for (int a = 0; a < 3; a++) {
-            shift[code][a] = 0;
-            cc[a] = ci[a] + d[a];
-            if (a >= dim) {
-                if (d[a]) valid[code] = 0;
-                cc[a] = 0;
-                continue;
-            }
-            if (cc[a] < 0 || cc[a] >= g->n[a]) {
+/* The candidate ranges of cell c: one per stencil row along x (3 rows in 2D, 9 in 3D), split
+ * into single cells where the row wraps a periodic x edge. Rows outside a non-periodic grid are
+ * left out. Returns the number of ranges (at most 27). */
+static int cell_ranges(const sol_grid *g, int dim, size_t c, nb_range r[27]) {
+    int ci[3] = {(int)(c % (size_t)g->n[0]), (int)((c / (size_t)g->n[0]) % (size_t)g->n[1]),
+                 (int)(c / ((size_t)g->n[0] * g->n[1]))};
+    int nr = 0;
+    int zlo = dim == 3 ? -1 : 0, zhi = dim == 3 ? 1 : 0;
+    for (int dz = zlo; dz <= zhi; dz++)
+        for (int dy = -1; dy <= 1; dy++) {
+            int cc[3] = {0, ci[1] + dy, ci[2] + dz};
+            double sh[3] = {0, 0, 0};
+            int ok = 1;
+            for (int a = 1; a < dim; a++) {
+                if (cc[a] >= 0 && cc[a] < g->n[a]) continue;
                 if (!g->periodic[a]) {
-                    valid[code] = 0;
-                    continue;
+                    ok = 0;
+                    break;
                 }
                 double L = g->hi[a] - g->lo[a];
-                shift[code][a] = cc[a] < 0 ? -L : L;
+                sh[a] = cc[a] < 0 ? -L : L;
                 cc[a] += cc[a] < 0 ? g->n[a] : -g->n[a];
             }
-        }
-        cell[code] = valid[code] ? ((size_t)cc[2] * g->n[1] + cc[1]) * g->n[0] + cc[0] : 0;
-    }
-}
-
-/* Walks the stencil cells of particle i, appends its neighbours (j != i, r < R) to the
- * list of its chunk and fills the scratch offsets. Returns the neighbour count or -1. */
-static inline __attribute__((always_inline)) long nb_find(solver *s, size_t i, const int dim,
-                                                          sol_nblist *l, nb_scratch *sc) {
-    const part_set *ps = &s->ps;
-    const sol_grid *g = &s->grid;
-    const double R2 = s->R * s->R;
-    const double xi[3] = {ps->x[0][i], ps->x[1][i], dim == 3 ? ps->x[2][i] : 0};
-    int ci[3];
-    double shift[27][3];
-    uint8_t valid[27];
-    size_t cell[27];
-    stencil(g, dim, xi, ci, shift, valid, cell);
-    long nk = 0;
-    s->nb_start[i] = l->n;
-    /* Candidate ranges: the three cells of a stencil row along x are contiguous in the sorted
-     * order, so a row is one range unless it wraps a periodic x edge or leaves the grid. */
-    size_t r0[27], r1[27];
-    int rcode[27], nr = 0;
-    size_t ncand = 0;
-    for (int row = dim == 3 ? 0 : 3; row < (dim == 3 ? 9 : 6); row++) {
-        int cl = 3 * row, cm = cl + 1, cr = cl + 2; /* codes of dx = -1, 0, +1 */
-        if (!valid[cm]) continue;
-        int plain = valid[cl] && valid[cr] && shift[cl][0] == 0 && shift[cr][0] == 0;
-        if (plain) {
-            r0[nr] = g->start[cell[cl]];
-            r1[nr] = g->start[cell[cr] + 1];
-            rcode[nr++] = cm;
-        } else {
-            for (int code = cl; code <= cr; code++) {
-                if (!valid[code]) continue;
-                r0[nr] = g->start[cell[code]];
-                r1[nr] = g->start[cell[code] + 1];
-                rcode[nr++] = code;
+            if (!ok) continue;
+            size_t row = ((size_t)cc[2] * g->n[1] + cc[1]) * g->n[0];
+            int x0 = ci[0] - 1, x1 = ci[0] + 1;
+            if (!g->periodic[0] || (x0 >= 0 && x1 < g->n[0])) {
+                x0 = x0 < 0 ? 0 : x0;
+                x1 = x1 >= g->n[0] ? g->n[0] - 1 : x1;
+                r[nr] = (nb_range){g->start[row + x0], g->start[row + x1 + 1], {0, sh[1], sh[2]}};
+                nr++;
+                continue;
+            }
+            double L = g->hi[0] - g->lo[0];
+            for (int x = x0; x <= x1; x++) {
+                int xw = x < 0 ? x + g->n[0] : x >= g->n[0] ? x - g->n[0] : x;
+                double sx = x < 0 ? -L : x >= g->n[0] ? L : 0;
+                r[nr] = (nb_range){g->start[row + xw], g->start[row + xw + 1], {sx, sh[1], sh[2]}};
+                nr++;
             }
         }
-    }
-    for (int q = 0; q < nr; q++) ncand += r1[q] - r0[q];
-    if (nb_list_grow(l, l->n + ncand + 1) || nb_scratch_grow(sc, ncand + 1)) return -1;
-    /* local restrict pointers: the byte stores of the codes must not make the compiler reload
-     * the list and scratch headers (a char store may alias anything) */
-    int32_t *restrict sj = sc->j;
-    double *restrict srx = sc->rx, *restrict sry = sc->ry, *restrict srz = sc->rz;
-    uint8_t *restrict lc = l->code + l->n;
-    const double *restrict X = ps->x[0], *restrict Y = ps->x[1];
-    const double *restrict Z = dim == 3 ? ps->x[2] : ps->x[0];
-    for (int q = 0; q < nr; q++) {
-        int code = rcode[q];
-        double sx = xi[0] - shift[code][0], sy = xi[1] - shift[code][1], sz = xi[2] - shift[code][2];
-        /* branch-free compaction: every candidate is written, the count advances for those
-         * inside the support */
-        for (size_t j = r0[q]; j < r1[q]; j++) {
-            double rx = sx - X[j], ry = sy - Y[j];
-            double rz = dim == 3 ? sz - Z[j] : 0;
-            double r2 = rx * rx + ry * ry + rz * rz;
-            sj[nk] = (int32_t)j;
-            srx[nk] = rx;
-            sry[nk] = ry;
-            if (dim == 3) srz[nk] = rz;
-            lc[nk] = (uint8_t)code;
-            nk += (r2 < R2) & (j != i);
-        }
-    }
-    memcpy(l->j + l->n, sc->j, (size_t)nk * sizeof(int32_t));
-    l->n += (size_t)nk;
-    s->nb_count[i] = (int32_t)nk;
-    return nk;
+    return nr;
 }
 
-/* Reads particle i's neighbours back from the list (positions unchanged since nb_find). */
-static inline __attribute__((always_inline)) long nb_load(solver *s, size_t i, const int dim,
-                                                          const sol_nblist *l, nb_scratch *sc) {
-    const part_set *ps = &s->ps;
-    const double xi[3] = {ps->x[0][i], ps->x[1][i], dim == 3 ? ps->x[2][i] : 0};
-    long nk = s->nb_count[i];
-    if (nb_scratch_grow(sc, (size_t)nk)) return -1;
-    const int32_t *lj = l->j + s->nb_start[i];
-    if (!s->grid.any_periodic) { /* no shifts: offsets straight from the positions */
-        for (long k = 0; k < nk; k++) {
-            int32_t j = lj[k];
-            sc->j[k] = j;
-            sc->rx[k] = xi[0] - ps->x[0][j];
-            sc->ry[k] = xi[1] - ps->x[1][j];
-            if (dim == 3) sc->rz[k] = xi[2] - ps->x[2][j];
-        }
-        return nk;
-    }
-    int ci[3];
-    double shift[27][3];
-    uint8_t valid[27];
-    size_t cell[27];
-    stencil(&s->grid, dim, xi, ci, shift, valid, cell);
-    const uint8_t *lc = l->code + s->nb_start[i];
-    for (long k = 0; k < nk; k++) {
-        int32_t j = lj[k];
-        const double *sh = shift[lc[k]];
-        sc->j[k] = j;
-        sc->rx[k] = xi[0] - sh[0] - ps->x[0][j];
-        sc->ry[k] = xi[1] - sh[1] - ps->x[1][j];
-        if (dim == 3) sc->rz[k] = xi[2] - sh[2] - ps->x[2][j];
-    }
-    return nk;
-}
-
-/* W(q) / sigma without branches (0 < q): cubic B-spline as 1/4 (2-q)^3_+ - (1-q)^3_+ */
-static inline __attribute__((always_inline)) double kern_wq(const int kt, double q) {
+/* W(q) / sigma without branches (0 <= q): cubic B-spline as 1/4 (2-q)^3_+ - (1-q)^3_+ */
+static inline __attribute__((always_inline)) float kern_wq_f(const int kt, float q) {
     if (kt == KERN_CUBIC) {
-        double a = 2 - q, b = 1 - q;
+        float a = 2 - q, b = 1 - q;
         a = a > 0 ? a : 0;
         b = b > 0 ? b : 0;
-        return 0.25 * a * a * a - b * b * b;
+        return 0.25f * a * a * a - b * b * b;
     }
-    double a = 1 - 0.5 * q;
+    float a = 1 - 0.5f * q;
     a = a > 0 ? a : 0;
-    double a2 = a * a;
+    float a2 = a * a;
     return a2 * a2 * (2 * q + 1);
 }
 
-/* (W'/r) h^2 / sigma without branches (0 < q) */
-static inline __attribute__((always_inline)) double kern_dwrq(const int kt, double q) {
+/* (W'/r) h^2 / sigma without branches, from q and h/r (finite at r = 0, where it multiplies a
+ * zero offset) */
+static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, float q, float hr) {
     if (kt == KERN_CUBIC) {
-        double a = 2 - q;
+        float a = 2 - q;
         a = a > 0 ? a : 0;
-        double inner = -3 + 2.25 * q, outer = -0.75 * a * a / (q > 1e-9 ? q : 1e-9);
+        float inner = -3 + 2.25f * q, outer = -0.75f * a * a * hr;
         return q < 1 ? inner : outer;
     }
-    double a = 1 - 0.5 * q;
+    float a = 1 - 0.5f * q;
     a = a > 0 ? a : 0;
     return -5 * a * a * a;
 }
 
-static inline __attribute__((always_inline)) void interact_one(solver *s, size_t i,
-                                                               const int flags, const int dim,
-                                                               const int kt, nb_scratch *sc,
-                                                               long nk) {
-    const part_set *ps = &s->ps;
+/* Candidates are processed in whole vectors of PAIR_VEC lanes (AVX-512 float32). */
+#define PAIR_VEC 16
+
+/* Per-thread copy of one cell's candidates: positions relative to the cell centre (float32,
+ * periodic shifts applied) and the pair data, padded to whole vectors with far-away zero-mass
+ * entries (the kernel is exactly zero there). */
+typedef struct {
+    size_t n, cap;
+    float *x[3], *v[3], *pr, *ir, *m, *vol, *rhod, *p;
+    float *block;
+} pair_cands;
+
+static int cands_grow(pair_cands *c, size_t need) {
+    if (need <= c->cap) return 0;
+    size_t cap = (need + need / 2 + PAIR_VEC) / PAIR_VEC * PAIR_VEC; /* arrays 64-byte aligned */
+    float *b = aligned_alloc(64, 12 * cap * sizeof(float));
+    if (!b) return -1;
+    free(c->block);
+    c->block = b;
+    c->cap = cap;
+    float **arr[12] = {&c->x[0], &c->x[1], &c->x[2], &c->v[0], &c->v[1], &c->v[2], &c->pr,
+                       &c->ir,   &c->m,    &c->vol,  &c->rhod, &c->p};
+    for (int f = 0; f < 12; f++) *arr[f] = b + (size_t)f * cap;
+    return 0;
+}
+
+/* Copies the candidates of ranges rg[0 .. nr) into c, with positions relative to xc, and pads
+ * them to a multiple of PAIR_VEC. Only the fields a pass reads are copied. Returns 0 or -1. */
+static inline __attribute__((always_inline)) int cands_load(const solver *s, pair_cands *c,
+                                                            const nb_range *rg, int nr,
+                                                            const double xc[3], const int flags,
+                                                            const int dim) {
+    size_t n = 0;
+    for (int q = 0; q < nr; q++) n += rg[q].j1 - rg[q].j0;
+    size_t np = (n + PAIR_VEC - 1) / PAIR_VEC * PAIR_VEC;
+    if (cands_grow(c, np)) return -1;
+    const sol_pairdata *pd = &s->pd;
+    size_t k = 0;
+    for (int q = 0; q < nr; q++) {
+        size_t j0 = rg[q].j0, len = rg[q].j1 - j0;
+        for (int a = 0; a < dim; a++) {
+            const double *X = s->ps.x[a] + j0;
+            double o = rg[q].sh[a] - xc[a];
+            float *dst = c->x[a] + k;
+#pragma omp simd
+            for (size_t j = 0; j < len; j++) dst[j] = (float)(X[j] + o);
+            memcpy(c->v[a] + k, pd->v[a] + j0, len * sizeof(float));
+        }
+        memcpy(c->m + k, pd->m + j0, len * sizeof(float));
+        if (flags & SOL_MOMENTUM) {
+            memcpy(c->pr + k, pd->pr + j0, len * sizeof(float));
+            memcpy(c->ir + k, pd->ir + j0, len * sizeof(float));
+        }
+        if (flags & (SOL_CONTINUITY | SOL_SMOOTHING)) {
+            memcpy(c->vol + k, pd->vol + j0, len * sizeof(float));
+            memcpy(c->rhod + k, pd->rhod + j0, len * sizeof(float));
+            memcpy(c->p + k, pd->p + j0, len * sizeof(float));
+        }
+        k += len;
+    }
+    for (; k < np; k++) { /* padding: 1e6 m away, zero mass and volume */
+        for (int a = 0; a < 3; a++) {
+            c->x[a][k] = a == 0 ? 1e6f : 0;
+            c->v[a][k] = 0;
+        }
+        c->pr[k] = c->ir[k] = c->m[k] = c->vol[k] = c->rhod[k] = c->p[k] = 0;
+    }
+    c->n = np;
+    return 0;
+}
+
+/* the sums of one particle over its candidates */
+typedef struct {
+    float ax, ay, az, dr, gm, spp, sux, suy, suz;
+    long pairs;
+} pair_sums;
+
+/* The terms of particle i (position xi relative to the cell centre) over the candidates c. */
+static inline __attribute__((always_inline)) void pair_terms(const solver *s, size_t i,
+                                                             const float xi[3],
+                                                             const pair_cands *c,
+                                                             const int flags, const int dim,
+                                                             const int kt, pair_sums *out) {
+    const sol_pairdata *pd = &s->pd;
     const kern *k = &s->k;
-    const double h = s->h, eta2 = 0.01 * h * h;
-    const double vi0 = ps->v[0][i], vi1 = ps->v[1][i], vi2 = dim == 3 ? ps->v[2][i] : 0;
-    const double vi[3] = {vi0, vi1, vi2};
-    const double rhoi = ps->rho[i], pi = ps->p[i], pri = pi / (rhoi * rhoi);
-    const double alpha_c = s->alpha * s->c0 * h, nu = s->nu;
-    const double delta_c = 2 * s->cs.delta * h * s->c0, hyd = s->rho0 / (s->c0 * s->c0);
-    const double g0 = s->g[0], g1 = s->g[1], g2 = s->g[2];
-    const double *V0 = ps->v[0], *V1 = ps->v[1], *V2 = dim == 3 ? ps->v[2] : ps->v[0];
-    const double *P = ps->p, *RHO = ps->rho, *M = ps->mass;
-    const double *PR = s->pr, *IRHO = s->irho, *VOL = s->vol; /* p/rho^2, 1/rho, m/rho */
-    const double iri = 1 / rhoi, sw = k->sigma, sdwr = k->sigma * k->inv_h * k->inv_h;
-    const int32_t *J = sc->j;
-    const double *RX = sc->rx, *RY = sc->ry, *RZ = sc->rz;
-    double ax = 0, ay = 0, az = 0, dr = 0, gm = 0, spp = 0, sux = 0, suy = 0, suz = 0;
-#pragma omp simd reduction(+ : ax, ay, az, dr, gm, spp, sux, suy, suz)
-    for (long n = 0; n < nk; n++) {
-        int32_t j = J[n];
-        double rx = RX[n], ry = RY[n], rz = dim == 3 ? RZ[n] : 0;
-        double r2 = rx * rx + ry * ry + rz * rz, q = sqrt(r2) * k->inv_h;
-        double dwr = sdwr * kern_dwrq(kt, q);
-        double mj = M[j], rhoj = RHO[j], pj = P[j];
-        double vx = vi0 - V0[j], vy = vi1 - V1[j], vz = dim == 3 ? vi2 - V2[j] : 0;
-        double vr = vx * rx + vy * ry + vz * rz;
+    const float inv_h = (float)k->inv_h, h = (float)k->h, eta2 = 0.01f * h * h;
+    const float R2 = (float)(s->R * s->R);
+    const float sdwr = (float)(k->sigma * k->inv_h * k->inv_h), sw = (float)k->sigma;
+    const float alpha_c = (float)(s->alpha * s->c0 * s->h), nu = (float)s->nu;
+    const float delta_c = (float)(2 * s->cs.delta * s->h * s->c0);
+    const float hyd = (float)(s->rho0 / (s->c0 * s->c0));
+    const float g0 = (float)s->g[0], g1 = (float)s->g[1], g2 = (float)s->g[2];
+    const float *restrict X = c->x[0], *restrict Y = c->x[1];
+    const float *restrict Z = dim == 3 ? c->x[2] : c->x[0];
+    const float *restrict V0 = c->v[0], *restrict V1 = c->v[1];
+    const float *restrict V2 = dim == 3 ? c->v[2] : c->v[0];
+    const float *restrict PR = c->pr, *restrict IR = c->ir, *restrict M = c->m;
+    const float *restrict VOL = c->vol, *restrict RD = c->rhod, *restrict P = c->p;
+    const float vi0 = pd->v[0][i], vi1 = pd->v[1][i], vi2 = dim == 3 ? pd->v[2][i] : 0;
+    const float pri = pd->pr[i], iri = pd->ir[i], rdi = pd->rhod[i], pi = pd->p[i];
+    const float xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
+    const size_t nc = c->n;
+    float ax = 0, ay = 0, az = 0, dr = 0, gm = 0, spp = 0, sux = 0, suy = 0, suz = 0;
+    int np = 0;
+#pragma omp simd reduction(+ : ax, ay, az, dr, gm, spp, sux, suy, suz, np) aligned(X, Y, Z, V0, V1, V2, PR, IR, M, VOL, RD, P : 64)
+    for (size_t j = 0; j < nc; j++) {
+        float rx = xi0 - X[j], ry = xi1 - Y[j], rz = dim == 3 ? xi2 - Z[j] : 0;
+        float r2 = rx * rx + ry * ry + rz * rz;
+        float r = sqrtf(r2);
+        float hr = h / (r > 1e-30f ? r : 1e-30f), q = r * inv_h;
+        float dwr = sdwr * kern_dwrq_f(kt, q, hr); /* zero for q >= 2 */
+        float vx = vi0 - V0[j], vy = vi1 - V1[j], vz = dim == 3 ? vi2 - V2[j] : 0;
+        float vr = vx * rx + vy * ry + vz * rz;
         if (flags & SOL_MOMENTUM) {
             /* Monaghan: only approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
-            double ir2 = 1 / (r2 + eta2), irho = iri + IRHO[j];
-            double mu = (vr < 0 ? vr : 0) * ir2;
-            double f = mj * dwr * (alpha_c * mu * irho - (pri + PR[j]));
-            double fv = nu * mj * irho * dwr * r2 * ir2;
+            float mj = M[j], ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
+            float mu = (vr < 0 ? vr : 0) * ir2;
+            float f = mj * dwr * (alpha_c * mu * irho - (pri + PR[j]));
+            float fv = nu * mj * irho * dwr * r2 * ir2;
             ax += f * rx + fv * vx;
             ay += f * ry + fv * vy;
             if (dim == 3) az += f * rz + fv * vz;
+            np += r2 < R2;
         }
         if (flags & SOL_CONTINUITY) {
-            double gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
-            double rhot = (rhoj - rhoi) + hyd * gr;
-            dr += mj * dwr * vr - delta_c * VOL[j] * rhot * dwr;
+            float gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
+            float rhot = (RD[j] - rdi) + hyd * gr;
+            dr += dwr * (M[j] * vr - delta_c * VOL[j] * rhot);
         }
         if (flags & SOL_SMOOTHING) {
-            double wv = sw * kern_wq(kt, q) * VOL[j];
+            float wv = sw * kern_wq_f(kt, q) * VOL[j]; /* zero for q >= 2 */
             gm += wv;
-            spp += wv * (pj - pi);
+            spp += wv * (P[j] - pi);
             sux -= wv * vx;
             suy -= wv * vy;
             if (dim == 3) suz -= wv * vz;
         }
     }
-    double acc[3] = {ax, ay, az}, su[3] = {sux, suy, suz};
-    if (flags & SOL_SMOOTHING) gm += ps->mass[i] / rhoi * kern_w_t(k, kt, 0); /* the particle itself */
+    *out = (pair_sums){ax, ay, az, dr, gm, spp, sux, suy, suz, np};
+}
+
+/* Particle i's SA boundary terms (double) on top of its pair sums, stored into the derived
+ * arrays. */
+static inline __attribute__((always_inline)) void particle_finish(solver *s, size_t i,
+                                                                  const int flags, const int dim,
+                                                                  const pair_sums *ps_) {
+    const part_set *ps = &s->ps;
+    const double vi[3] = {ps->v[0][i], ps->v[1][i], dim == 3 ? ps->v[2][i] : 0};
+    const double rhoi = ps->rho[i], pi = ps->p[i], nu = s->nu;
+    double acc[3] = {ps_->ax, ps_->ay, ps_->az}, su[3] = {ps_->sux, ps_->suy, ps_->suz};
+    double dr = ps_->dr, gm = ps_->gm, spp = ps_->spp;
     if (s->bi[i] >= 0) {
         const sab_terms *t = &s->bt[s->bi[i]];
         if (flags & SOL_MOMENTUM) {
@@ -312,7 +293,7 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
                 for (int a = 0; a < dim; a++)
                     acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
             }
-            if (alpha_c > 0) {
+            if (s->alpha > 0) {
                 const double *uw = s->sab.fvel + 3 * t->fmin;
                 double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +
                             (vi[2] - uw[2]) * t->nmin[2];
@@ -328,7 +309,7 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
             dr += 2 * rhoi * (t->qw - (vi[0] * t->q[0] + vi[1] * t->q[1] + vi[2] * t->q[2]));
         if (flags & SOL_SMOOTHING) {
             gm += t->gamma;
-            spp += rhoi * (g0 * t->pm[0] + g1 * t->pm[1] + g2 * t->pm[2]);
+            spp += rhoi * (s->g[0] * t->pm[0] + s->g[1] * t->pm[1] + s->g[2] * t->pm[2]);
         }
     }
     if (flags & SOL_MOMENTUM)
@@ -341,114 +322,141 @@ static inline __attribute__((always_inline)) void interact_one(solver *s, size_t
     }
 }
 
-/* Particles are taken in chunks of SOL_CHUNK, each with its own list buffer, so a pass that
- * reads the lists finds a chunk's lists wherever the thread that found them ran. The schedule
- * is static (each thread a contiguous block of chunks): a dynamic one moved particle data
- * between the cores' caches every pass and was measured no faster on 2 threads than on 1. */
-#define INTERACT_PASS(NAME, FLAGS, DIM, KT)                                                  \
-    static double NAME(solver *s) {                                                          \
-        double np = 0;                                                                       \
-        int err = 0;                                                                         \
-        size_t n = s->ps.n, nchunk = (n + SOL_CHUNK - 1) / SOL_CHUNK;                        \
-        _Pragma("omp parallel reduction(+ : np, err)") {                                     \
-            nb_scratch sc = {0, 0, 0, 0, 0};                                                 \
-            _Pragma("omp for schedule(static)")                                              \
-            for (size_t ch = 0; ch < nchunk; ch++) {                                         \
-                sol_nblist *l = &s->nbl[ch];                                                 \
-                size_t i1 = (ch + 1) * SOL_CHUNK < n ? (ch + 1) * SOL_CHUNK : n;             \
-                if ((FLAGS) & SOL_FIND) l->n = 0;                                            \
-                for (size_t i = ch * SOL_CHUNK; i < i1 && !err; i++) {                       \
-                    long nk = ((FLAGS) & SOL_FIND) ? nb_find(s, i, DIM, l, &sc)              \
-                                                   : nb_load(s, i, DIM, l, &sc);             \
-                    if (nk < 0) {                                                            \
-                        err = 1;                                                             \
-                        break;                                                               \
-                    }                                                                        \
-                    interact_one(s, i, (FLAGS), DIM, KT, &sc, nk);                           \
-                    np += (double)nk;                                                        \
-                }                                                                            \
-            }                                                                                \
-            free(sc.j);                                                                      \
-            free(sc.rx);                                                                     \
-            free(sc.ry);                                                                     \
-            free(sc.rz);                                                                     \
-        }                                                                                    \
-        return err ? -1 : np;                                                                \
+/* the first cell whose particles reach past index i (start[c + 1] > i) */
+static size_t first_cell_after(const sol_grid *g, size_t i) {
+    size_t lo = 0, hi = g->ncell; /* start[hi] = n > i */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (g->start[mid + 1] > i) hi = mid;
+        else lo = mid + 1;
+    }
+    return lo;
+}
+
+/* Particles i0 .. i1 - 1, cell by cell: the cell's candidates are copied once, then every
+ * particle of the cell runs over them. Returns the pair interactions of a momentum pass
+ * (neighbours within R, self excluded), else 0; -1 when out of memory. */
+static inline __attribute__((always_inline)) double pass_block(solver *s, size_t i0, size_t i1,
+                                                               const int flags, const int dim,
+                                                               const int kt) {
+    const sol_grid *g = &s->grid;
+    double np = 0;
+    nb_range rg[27];
+    pair_cands cand = {0};
+    for (size_t c = first_cell_after(g, i0); c < g->ncell && g->start[c] < i1; c++) {
+        size_t a = g->start[c] > i0 ? g->start[c] : i0;
+        size_t b = g->start[c + 1] < i1 ? g->start[c + 1] : i1;
+        if (a >= b) continue;
+        int nr = cell_ranges(g, dim, c, rg);
+        double xc[3] = {0, 0, 0};
+        size_t cc = c;
+        for (int d = 0; d < dim; d++) {
+            xc[d] = g->lo[d] + ((double)(cc % (size_t)g->n[d]) + 0.5) * g->cs[d];
+            cc /= (size_t)g->n[d];
+        }
+        if (cands_load(s, &cand, rg, nr, xc, flags, dim)) {
+            free(cand.block);
+            return -1;
+        }
+        for (size_t i = a; i < b; i++) {
+            float xi[3] = {0, 0, 0};
+            for (int d = 0; d < dim; d++) xi[d] = (float)(s->ps.x[d][i] - xc[d]);
+            pair_sums sum;
+            pair_terms(s, i, xi, &cand, flags, dim, kt, &sum);
+            particle_finish(s, i, flags, dim, &sum);
+            if (flags & SOL_MOMENTUM) np += (double)(sum.pairs - 1);
+        }
+    }
+    free(cand.block);
+    return np;
+}
+
+/* One function per (flags, dimension, kernel), cloned per instruction set; threads take
+ * contiguous blocks of particles (static: a dynamic schedule moved particle data between the
+ * cores' caches every pass and was measured no faster on 2 threads than on 1). */
+#define PAIR_PASS(NAME, FLAGS, DIM, KT)                                                        \
+    PAIR_TARGETS static double NAME##_block(solver *s, size_t i0, size_t i1) {                 \
+        return pass_block(s, i0, i1, (FLAGS), DIM, KT);                                        \
+    }                                                                                          \
+    static double NAME(solver *s) {                                                            \
+        double np = 0;                                                                         \
+        int err = 0;                                                                           \
+        size_t n = s->ps.n;                                                                    \
+        _Pragma("omp parallel reduction(+ : np, err)") {                                       \
+            size_t nt = (size_t)omp_get_num_threads(), t = (size_t)omp_get_thread_num();       \
+            double k = NAME##_block(s, n * t / nt, n * (t + 1) / nt);                          \
+            if (k < 0) err = 1;                                                                \
+            else np += k;                                                                      \
+        }                                                                                      \
+        return err ? -1 : np;                                                                  \
     }
 
 /* the passes the integrators use, for 2D/3D and both kernels */
-#define INTERACT_DIM_KERNEL(DIM, KT, SUF)                                                      \
-    INTERACT_PASS(pass_fm_##SUF, SOL_FIND | SOL_MOMENTUM, DIM, KT)                             \
-    INTERACT_PASS(pass_cs_##SUF, SOL_CONTINUITY | SOL_SMOOTHING, DIM, KT)                      \
-    INTERACT_PASS(pass_c_##SUF, SOL_CONTINUITY, DIM, KT)                                       \
-    INTERACT_PASS(pass_fmc_##SUF, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY, DIM, KT)           \
-    INTERACT_PASS(pass_fmcs_##SUF, SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING,   \
-                  DIM, KT)                                                                     \
+#define PAIR_DIM_KERNEL(DIM, KT, SUF)                                                          \
+    PAIR_PASS(pass_m_##SUF, SOL_MOMENTUM, DIM, KT)                                             \
+    PAIR_PASS(pass_cs_##SUF, SOL_CONTINUITY | SOL_SMOOTHING, DIM, KT)                          \
+    PAIR_PASS(pass_c_##SUF, SOL_CONTINUITY, DIM, KT)                                           \
+    PAIR_PASS(pass_mc_##SUF, SOL_MOMENTUM | SOL_CONTINUITY, DIM, KT)                           \
+    PAIR_PASS(pass_mcs_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING, DIM, KT)          \
     static double pass_##SUF(solver *s, int flags) {                                           \
         switch (flags) {                                                                       \
-        case SOL_FIND | SOL_MOMENTUM: return pass_fm_##SUF(s);                                 \
+        case SOL_MOMENTUM: return pass_m_##SUF(s);                                             \
         case SOL_CONTINUITY | SOL_SMOOTHING: return pass_cs_##SUF(s);                          \
         case SOL_CONTINUITY: return pass_c_##SUF(s);                                           \
-        case SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY: return pass_fmc_##SUF(s);               \
-        case SOL_FIND | SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING: return pass_fmcs_##SUF(s); \
+        case SOL_MOMENTUM | SOL_CONTINUITY: return pass_mc_##SUF(s);                           \
+        case SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING: return pass_mcs_##SUF(s);          \
         default: return -1;                                                                    \
         }                                                                                      \
     }
 
-INTERACT_DIM_KERNEL(2, KERN_CUBIC, 2c)
-INTERACT_DIM_KERNEL(3, KERN_CUBIC, 3c)
-INTERACT_DIM_KERNEL(2, KERN_WENDLAND, 2w)
-INTERACT_DIM_KERNEL(3, KERN_WENDLAND, 3w)
+PAIR_DIM_KERNEL(2, KERN_CUBIC, 2c)
+PAIR_DIM_KERNEL(3, KERN_CUBIC, 3c)
+PAIR_DIM_KERNEL(2, KERN_WENDLAND, 2w)
+PAIR_DIM_KERNEL(3, KERN_WENDLAND, 3w)
 
 int interact_alloc(solver *s) {
-    s->nbl_chunks = (s->ps.n + SOL_CHUNK - 1) / SOL_CHUNK;
-    /* cache-line aligned: the lists of two chunks never share a line */
-    s->nbl = aligned_alloc(64, (s->nbl_chunks + 1) * sizeof(sol_nblist));
-    if (s->nbl) memset(s->nbl, 0, (s->nbl_chunks + 1) * sizeof(sol_nblist));
-    s->nb_start = calloc(s->ps.n + 1, sizeof(size_t));
-    s->nb_count = calloc(s->ps.n + 1, sizeof(int32_t));
-    s->pr = calloc(s->ps.n + 1, sizeof(double));
-    s->irho = calloc(s->ps.n + 1, sizeof(double));
-    s->vol = calloc(s->ps.n + 1, sizeof(double));
-    if (!s->nbl || !s->nb_start || !s->nb_count || !s->pr || !s->irho || !s->vol) {
-        log_error("out of memory for the neighbour lists of %zu particles", s->ps.n);
+    size_t n = s->ps.n + 1;
+    sol_pairdata *pd = &s->pd;
+    pd->block = calloc(9 * n, sizeof(float));
+    if (!pd->block) {
+        log_error("out of memory for the pair data of %zu particles", s->ps.n);
         return -1;
     }
+    float **arr[9] = {&pd->v[0], &pd->v[1], &pd->v[2], &pd->pr, &pd->ir,
+                      &pd->m,    &pd->vol,  &pd->rhod, &pd->p};
+    for (int f = 0; f < 9; f++) *arr[f] = pd->block + (size_t)f * n;
     return 0;
 }
 
 void interact_free(solver *s) {
-    for (size_t t = 0; t < s->nbl_chunks && s->nbl; t++) {
-        free(s->nbl[t].j);
-        free(s->nbl[t].code);
-    }
-    free(s->nbl);
-    free(s->nb_start);
-    free(s->nb_count);
-    free(s->pr);
-    free(s->irho);
-    free(s->vol);
+    free(s->pd.block);
+    memset(&s->pd, 0, sizeof s->pd);
 }
 
-/* per-particle factors the pair terms use: p/rho^2, 1/rho, m/rho */
+/* the float32 factors the pair terms read: v, p/rho^2, 1/rho, m, m/rho, rho - rho0, p */
 static void interact_prepare(solver *s) {
     size_t n = s->ps.n;
+    const part_set *ps = &s->ps;
+    sol_pairdata *pd = &s->pd;
+    int dim = s->dim;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {
-        double ir = 1 / s->ps.rho[i];
-        s->irho[i] = ir;
-        s->pr[i] = s->ps.p[i] * ir * ir;
-        s->vol[i] = s->ps.mass[i] * ir;
+        double ir = 1 / ps->rho[i];
+        for (int a = 0; a < dim; a++) pd->v[a][i] = (float)ps->v[a][i];
+        pd->pr[i] = (float)(ps->p[i] * ir * ir);
+        pd->ir[i] = (float)ir;
+        pd->m[i] = (float)ps->mass[i];
+        pd->vol[i] = (float)(ps->mass[i] * ir);
+        pd->rhod[i] = (float)(ps->rho[i] - s->rho0);
+        pd->p[i] = (float)ps->p[i];
     }
 }
 
 double interact(solver *s, int flags) {
-    /* a pass that reuses the lists runs at the state of the pass that found them (leapfrog's
-     * continuity pass: only v changed since), so the factors are still current */
-    if (flags & SOL_FIND) interact_prepare(s);
+    interact_prepare(s);
     int wend = s->k.type == KERN_WENDLAND;
     double np = s->dim == 2 ? (wend ? pass_2w(s, flags) : pass_2c(s, flags))
                             : (wend ? pass_3w(s, flags) : pass_3c(s, flags));
-    if (np < 0) log_error("out of memory in the neighbour search (%zu particles)", s->ps.n);
+    if (np < 0) log_error("out of memory in the pair loop (%zu particles)", s->ps.n);
     return np;
 }

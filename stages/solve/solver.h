@@ -4,7 +4,7 @@
  * arrays (accelerations, density rates, smoothing sums, SA boundary terms) live beside it.
  * One step: sort by cell -> SA boundary terms for particles within 2h of a face -> pair loop(s)
  * -> integrator update -> checks. The pair loop is one source specialised at compile time for
- * dimension, kernel and the terms a pass needs (interact.c). */
+ * dimension, kernel and the terms a pass needs, and cloned per instruction set (interact.c). */
 #ifndef SPATE_SOLVER_H
 #define SPATE_SOLVER_H
 
@@ -37,20 +37,18 @@ typedef struct {
     int32_t *fidx;
 } sol_grid;
 
-/* pass flags of the pair loop: SOL_FIND walks the cells and records the neighbour lists that a
- * later pass at the same positions reuses */
-enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4, SOL_FIND = 8 };
+/* pass flags of the pair loop (interact.c): the terms a pass computes */
+enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4 };
 
-/* the neighbour lists of one chunk of SOL_CHUNK particles: particle i's neighbours are
- * j[nb_start[i] .. + nb_count[i]), code = the stencil cell they came from (fixes the periodic
- * shift) */
-#define SOL_CHUNK 256
+/* float32 copies of the per-particle factors the pair terms read (same order as the particles),
+ * refreshed at the start of every pass; one allocation (block) */
 typedef struct {
-    size_t n, cap;
-    int32_t *j;
-    uint8_t *code;
-    char pad[32];             /* one cache line each: chunks of two threads never share one */
-} sol_nblist;
+    float *v[3];              /* velocity */
+    float *pr, *ir;           /* p/rho^2, 1/rho */
+    float *m, *vol;           /* mass, m/rho */
+    float *rhod, *p;          /* rho - rho0 (keeps the digits of density differences), p */
+    float *block;
+} sol_pairdata;
 
 typedef struct {
     case_t cs;
@@ -74,12 +72,7 @@ typedef struct {
     uint8_t *bcv;             /* by id: bt holds swept terms still valid near bcx */
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     long sweeps;              /* ray sweeps done (statistics) */
-    /* neighbour lists (interact.c) */
-    sol_nblist *nbl;          /* one per chunk of SOL_CHUNK particles */
-    size_t nbl_chunks;
-    size_t *nb_start;
-    int32_t *nb_count;
-    double *pr, *irho, *vol;  /* p/rho^2, 1/rho, m/rho per particle, refreshed by each pass */
+    sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
