@@ -1,11 +1,16 @@
 /* SA-SPH boundary terms per step (common/sabound.c) for every particle whose cell sees a face.
  *
- * Terms live in a pool indexed by particle id (s->bt[id]; s->bi[i] = id, or -1 where no face is
- * within R, so such particles pay nothing). A particle next to one plane gets its terms from
- * the plane tables every step; terms from a ray sweep (edges, corners, tiled terrain) are kept
- * while the particle stays within refresh * dx of where they were computed (bcx), as
- * notes/sa-sph.md suggests. The pool is part of the checkpoint, so a restart repeats the same
- * refresh decisions bit for bit. */
+ * s->bt_of[i] points to particle i's terms, or is NULL where no face is within R, so such
+ * particles pay nothing, in time or memory:
+ * - boundary_refresh = 0 (the default): terms are recomputed every step into one pool per
+ *   thread with one slot per particle near a face this step, so the memory is proportional to
+ *   the particles near walls, not to all of them;
+ * - boundary_refresh > 0: terms live by particle id (bt[id]), and terms from a ray sweep
+ *   (edges, corners, tiled terrain) are kept while the particle stays within refresh * dx of
+ *   where they were computed (bcx), as notes/sa-sph.md suggests. A particle next to one plane
+ *   gets its terms from the plane tables every step. This pool is part of the checkpoint, so a
+ *   restart repeats the same refresh decisions bit for bit. */
+#include <omp.h>
 #include <stdlib.h>
 
 #include "log.h"
@@ -13,28 +18,45 @@
 
 int bterms_alloc(solver *s) {
     size_t n = s->ps.n;
-    s->bt = calloc(n + 1, sizeof(sab_terms));
-    s->bcx = calloc(3 * n + 1, sizeof(double));
-    s->bcv = calloc(n + 1, 1);
-    if (!s->bt || !s->bcx || !s->bcv) {
+    s->bt_of = calloc(n + 1, sizeof *s->bt_of);
+    s->npool = omp_get_max_threads();
+    s->pool = calloc((size_t)s->npool, sizeof *s->pool);
+    s->pool_cap = calloc((size_t)s->npool, sizeof *s->pool_cap);
+    int bad = !s->bt_of || !s->pool || !s->pool_cap;
+    if (s->refresh > 0) {
+        s->bt = calloc(n + 1, sizeof(sab_terms));
+        s->bcx = calloc(3 * n + 1, sizeof(double));
+        s->bcv = calloc(n + 1, 1);
+        bad = bad || !s->bt || !s->bcx || !s->bcv;
+    }
+    if (bad) {
         log_error("out of memory for boundary terms of %zu particles", n);
         return -1;
     }
     return 0;
 }
 
-int bterms_update(solver *s) {
-    size_t n = s->ps.n;
+/* the faces of particle i's cell, or none */
+static inline int bterms_faces(const solver *s, size_t i, const int32_t **cand) {
     const sol_grid *g = &s->grid;
+    size_t c = grid_cell_of(g, s->dim, s->ps.x, i);
+    *cand = g->fidx + g->fstart[c];
+    return (int)(g->fstart[c + 1] - g->fstart[c]);
+}
+
+/* boundary_refresh > 0: terms by id, swept ones reused near where they were computed */
+static int bterms_update_by_id(solver *s) {
+    size_t n = s->ps.n;
     double lim2 = s->refresh * s->dx * s->refresh * s->dx;
     long sweeps = 0;
     int err = 0;
 #pragma omp parallel for schedule(static) reduction(+ : sweeps, err)
     for (size_t i = 0; i < n; i++) {
-        size_t c = grid_cell_of(&s->grid, s->dim, s->ps.x, i);
+        const int32_t *cand;
+        int ncand = bterms_faces(s, i, &cand);
         int32_t id = s->ps.id[i];
-        s->bi[i] = -1;
-        if (g->fstart[c + 1] == g->fstart[c]) {
+        s->bt_of[i] = NULL;
+        if (ncand == 0) {
             s->bcv[id] = 0;
             continue;
         }
@@ -44,12 +66,10 @@ int bterms_update(solver *s) {
             double d2 = (x0[0] - xr[0]) * (x0[0] - xr[0]) + (x0[1] - xr[1]) * (x0[1] - xr[1]) +
                         (x0[2] - xr[2]) * (x0[2] - xr[2]);
             if (d2 < lim2) {
-                s->bi[i] = id;
+                s->bt_of[i] = &s->bt[id];
                 continue;
             }
         }
-        const int32_t *cand = g->fidx + g->fstart[c];
-        int ncand = (int)(g->fstart[c + 1] - g->fstart[c]);
         int kind = sab_compute(&s->sab, x0, cand, ncand, &s->bt[id]);
         if (kind < 0) {
             err = 1;
@@ -60,9 +80,57 @@ int bterms_update(solver *s) {
             for (int a = 0; a < 3; a++) s->bcx[3 * (size_t)id + a] = x0[a];
             sweeps++;
         }
-        if (kind != SAB_NONE) s->bi[i] = id;
+        if (kind != SAB_NONE) s->bt_of[i] = &s->bt[id];
     }
     s->sweeps += sweeps;
-    if (err) log_error("out of memory in the boundary integrals");
     return err ? -1 : 0;
+}
+
+/* boundary_refresh = 0: every near particle's terms afresh, into its thread's pool (grown by an
+ * eighth when full: the near count drifts slowly). A pool holds only the particles that have a
+ * face within R, not all those whose cell sees one (about twice as many). */
+static int bterms_update_compact(solver *s) {
+    size_t n = s->ps.n;
+    long sweeps = 0;
+    int err = 0;
+    static const sab_terms has_terms; /* placeholder until the pool stops moving */
+#pragma omp parallel num_threads(s->npool) reduction(+ : sweeps, err)
+    {
+        int t = omp_get_thread_num(), T = omp_get_num_threads();
+        size_t i0 = n * (size_t)t / (size_t)T, i1 = n * (size_t)(t + 1) / (size_t)T, k = 0;
+        sab_terms tmp;
+        for (size_t i = i0; i < i1; i++) {
+            const int32_t *cand;
+            int ncand = bterms_faces(s, i, &cand);
+            s->bt_of[i] = NULL;
+            if (ncand == 0) continue;
+            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
+            int kind = sab_compute(&s->sab, x0, cand, ncand, &tmp);
+            if (kind < 0) err = 1;
+            if (kind <= 0) continue; /* SAB_NONE: no face within R after all */
+            sweeps += kind == SAB_SWEEP;
+            if (k == s->pool_cap[t]) {
+                size_t cap = k + k / 8 + 16;
+                sab_terms *p = realloc(s->pool[t], cap * sizeof(sab_terms));
+                if (!p) {
+                    err = 1;
+                    break;
+                }
+                s->pool[t] = p;
+                s->pool_cap[t] = cap;
+            }
+            s->pool[t][k++] = tmp;
+            s->bt_of[i] = &has_terms;
+        }
+        for (size_t i = i0, q = 0; i < i1; i++)
+            if (s->bt_of[i]) s->bt_of[i] = &s->pool[t][q++];
+    }
+    s->sweeps += sweeps;
+    return err ? -1 : 0;
+}
+
+int bterms_update(solver *s) {
+    int rc = s->refresh > 0 ? bterms_update_by_id(s) : bterms_update_compact(s);
+    if (rc) log_error("out of memory in the boundary integrals");
+    return rc;
 }

@@ -57,7 +57,7 @@ int grid_setup(solver *s) {
         if (g->periodic[a]) g->any_periodic = 1;
         if (a >= s->dim) {
             g->n[a] = 1;
-            g->cs[a] = 1;
+            g->cs[a] = g->inv_cs[a] = 1;
             continue;
         }
         double L = g->hi[a] - g->lo[a];
@@ -74,11 +74,13 @@ int grid_setup(solver *s) {
             return -1;
         }
         g->cs[a] = L / g->n[a];
+        g->inv_cs[a] = g->n[a] / L;
         g->ncell *= (size_t)g->n[a];
     }
     g->start = calloc(g->ncell + 1, sizeof(size_t));
     g->count = calloc(g->ncell + 1, sizeof(size_t));
     g->fstart = calloc(g->ncell + 1, sizeof(size_t));
+    g->act_n = SIZE_MAX; /* the first sort fills every cell's start */
     if (!g->start || !g->count || !g->fstart) {
         log_error("out of memory for %zu cells", g->ncell);
         return -1;
@@ -99,16 +101,13 @@ void grid_free(sol_grid *g) {
     memset(g, 0, sizeof *g);
 }
 
-size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i) {
-    size_t c = 0;
-    for (int a = dim - 1; a >= 0; a--) c = c * g->n[a] + grid_axis_index(g, a, x[a][i]);
-    return c;
-}
-
-/* Gathers every per-particle state array into its alternate buffer in the sorted order, in one
- * parallel loop (the same static partition as the other particle loops, so each thread's
- * particles land in its own core's cache), then swaps the buffers. */
-static int grid_permute_all(solver *s, const size_t *perm, size_t n) {
+/* Gathers every per-particle state array into the sorted order, one array at a time through
+ * one spare buffer per element type (the gathered array swaps with the spare, which then holds
+ * the old order of that array and is reused for the next): 13 bytes per particle of scratch
+ * rather than a second copy of the whole state. Each gather is one parallel loop with the same
+ * static partition as the other particle loops, so each thread's particles land in its own
+ * core's cache. */
+static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
     part_set *ps = &s->ps;
     double **fld[24];
     int nf = 0;
@@ -128,15 +127,19 @@ static int grid_permute_all(solver *s, const size_t *perm, size_t n) {
         fld[nf++] = &s->rho0v;
         fld[nf++] = &s->drho0;
     }
-    for (int f = 0; f < nf; f++)
-        if (!s->alt[f] && !(s->alt[f] = malloc((n + 1) * sizeof(double)))) return -1;
-    if ((!s->alt_id && !(s->alt_id = malloc((n + 1) * sizeof(int32_t)))) ||
-        (!s->alt_kind && !(s->alt_kind = malloc(n + 1))))
+    /* the spares are as long as the arrays they swap with (ps->cap: the sort keeps it) */
+    size_t cap = ps->cap > n ? ps->cap : n;
+    if ((!s->alt_f64 && !(s->alt_f64 = malloc((cap + 1) * sizeof(double)))) ||
+        (!s->alt_id && !(s->alt_id = malloc((cap + 1) * sizeof(int32_t)))) ||
+        (!s->alt_kind && !(s->alt_kind = malloc(cap + 1))))
         return -1;
-    double *src[24], *dst[24];
     for (int f = 0; f < nf; f++) {
-        src[f] = *fld[f];
-        dst[f] = s->alt[f];
+        const double *src = *fld[f];
+        double *dst = s->alt_f64;
+#pragma omp parallel for schedule(static)
+        for (size_t i = 0; i < n; i++) dst[i] = src[perm[i]];
+        s->alt_f64 = *fld[f];
+        *fld[f] = dst;
     }
     const int32_t *id = ps->id;
     const uint8_t *kind = ps->kind;
@@ -144,21 +147,31 @@ static int grid_permute_all(solver *s, const size_t *perm, size_t n) {
     uint8_t *dkind = s->alt_kind;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {
-        size_t k = perm[i];
-        for (int f = 0; f < nf; f++) dst[f][i] = src[f][k];
-        did[i] = id[k];
-        dkind[i] = kind[k];
-    }
-    for (int f = 0; f < nf; f++) {
-        s->alt[f] = *fld[f];
-        *fld[f] = dst[f];
+        did[i] = id[perm[i]];
+        dkind[i] = kind[perm[i]];
     }
     s->alt_id = ps->id;
     ps->id = did;
     s->alt_kind = ps->kind;
     ps->kind = dkind;
-    ps->cap = n; /* the arrays are now the n + 1 long buffers */
     return 0;
+}
+
+/* Cells below the particles' lowest cell start at 0 and those above their highest at n, so only
+ * the cells in between (the active range lo .. hi) are counted and summed each step; the rest of
+ * start[] is rewritten only where the active range moved, or everywhere when n changed. */
+static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
+    if (n != g->act_n) {
+        for (size_t c = 0; c < lo; c++) g->start[c] = 0;
+        for (size_t c = hi + 1; c <= g->ncell; c++) g->start[c] = n;
+    } else {
+        for (size_t c = g->act_lo; c < lo && c <= g->act_hi; c++) g->start[c] = 0;
+        for (size_t c = hi + 1 > g->act_lo ? hi + 1 : g->act_lo; c <= g->act_hi; c++)
+            g->start[c] = n;
+    }
+    g->act_lo = lo;
+    g->act_hi = hi;
+    g->act_n = n;
 }
 
 int grid_sort(solver *s) {
@@ -166,28 +179,35 @@ int grid_sort(solver *s) {
     part_set *ps = &s->ps;
     size_t n = ps->n;
     if (!g->cell_of || !g->perm) {
-        g->cell_of = realloc(g->cell_of, (ps->cap + 1) * sizeof(size_t));
-        g->perm = realloc(g->perm, (ps->cap + 1) * sizeof(size_t));
+        g->cell_of = realloc(g->cell_of, (ps->cap + 1) * sizeof(uint32_t));
+        g->perm = realloc(g->perm, (ps->cap + 1) * sizeof(uint32_t));
         if (!g->cell_of || !g->perm) {
             log_error("out of memory sorting %zu particles", n);
             return -1;
         }
     }
-    memset(g->count, 0, (g->ncell + 1) * sizeof(size_t));
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) g->cell_of[i] = grid_cell_of(g, s->dim, ps->x, i);
+    size_t lo = g->ncell, hi = 0;
+#pragma omp parallel for schedule(static) reduction(min : lo) reduction(max : hi)
+    for (size_t i = 0; i < n; i++) {
+        size_t c = grid_cell_of(g, s->dim, ps->x, i);
+        g->cell_of[i] = (uint32_t)c;
+        lo = c < lo ? c : lo;
+        hi = c > hi ? c : hi;
+    }
+    if (n == 0) lo = hi = 0;
+    grid_fill_outside(g, lo, hi, n);
+    memset(g->count + lo, 0, (hi - lo + 1) * sizeof(size_t));
     for (size_t i = 0; i < n; i++) g->count[g->cell_of[i]]++;
     size_t acc = 0;
-    for (size_t c = 0; c < g->ncell; c++) {
+    for (size_t c = lo; c <= hi; c++) {
         g->start[c] = acc;
         acc += g->count[c];
         g->count[c] = g->start[c];
     }
-    g->start[g->ncell] = acc;
     int sorted = 1;
     for (size_t i = 0; i < n; i++) {
         size_t dst = g->count[g->cell_of[i]]++;
-        g->perm[dst] = i; /* stable: equal cells keep their order */
+        g->perm[dst] = (uint32_t)i; /* stable: equal cells keep their order */
         if (dst != i) sorted = 0;
     }
     if (sorted) return 0;

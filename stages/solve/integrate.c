@@ -80,7 +80,7 @@ static void integ_drift(solver *s, const double *const *xfrom, const double *con
             a[d] = xfrom[d][i];
             b[d] = a[d] + vel[d][i] * dt;
         }
-        if (s->bi[i] >= 0) {
+        if (s->bt_of[i]) {
             /* the faces of the cell the move starts from (positions before the move) */
             size_t c = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
             for (size_t q = g->fstart[c]; q < g->fstart[c + 1]; q++) {

@@ -135,21 +135,21 @@ static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, flo
  * entries (the kernel is exactly zero there). */
 typedef struct {
     size_t n, cap;
-    float *x[3], *v[3], *pr, *ir, *m, *vol, *rhod, *p;
+    float *x[3], *v[3], *ir, *m, *rhod, *p;
     float *block;
 } pair_cands;
 
 static int cands_grow(pair_cands *c, size_t need) {
     if (need <= c->cap) return 0;
     size_t cap = (need + need / 2 + PAIR_VEC) / PAIR_VEC * PAIR_VEC; /* arrays 64-byte aligned */
-    float *b = aligned_alloc(64, 12 * cap * sizeof(float));
+    float *b = aligned_alloc(64, 10 * cap * sizeof(float));
     if (!b) return -1;
     free(c->block);
     c->block = b;
     c->cap = cap;
-    float **arr[12] = {&c->x[0], &c->x[1], &c->x[2], &c->v[0], &c->v[1], &c->v[2], &c->pr,
-                       &c->ir,   &c->m,    &c->vol,  &c->rhod, &c->p};
-    for (int f = 0; f < 12; f++) *arr[f] = b + (size_t)f * cap;
+    float **arr[10] = {&c->x[0], &c->x[1], &c->x[2], &c->v[0], &c->v[1],
+                       &c->v[2], &c->ir,   &c->m,    &c->rhod, &c->p};
+    for (int f = 0; f < 10; f++) *arr[f] = b + (size_t)f * cap;
     return 0;
 }
 
@@ -176,15 +176,10 @@ static inline __attribute__((always_inline)) int cands_load(const solver *s, pai
             memcpy(c->v[a] + k, pd->v[a] + j0, len * sizeof(float));
         }
         memcpy(c->m + k, pd->m + j0, len * sizeof(float));
-        if (flags & SOL_MOMENTUM) {
-            memcpy(c->pr + k, pd->pr + j0, len * sizeof(float));
-            memcpy(c->ir + k, pd->ir + j0, len * sizeof(float));
-        }
-        if (flags & (SOL_CONTINUITY | SOL_SMOOTHING)) {
-            memcpy(c->vol + k, pd->vol + j0, len * sizeof(float));
+        memcpy(c->ir + k, pd->ir + j0, len * sizeof(float));
+        memcpy(c->p + k, pd->p + j0, len * sizeof(float));
+        if (flags & SOL_CONTINUITY)
             memcpy(c->rhod + k, pd->rhod + j0, len * sizeof(float));
-            memcpy(c->p + k, pd->p + j0, len * sizeof(float));
-        }
         k += len;
     }
     for (; k < np; k++) { /* padding: 1e6 m away, zero mass and volume */
@@ -192,7 +187,7 @@ static inline __attribute__((always_inline)) int cands_load(const solver *s, pai
             c->x[a][k] = a == 0 ? 1e6f : 0;
             c->v[a][k] = 0;
         }
-        c->pr[k] = c->ir[k] = c->m[k] = c->vol[k] = c->rhod[k] = c->p[k] = 0;
+        c->ir[k] = c->m[k] = c->rhod[k] = c->p[k] = 0;
     }
     c->n = np;
     return 0;
@@ -223,15 +218,15 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
     const float *restrict Z = dim == 3 ? c->x[2] : c->x[0];
     const float *restrict V0 = c->v[0], *restrict V1 = c->v[1];
     const float *restrict V2 = dim == 3 ? c->v[2] : c->v[0];
-    const float *restrict PR = c->pr, *restrict IR = c->ir, *restrict M = c->m;
-    const float *restrict VOL = c->vol, *restrict RD = c->rhod, *restrict P = c->p;
+    const float *restrict IR = c->ir, *restrict M = c->m;
+    const float *restrict RD = c->rhod, *restrict P = c->p;
     const float vi0 = pd->v[0][i], vi1 = pd->v[1][i], vi2 = dim == 3 ? pd->v[2][i] : 0;
-    const float pri = pd->pr[i], iri = pd->ir[i], rdi = pd->rhod[i], pi = pd->p[i];
+    const float iri = pd->ir[i], rdi = pd->rhod[i], pi = pd->p[i], pri = pi * iri * iri;
     const float xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
     const size_t nc = c->n;
     float ax = 0, ay = 0, az = 0, dr = 0, gm = 0, spp = 0, sux = 0, suy = 0, suz = 0;
     int np = 0;
-#pragma omp simd reduction(+ : ax, ay, az, dr, gm, spp, sux, suy, suz, np) aligned(X, Y, Z, V0, V1, V2, PR, IR, M, VOL, RD, P : 64)
+#pragma omp simd reduction(+ : ax, ay, az, dr, gm, spp, sux, suy, suz, np) aligned(X, Y, Z, V0, V1, V2, IR, M, RD, P : 64)
     for (size_t j = 0; j < nc; j++) {
         float rx = xi0 - X[j], ry = xi1 - Y[j], rz = dim == 3 ? xi2 - Z[j] : 0;
         float r2 = rx * rx + ry * ry + rz * rz;
@@ -244,7 +239,7 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
             /* Monaghan: only approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
             float mj = M[j], ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
             float mu = (vr < 0 ? vr : 0) * ir2;
-            float f = mj * dwr * (alpha_c * mu * irho - (pri + PR[j]));
+            float f = mj * dwr * (alpha_c * mu * irho - (pri + P[j] * IR[j] * IR[j]));
             float fv = nu * mj * irho * dwr * r2 * ir2;
             ax += f * rx + fv * vx;
             ay += f * ry + fv * vy;
@@ -254,10 +249,10 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
         if (flags & SOL_CONTINUITY) {
             float gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
             float rhot = (RD[j] - rdi) + hyd * gr;
-            dr += dwr * (M[j] * vr - delta_c * VOL[j] * rhot);
+            dr += dwr * M[j] * (vr - delta_c * IR[j] * rhot);
         }
         if (flags & SOL_SMOOTHING) {
-            float wv = sw * kern_wq_f(kt, q) * VOL[j]; /* zero for q >= 2 */
+            float wv = sw * kern_wq_f(kt, q) * M[j] * IR[j]; /* zero for q >= 2 */
             gm += wv;
             spp += wv * (P[j] - pi);
             sux -= wv * vx;
@@ -278,8 +273,8 @@ static inline __attribute__((always_inline)) void particle_finish(solver *s, siz
     const double rhoi = ps->rho[i], pi = ps->p[i], nu = s->nu;
     double acc[3] = {ps_->ax, ps_->ay, ps_->az}, su[3] = {ps_->sux, ps_->suy, ps_->suz};
     double dr = ps_->dr, gm = ps_->gm, spp = ps_->spp;
-    if (s->bi[i] >= 0) {
-        const sab_terms *t = &s->bt[s->bi[i]];
+    if (s->bt_of[i]) {
+        const sab_terms *t = s->bt_of[i];
         if (flags & SOL_MOMENTUM) {
             double pr2 = 2 * pi / rhoi;
             double mg3[3];
@@ -417,14 +412,13 @@ PAIR_DIM_KERNEL(3, KERN_WENDLAND, 3w)
 int interact_alloc(solver *s) {
     size_t n = s->ps.n + 1;
     sol_pairdata *pd = &s->pd;
-    pd->block = calloc(9 * n, sizeof(float));
+    pd->block = calloc(7 * n, sizeof(float));
     if (!pd->block) {
         log_error("out of memory for the pair data of %zu particles", s->ps.n);
         return -1;
     }
-    float **arr[9] = {&pd->v[0], &pd->v[1], &pd->v[2], &pd->pr, &pd->ir,
-                      &pd->m,    &pd->vol,  &pd->rhod, &pd->p};
-    for (int f = 0; f < 9; f++) *arr[f] = pd->block + (size_t)f * n;
+    float **arr[7] = {&pd->v[0], &pd->v[1], &pd->v[2], &pd->ir, &pd->m, &pd->rhod, &pd->p};
+    for (int f = 0; f < 7; f++) *arr[f] = pd->block + (size_t)f * n;
     return 0;
 }
 
@@ -433,7 +427,7 @@ void interact_free(solver *s) {
     memset(&s->pd, 0, sizeof s->pd);
 }
 
-/* the float32 factors the pair terms read: v, p/rho^2, 1/rho, m, m/rho, rho - rho0, p */
+/* the float32 factors the pair terms read: v, 1/rho, m, rho - rho0, p */
 static void interact_prepare(solver *s) {
     size_t n = s->ps.n;
     const part_set *ps = &s->ps;
@@ -443,10 +437,8 @@ static void interact_prepare(solver *s) {
     for (size_t i = 0; i < n; i++) {
         double ir = 1 / ps->rho[i];
         for (int a = 0; a < dim; a++) pd->v[a][i] = (float)ps->v[a][i];
-        pd->pr[i] = (float)(ps->p[i] * ir * ir);
         pd->ir[i] = (float)ir;
         pd->m[i] = (float)ps->mass[i];
-        pd->vol[i] = (float)(ps->mass[i] * ir);
         pd->rhod[i] = (float)(ps->rho[i] - s->rho0);
         pd->p[i] = (float)ps->p[i];
     }

@@ -15,7 +15,7 @@ static int sol_alloc_arrays(solver *s) {
     int heun = s->cs.integrator == CASE_INT_HEUN;
     for (int a = 0; a < s->dim; a++) {
         s->a[a] = sol_alloc_f64(n);
-        s->su[a] = sol_alloc_f64(n);
+        s->su[a] = calloc(n + 1, sizeof(float));
         if (!s->a[a] || !s->su[a]) return -1;
         if (heun) {
             s->x0[a] = sol_alloc_f64(n);
@@ -25,10 +25,9 @@ static int sol_alloc_arrays(solver *s) {
         }
     }
     s->drho = sol_alloc_f64(n);
-    s->sp = sol_alloc_f64(n);
-    s->gam = sol_alloc_f64(n);
-    s->bi = calloc(n + 1, sizeof(int32_t));
-    if (!s->drho || !s->sp || !s->gam || !s->bi) return -1;
+    s->sp = calloc(n + 1, sizeof(float));
+    s->gam = calloc(n + 1, sizeof(float));
+    if (!s->drho || !s->sp || !s->gam) return -1;
     if (heun) {
         s->rho0v = sol_alloc_f64(n);
         s->drho0 = sol_alloc_f64(n);
@@ -130,13 +129,16 @@ void sol_free(solver *s) {
     free(s->drho);
     free(s->sp);
     free(s->gam);
-    free(s->bi);
+    free(s->bt_of);
+    for (int t = 0; t < s->npool && s->pool; t++) free(s->pool[t]);
+    free(s->pool);
+    free(s->pool_cap);
     free(s->bt);
     free(s->bcx);
     free(s->bcv);
     free(s->rho0v);
     free(s->drho0);
-    for (int f = 0; f < 24; f++) free(s->alt[f]);
+    free(s->alt_f64);
     free(s->alt_id);
     free(s->alt_kind);
     free(s->snap_times);
@@ -150,8 +152,23 @@ void sol_free(solver *s) {
     bnd_free(&s->bnd);
 }
 
+/* why particle i makes the run unstable, or NULL */
+static const char *sol_particle_problem(const solver *s, size_t i, double rho_lo, double rho_hi) {
+    const part_set *ps = &s->ps;
+    const sol_grid *g = &s->grid;
+    for (int a = 0; a < s->dim; a++) {
+        if (!isfinite(ps->x[a][i]) || !isfinite(ps->v[a][i])) return "position or velocity is NaN";
+        if (!g->periodic[a] && (ps->x[a][i] < g->lo[a] || ps->x[a][i] > g->hi[a]))
+            return "left the domain box";
+    }
+    if (!isfinite(ps->rho[i])) return "density is NaN";
+    if (ps->rho[i] < rho_lo || ps->rho[i] > rho_hi) return "density outside the allowed band";
+    return NULL;
+}
+
 /* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
- * the domain box, dt below its floor. Names step, time, particle and cause. */
+ * the domain box, dt below its floor. Names step, time, particle (the lowest id among the bad
+ * ones, whatever the thread count) and cause. */
 int sol_check(solver *s) {
     const part_set *ps = &s->ps;
     const sol_grid *g = &s->grid;
@@ -161,23 +178,20 @@ int sol_check(solver *s) {
                   s->t, s->dt, s->cs.dt_min);
         return -1;
     }
+    size_t n = ps->n;
+    long nbad = 0;
+#pragma omp parallel for schedule(static) reduction(+ : nbad)
+    for (size_t i = 0; i < n; i++) nbad += sol_particle_problem(s, i, lo, hi) != NULL;
+    if (nbad == 0) return 0;
     long bad = -1;
     const char *cause = "";
-    for (size_t i = 0; i < ps->n; i++) {
-        const char *why = NULL;
-        for (int a = 0; a < s->dim && !why; a++) {
-            if (!isfinite(ps->x[a][i]) || !isfinite(ps->v[a][i])) why = "position or velocity is NaN";
-            else if (!g->periodic[a] && (ps->x[a][i] < g->lo[a] || ps->x[a][i] > g->hi[a]))
-                why = "left the domain box";
-        }
-        if (!why && !isfinite(ps->rho[i])) why = "density is NaN";
-        if (!why && (ps->rho[i] < lo || ps->rho[i] > hi)) why = "density outside the allowed band";
+    for (size_t i = 0; i < n; i++) {
+        const char *why = sol_particle_problem(s, i, lo, hi);
         if (why && (bad < 0 || ps->id[i] < ps->id[bad])) {
             bad = (long)i;
             cause = why;
         }
     }
-    if (bad < 0) return 0;
     size_t i = (size_t)bad;
     log_error("unstable: step %ld, t = %.6g s: particle %d at (%.6g, %.6g, %.6g) v = (%.4g, %.4g, "
               "%.4g) rho = %.6g kg/m3: %s (band %.6g-%.6g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
@@ -237,10 +251,25 @@ static void sol_summary(solver *s, double wall) {
     if (!f) return;
     fprintf(f, "steps = %ld\nparticles = %zu\nt = %.9g\nwall_s = %.6f\nparticle_steps_per_s = %.6g\n"
                "pair_interactions_per_s = %.6g\nthreads = %d\nreflections = %ld\n"
-               "outflow_particles = %ld\noutflow_volume_m3 = %.9g\n",
+               "outflow_particles = %ld\noutflow_volume_m3 = %.9g\noutput_wall_s = %.6f\n",
             s->step, s->ps.n, s->t, wall, rate, prate, s->threads, s->reflections,
-            s->outflow_count, s->outflow_volume);
+            s->outflow_count, s->outflow_volume, s->output_wall);
     fclose(f);
+}
+
+/* the outputs of the time loop, timed (summary.txt's output_wall_s) */
+static int sol_snapshot(solver *s) {
+    double w = log_wall();
+    int rc = out_snapshot(s);
+    s->output_wall += log_wall() - w;
+    return rc;
+}
+
+static int sol_checkpoint(solver *s) {
+    double w = log_wall();
+    int rc = out_checkpoint(s) || flood_write(s) || monitor_write(s);
+    s->output_wall += log_wall() - w;
+    return rc;
 }
 
 int sol_run(solver *s) {
@@ -283,11 +312,11 @@ int sol_run(solver *s) {
         }
         if (s->t >= s->next_out - eps) {
             while (s->next_out <= s->t + eps) s->next_out += c->output_interval;
-            if (out_snapshot(s)) return -1;
+            if (sol_snapshot(s)) return -1;
         }
         if (s->t >= s->next_ckpt - eps) {
             while (s->next_ckpt <= s->t + eps) s->next_ckpt += c->checkpoint_interval;
-            if (out_checkpoint(s) || flood_write(s) || monitor_write(s)) return -1;
+            if (sol_checkpoint(s)) return -1;
         }
         double wall = log_wall() - w0;
         log_progress_update(&pr, s->t, s->step, wall > 0 ? (s->pstep_total - ps0) / wall : 0);
@@ -295,8 +324,8 @@ int sol_run(solver *s) {
     }
     log_progress_end(&pr);
     if (s->snap_count == 0 || s->snap_times[s->snap_count - 1] < s->t - eps)
-        if (out_snapshot(s)) return -1;
-    if (out_checkpoint(s) || flood_write(s) || monitor_write(s)) return -1;
+        if (sol_snapshot(s)) return -1;
+    if (sol_checkpoint(s)) return -1;
     sol_summary(s, log_wall() - w0);
     return 0;
 }

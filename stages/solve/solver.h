@@ -25,12 +25,14 @@ typedef struct {
     int n[3];                 /* cells per axis */
     double lo[3], hi[3];      /* grid box (domain) */
     double cs[3];             /* cell side per axis (>= R) */
+    double inv_cs[3];         /* 1 / cs */
     int periodic[3];
     int any_periodic;
     size_t ncell;
     size_t *start;            /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
-    size_t *cell_of;          /* per particle, during the sort */
-    size_t *perm;             /* sort permutation */
+    size_t act_lo, act_hi, act_n; /* the last sort's lowest and highest occupied cell, and n */
+    uint32_t *cell_of;        /* per particle, during the sort (cells < 2^31: grid_setup) */
+    uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
     size_t *count;
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
     size_t *fstart;
@@ -41,11 +43,11 @@ typedef struct {
 enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4 };
 
 /* float32 copies of the per-particle factors the pair terms read (same order as the particles),
- * refreshed at the start of every pass; one allocation (block) */
+ * refreshed at the start of every pass; one allocation (block). p/rho^2 and m/rho are formed in
+ * the pair loop (two multiplies are cheaper than the memory). */
 typedef struct {
     float *v[3];              /* velocity */
-    float *pr, *ir;           /* p/rho^2, 1/rho */
-    float *m, *vol;           /* mass, m/rho */
+    float *ir, *m;            /* 1/rho, mass */
     float *rhod, *p;          /* rho - rho0 (keeps the digits of density differences), p */
     float *block;
 } sol_pairdata;
@@ -64,20 +66,23 @@ typedef struct {
     /* per-particle derived arrays (same order as ps) */
     double *a[3];             /* acceleration */
     double *drho;             /* density rate */
-    double *sp, *gam;         /* pressure smoothing sum, Shepard sum (with boundary) */
-    double *su[3];            /* velocity smoothing sum */
-    int32_t *bi;              /* per particle: index into bt (its id), -1 when no face is within R */
-    sab_terms *bt;            /* boundary terms by particle id */
-    double *bcx;              /* by id: position where swept terms were computed */
-    uint8_t *bcv;             /* by id: bt holds swept terms still valid near bcx */
+    float *sp, *gam;          /* pressure smoothing sum, Shepard sum (with boundary; float32 like */
+    float *su[3];             /* the pair sums) and velocity smoothing sum */
+    const sab_terms **bt_of;  /* per particle: its boundary terms, NULL when no face is within R */
+    sab_terms **pool;         /* refresh = 0: per thread, the terms of this step (bterms.c) */
+    size_t *pool_cap;
+    int npool;
+    sab_terms *bt;            /* refresh > 0: boundary terms by particle id */
+    double *bcx;              /* refresh > 0, by id: position where swept terms were computed */
+    uint8_t *bcv;             /* refresh > 0, by id: bt holds swept terms still valid near bcx */
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     long sweeps;              /* ray sweeps done (statistics) */
     sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
-    /* alternate buffers the sort gathers into (cells.c), swapped with the state arrays */
-    double *alt[24];
+    /* spare buffers the sort gathers through (cells.c): one per element type */
+    double *alt_f64;
     int32_t *alt_id;
     uint8_t *alt_kind;
     /* time */
@@ -96,18 +101,20 @@ typedef struct {
     long outflow_count;       /* particles removed by the outflow (left the domain box) */
     double outflow_volume;    /* their volume m/rho0 (m3, per unit depth in 2D) */
     double wall_start;
+    double output_wall;       /* wall time spent writing snapshots and checkpoints in the loop */
     long max_steps;           /* stop after this many steps (0 = no limit), for tests */
     struct flood_state *flood; /* terrain studies: the flood grids (flood.c), else NULL */
     struct monitor_state *monitor; /* sections and monitor points (monitors.c), else NULL */
     int threads;
 } solver;
 
-/* cell of coordinate x along axis a (outside the grid: its edge cell) */
+/* cell of coordinate x along axis a (outside the grid, or NaN: its edge cell; no floor(), which
+ * is a libm call on baseline x86-64) */
 static inline int grid_axis_index(const sol_grid *g, int a, double x) {
-    int i = (int)floor((x - g->lo[a]) / g->cs[a]);
-    if (i < 0) i = 0;
-    if (i >= g->n[a]) i = g->n[a] - 1;
-    return i;
+    double u = (x - g->lo[a]) * g->inv_cs[a];
+    if (!(u >= 0)) return 0;
+    if (u >= g->n[a]) return g->n[a] - 1;
+    return (int)u;
 }
 
 /* solver.c */
@@ -120,12 +127,17 @@ int sol_check(solver *s);
  * axis (finite positions; NaN is left to sol_check), counting them and their volume m/rho0. */
 void sol_outflow(solver *s);
 
+/* cell index of particle i (positions outside the grid clamp to its edge cells) */
+static inline size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i) {
+    size_t c = 0;
+    for (int a = dim - 1; a >= 0; a--) c = c * g->n[a] + grid_axis_index(g, a, x[a][i]);
+    return c;
+}
+
 /* cells.c */
 int grid_setup(solver *s);
 int grid_sort(solver *s);
 void grid_bin_faces(solver *s);
-/* cell index of particle i (positions outside the grid clamp to its edge cells) */
-size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i);
 void grid_free(sol_grid *g);
 
 /* boundary terms for every particle near a face (bterms.c) */

@@ -1,0 +1,51 @@
+#!/bin/bash
+# bench case (sourced by bench/run.sh): solver cost against particle count, threads and memory
+# (issue 6: linear cost from 10^4 to 10^6 particles, 2 threads against 1, bytes per particle).
+CASES_ALL+=(scaling)
+
+# The 3D SPHERIC Test 2 box of case 50 (db3d_case) at W/dx = 25, 36, 53, 78, 114 (about 1.0e4,
+# 3.1e4, 1.0e5, 3.2e5 and 1.0e6 particles) and the 2D dam break of case 10 (db2d_case) at
+# a/dx = 80, 250 and 700 (1.3e4, 1.25e5, 9.8e5 particles), each for a fixed number of steps from
+# rest (--max-steps, about 10-20 s of solver time each on 2 cores). Time per particle-step =
+# (wall_s - output_wall_s) / (steps x particles), from summary.txt: the loop's wall time less the
+# snapshot and checkpoint writes. 1 thread against 2 at the 3D 1e5 and the 2D 1.3e4 sizes.
+# Memory: peak resident set of each run (/usr/bin/time), and its slope against the particle count
+# between the smallest and the largest 3D run (bytes per particle, fixed costs removed).
+# Measured cost (2 cores): ~4-5 min.
+SCALING_3D="25:400 36:150 53:50 78:16 114:6"
+SCALING_2D="80:1000 250:100 700:14"
+
+scaling_run() { # scaling_run DIR RUN THREADS STEPS
+    local dir=$1 run=$2 threads=$3 steps=$4
+    (cd "$dir" && /usr/bin/time -f "%M" -o "$run.rss" \
+        "$SOLVE" --threads "$threads" --max-steps "$steps" --quiet --run "$run" case.ini) \
+        >"$dir/$run.log" 2>&1
+}
+
+case_scaling() {
+    local base=$RUNS/scaling ok=0 item n steps dir
+    mkdir -p "$base"
+    for item in $SCALING_3D; do
+        n=${item%%:*} steps=${item##*:} dir=$base/3d_wdx$n
+        mkdir -p "$dir"
+        DB3D_OUT=1 db3d_case "$n" >"$dir/case.ini"
+        (cd "$dir" && "$PARTICLES" case.ini) >"$dir/particles.log" 2>&1 || { ok=1; continue; }
+        scaling_run "$dir" run 2 "$steps" || ok=1
+        [ "$n" = 53 ] && { scaling_run "$dir" run_1t 1 "$steps" || ok=1; }
+    done
+    for item in $SCALING_2D; do
+        n=${item%%:*} steps=${item##*:} dir=$base/2d_adx$n
+        mkdir -p "$dir"
+        DB2D_OUT=1 db2d_case "$n" 2 >"$dir/case.ini"
+        (cd "$dir" && "$PARTICLES" case.ini) >"$dir/particles.log" 2>&1 || { ok=1; continue; }
+        scaling_run "$dir" run 2 "$steps" || ok=1
+        [ "$n" = 80 ] && { scaling_run "$dir" run_1t 1 "$steps" || ok=1; }
+    done
+    "$PY" bench/scaling.py --runs "$base" --out "$RES" || {
+        say "FAILED analysis of scaling"
+        echo "scaling: analysis failed" >>"$FAILS"
+        ok=1
+    }
+    rm -f "$base"/*/run*/snap_*.h5 "$base"/*/run*/checkpoint.h5 "$base"/*/particles.h5
+    return $ok
+}

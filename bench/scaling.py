@@ -1,0 +1,120 @@
+"""Analysis of the scaling case (bench/cases/90_scaling.sh, issue 6): time per particle-step
+against the particle count in 3D and 2D, 2 threads against 1, and memory per particle.
+
+Reads every bench/results/runs/scaling/*/run*/summary.txt and the peak resident set the case
+recorded beside it (RUN.rss, kB, from /usr/bin/time); writes scaling.csv, scaling.png and the
+report section scaling.md. Everything is measured; the targets quoted are issue 6's."""
+import argparse
+import glob
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from benchlib import read_summary  # noqa: E402
+
+
+def load(runs):
+    rows = []
+    for d in sorted(glob.glob(os.path.join(runs, "*"))):
+        name = os.path.basename(d)
+        for run in ("run", "run_1t"):
+            s = read_summary(os.path.join(d, run))
+            if not s:
+                continue
+            rss = None
+            p = os.path.join(d, f"{run}.rss")
+            if os.path.isfile(p):
+                with open(p) as f:
+                    last = [ln for ln in f.read().split() if ln.isdigit()]
+                    rss = int(last[-1]) * 1024 if last else None
+            n, steps = int(s["particles"]), int(s["steps"])
+            loop = s["wall_s"] - s.get("output_wall_s", 0.0)
+            rows.append(dict(case=name, dim=3 if name.startswith("3d") else 2, run=run,
+                             threads=int(s["threads"]), particles=n, steps=steps,
+                             loop_s=loop, ns_per_pstep=1e9 * loop / (steps * n),
+                             psteps_per_s=steps * n / loop,
+                             pairs_per_s=s["pair_interactions_per_s"] * s["wall_s"] / loop,
+                             rss=rss))
+    return rows
+
+
+def spread(vals):
+    return (max(vals) / min(vals) - 1) * 100 if vals else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    rows = load(a.runs)
+    if not rows:
+        raise SystemExit("scaling: no runs with a summary.txt")
+    with open(os.path.join(a.out, "scaling.csv"), "w") as f:
+        keys = list(rows[0].keys())
+        f.write(",".join(keys) + "\n")
+        for r in rows:
+            f.write(",".join(str(r[k]) for k in keys) + "\n")
+    md = ["## Scaling: cost per particle-step, threads and memory (issue 6)", "",
+          "The 3D SPHERIC Test 2 box (case 50's geometry) and the 2D dam break (case 10's) at "
+          "several resolutions, each run from rest for a fixed number of steps with default "
+          "physics (bench/cases/90_scaling.sh). Time per particle-step = (wall_s - output_wall_s) "
+          "/ (steps x particles): the time loop less its snapshot and checkpoint writes. Memory: "
+          "the run's peak resident set (/usr/bin/time).", "",
+          "| case | threads | particles | steps | loop (s) | ns per particle-step | "
+          "particle-steps/s | pair interactions/s | peak RSS (MB) |",
+          "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        rss = f"{r['rss'] / 2**20:.0f}" if r["rss"] else ""
+        md.append(f"| {r['case']} | {r['threads']} | {r['particles']:,} | {r['steps']:,} | "
+                  f"{r['loop_s']:.2f} | {r['ns_per_pstep']:.0f} | {r['psteps_per_s'] / 1e6:.2f} M | "
+                  f"{r['pairs_per_s'] / 1e6:.1f} M | {rss} |")
+    md.append("")
+    for dim in (3, 2):
+        two = sorted((r for r in rows if r["dim"] == dim and r["run"] == "run"),
+                     key=lambda r: r["particles"])
+        if len(two) < 2:
+            continue
+        ns = [r["ns_per_pstep"] for r in two]
+        md.append(f"{dim}D, 2 threads, {two[0]['particles']:,} to {two[-1]['particles']:,} "
+                  f"particles: time per particle-step from {min(ns):.0f} to {max(ns):.0f} ns, a "
+                  f"spread of {spread(ns):.0f} % (issue 6: within 20 %).")
+        if all(r["rss"] for r in (two[0], two[-1])):
+            slope = (two[-1]["rss"] - two[0]["rss"]) / (two[-1]["particles"] - two[0]["particles"])
+            md.append(f"{dim}D memory: {slope:.0f} bytes per particle (peak RSS slope between the "
+                      f"smallest and the largest run; issue 6: at most 300 in 3D).")
+        md.append("")
+    for r1 in (r for r in rows if r["run"] == "run_1t"):
+        r2 = next((r for r in rows if r["case"] == r1["case"] and r["run"] == "run"), None)
+        if r2:
+            md.append(f"Threads, {r1['case']} ({r1['particles']:,} particles): 1 thread "
+                      f"{r1['psteps_per_s'] / 1e6:.2f} M particle-steps/s, 2 threads "
+                      f"{r2['psteps_per_s'] / 1e6:.2f} M: speed-up "
+                      f"{r1['loop_s'] / r2['loop_s']:.2f} (issue 6: at least 1.8).")
+    md.append("")
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    for dim, mk in ((3, "o-"), (2, "s-")):
+        two = sorted((r for r in rows if r["dim"] == dim and r["run"] == "run"),
+                     key=lambda r: r["particles"])
+        if two:
+            ax.plot([r["particles"] for r in two], [r["ns_per_pstep"] for r in two], mk,
+                    label=f"{dim}D, 2 threads")
+    ax.set_xscale("log")
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("particles")
+    ax.set_ylabel("ns per particle-step")
+    ax.set_title("spate-solve: cost per particle-step against size")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "scaling.png"), dpi=110)
+    md.append("![cost per particle-step](img/scaling.png)\n")
+    with open(os.path.join(a.out, "scaling.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+
+
+if __name__ == "__main__":
+    main()
