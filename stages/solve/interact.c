@@ -2,20 +2,21 @@
  * boundary terms.
  *
  * Neighbours are not listed. Particles are sorted by cell (cells.c), so the three cells of a
- * stencil row along x are one contiguous index range: each particle runs over the 3 (2D) or 9
- * (3D) ranges of its cell's stencil with contiguous loads and no gathers, computing every
- * candidate's terms and letting the kernel's compact support zero those with r >= R. About a
- * third of the candidates are inside the support in 2D (a sixth in 3D); measured on this
- * machine, the masked loop over contiguous ranges beat a compacted neighbour list with gathered
- * loads by ~1.8x in 2D and 3D (docs/architecture.md, "Pair loop"). The particle itself is one
- * of its candidates: it adds exactly zero to the gradient terms (r = 0, v_ij = 0) and its own
- * W(0) V_i to the Shepard sum.
+ * stencil row along x are one contiguous index range. For each cell, the candidates of its 3
+ * (2D) or 9 (3D) row ranges are copied once into a per-thread buffer (pair_cands), padded to
+ * whole vectors; every particle of the cell then runs one branch-free loop over all of them,
+ * and the kernel's compact support zeroes those with r >= R. About a third of the candidates
+ * are inside the support in 2D (a sixth in 3D); measured on this machine, this beat the earlier
+ * neighbour lists with gathered double loads by ~1.7x in 2D with the same compiler flags
+ * (docs/architecture.md, "Pair loop"). The particle itself is one of its candidates: it adds
+ * exactly zero to the gradient terms (r = 0, v_ij = 0) and its own W(0) V_i to the Shepard sum.
  *
- * Precision: offsets r_ij are differences of the double positions, rounded to float32 only
- * after the subtraction; the per-particle factors are float32 copies made at the start of each
- * pass, with the density as rho - rho0 (so density differences keep their digits). Kernel,
- * terms and the sums over one particle's neighbours are float32 (16 lanes on AVX-512); the SA
- * boundary terms and everything after the sums are double.
+ * Precision: positions are taken relative to the cell centre in double and only then rounded to
+ * float32, so offsets r_ij keep ~1e-7 of R however large the domain; the per-particle factors
+ * are float32 copies made at the start of each pass, with the density as rho - rho0 (so
+ * density differences keep their digits). Kernel, terms and the sums over one particle's
+ * neighbours are float32 (16 lanes on AVX-512); the SA boundary terms and everything after the
+ * sums are double.
  *
  * One source, specialised at compile time: pair_terms() is always inlined into one function
  * per (pass flags, dimension, kernel), and each of those is compiled for x86-64-v4, -v3 and the
@@ -57,10 +58,11 @@ typedef struct {
 
 /* The candidate ranges of cell c: one per stencil row along x (3 rows in 2D, 9 in 3D), split
  * into single cells where the row wraps a periodic x edge. Rows outside a non-periodic grid are
- * left out. Returns the number of ranges (at most 27). */
-static int cell_ranges(const sol_grid *g, int dim, size_t c, nb_range r[27]) {
+ * left out. Also gives the cell's centre xc. Returns the number of ranges (at most 27). */
+static int cell_ranges(const sol_grid *g, int dim, size_t c, nb_range r[27], double xc[3]) {
     int ci[3] = {(int)(c % (size_t)g->n[0]), (int)((c / (size_t)g->n[0]) % (size_t)g->n[1]),
                  (int)(c / ((size_t)g->n[0] * g->n[1]))};
+    for (int a = 0; a < 3; a++) xc[a] = a < dim ? g->lo[a] + (ci[a] + 0.5) * g->cs[a] : 0;
     int nr = 0;
     int zlo = dim == 3 ? -1 : 0, zhi = dim == 3 ? 1 : 0;
     for (int dz = zlo; dz <= zhi; dz++)
@@ -342,13 +344,8 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
         size_t a = g->start[c] > i0 ? g->start[c] : i0;
         size_t b = g->start[c + 1] < i1 ? g->start[c + 1] : i1;
         if (a >= b) continue;
-        int nr = cell_ranges(g, dim, c, rg);
-        double xc[3] = {0, 0, 0};
-        size_t cc = c;
-        for (int d = 0; d < dim; d++) {
-            xc[d] = g->lo[d] + ((double)(cc % (size_t)g->n[d]) + 0.5) * g->cs[d];
-            cc /= (size_t)g->n[d];
-        }
+        double xc[3];
+        int nr = cell_ranges(g, dim, c, rg, xc);
         if (cands_load(s, &cand, rg, nr, xc, flags, dim)) {
             free(cand.block);
             return -1;

@@ -41,4 +41,10 @@ n0=$(grep -c . <(h5dump -d /particles/id -y -w 0 "$d/run/snap_00000.h5" | sed -n
 nl=$(awk -F' = ' '$1 == "particles" {print $2}' "$d/run/summary.txt")
 grep -q "NumberOfElements=\"$n0\"" "$d/run/particles.xdmf" && grep -q "NumberOfElements=\"$nl\"" "$d/run/particles.xdmf" ||
     { echo "FAIL: particles.xdmf does not list the counts $n0 (t = 0) and $nl (end)"; exit 1; }
+# summary.txt's output_wall_s: the part of the loop's wall time spent writing snapshots and the
+# checkpoint (this run writes several), so 0 < output_wall_s <= wall_s
+awk -F' = ' '$1 == "wall_s" {w = $2} $1 == "output_wall_s" {o = $2; seen = 1}
+    END { if (!seen || !(o > 0) || !(o <= w)) {
+              printf "FAIL: output_wall_s = %s not in (0, wall_s = %s]\n", o, w; exit 1 } }' \
+    "$d/run/summary.txt" || exit 1
 echo "PASS: $nout particles left through the outflow; $n0 -> $nl particles"
