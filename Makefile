@@ -30,6 +30,10 @@ build/%.o: %.c $(wildcard common/*.h stages/*/*.h) | build/.deps
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -c $< -o $@
 
+# The pair loop may fuse a*b + c into one FMA (-std=c11 turns GCC's default contraction off):
+# ~5 % faster there, rounding within float32's own (docs/architecture.md, "Pair loop").
+build/stages/solve/interact.o: CFLAGS += -ffp-contract=fast
+
 build/libspate.a: $(COMMON_OBJ)
 	ar rcs $@ $^
 

@@ -55,7 +55,7 @@ enum gkey {
     G_OUTFLOW, G_RHO0, G_NU, G_C0, G_EOS, G_GRAVITY, G_BODY,
     G_KERNEL, G_INTEGRATOR, G_CFL, G_CV, G_ALPHA, G_THETAP, G_THETAU, G_DELTA, G_RHOMIN,
     G_RHOMAX, G_DTMIN, G_BREFRESH, G_BRAYS,
-    G_TEND, G_OUT, G_CKPT,
+    G_TEND, G_OUT, G_CKPT, G_SNAPDEFL,
     G_N
 };
 static const struct {
@@ -92,6 +92,7 @@ static const struct {
     [G_TEND] = {SEC_RUN, "t_end"},
     [G_OUT] = {SEC_RUN, "output_interval"},
     [G_CKPT] = {SEC_RUN, "checkpoint_interval"},
+    [G_SNAPDEFL] = {SEC_RUN, "snapshot_deflate"},
 };
 
 typedef struct {
@@ -700,6 +701,15 @@ static int global_key(ctx *x, int line, const char *name, const char *value, int
             return -1;
         }
         c->boundary_rays = (int)v;
+        return 0;
+    case G_SNAPDEFL:
+        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 0, 9, 0) < 0)
+            return -1;
+        if (v != (int)v) {
+            fail(x, line, "[run] %s: must be an integer, got %s", name, value);
+            return -1;
+        }
+        c->snapshot_deflate = (int)v;
         return 0;
     case G_DTMIN:
     case G_TEND:

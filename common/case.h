@@ -206,6 +206,7 @@ typedef struct {
     double t_end;                 /* simulated end time (s) (required, > 0) */
     double output_interval;       /* snapshot interval (s), default t_end / 20 */
     double checkpoint_interval;   /* simulated time between checkpoints (s), default output_interval */
+    int snapshot_deflate;         /* zlib level of snapshots and checkpoints, default 0 (none) */
     int outflow;                  /* [domain] outflow = yes|no: particles leaving the domain box are
                                    * removed and counted instead of stopping the run; default yes
                                    * when the case has [terrain], no otherwise */

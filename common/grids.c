@@ -1,8 +1,9 @@
 /* grids: the flood fields of run/grids.h5 (see grids.h and docs/file-formats.md, "grids").
  * The 2D fields go through h5f's typed datasets; the float32 series (nt x ny x nx) are written and
  * read here with the raw HDF5 API under h5f.c's storage rules: little-endian types, chunked one
- * time slice per chunk, shuffled and deflated at level 4, HDF5's own error printing off and each
- * failure reported once as "<file>: <object>: <cause>". */
+ * time slice per chunk (always, so a series can grow), shuffled and deflated at h5f_deflate()'s
+ * level, HDF5's own error printing off and each failure reported once as
+ * "<file>: <object>: <cause>". */
 #include "grids.h"
 
 #include <math.h>
@@ -11,7 +12,6 @@
 
 #include "log.h"
 
-#define GRD_DEFLATE_LEVEL 4      /* as h5f.c */
 #define GRD_DEFAULT_THRESHOLD 0.05 /* m, the [outputs] threshold default */
 
 const char *const grd_field_names[GRD_NFIELDS] = {
@@ -126,7 +126,7 @@ static int write_series(hid_t file, const char *fname, const char *name, const f
     hid_t space = H5Screate_simple(3, dims, maxd), dcpl = H5Pcreate(H5P_DATASET_CREATE),
           ds = H5I_INVALID_HID;
     if (space < 0 || dcpl < 0 || H5Pset_chunk(dcpl, 3, ch) < 0 || H5Pset_shuffle(dcpl) < 0 ||
-        H5Pset_deflate(dcpl, GRD_DEFLATE_LEVEL) < 0) {
+        (h5f_deflate() > 0 && H5Pset_deflate(dcpl, (unsigned)h5f_deflate()) < 0)) {
         log_error("%s: dataset /%s: cannot set chunking/compression", fname, path);
         goto out;
     }

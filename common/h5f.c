@@ -14,9 +14,17 @@
 
 #include "log.h"
 
-#define CHUNK_MIN_ELEMS 1024   /* datasets larger than this are chunked + compressed */
+#define CHUNK_MIN_ELEMS 1024   /* larger datasets are chunked + compressed (unless level 0) */
 #define CHUNK_TARGET 65536     /* elements per chunk (512 KiB of doubles) */
-#define DEFLATE_LEVEL 4
+static int deflate_level = H5F_DEFLATE_DEFAULT; /* h5f_set_deflate() */
+
+void h5f_set_deflate(int level) {
+    deflate_level = level < 0 ? 0 : level > 9 ? 9 : level;
+}
+
+int h5f_deflate(void) {
+    return deflate_level;
+}
 
 /* ---- error handling helpers ---- */
 
@@ -175,11 +183,11 @@ static int write_ds(hid_t loc, const char *path, hid_t ftype, hid_t mtype, const
         log_error("%s: dataset %s: cannot set up (%s)", fname, opath, h5_cause(cause, sizeof cause));
         goto out;
     }
-    if (n > CHUNK_MIN_ELEMS) {
+    if (n > CHUNK_MIN_ELEMS && deflate_level > 0) {
         hsize_t ch[2];
         chunk_dims(rank, dims, ch);
         if (H5Pset_chunk(dcpl, rank, ch) < 0 || H5Pset_shuffle(dcpl) < 0 ||
-            H5Pset_deflate(dcpl, DEFLATE_LEVEL) < 0) {
+            H5Pset_deflate(dcpl, (unsigned)deflate_level) < 0) {
             log_error("%s: dataset %s: cannot set chunking/compression (%s)", fname, opath,
                       h5_cause(cause, sizeof cause));
             goto out;

@@ -19,6 +19,14 @@
 
 #define SPATE_VERSION "0.1.0"
 
+/* Datasets of more than 1024 elements are written chunked, shuffled and deflated at a zlib
+ * level that is one setting of the process: H5F_DEFLATE_DEFAULT unless a stage changes it with
+ * h5f_set_deflate() (0 = stored uncompressed and unchunked; levels are clamped to 0..9). It
+ * applies to datasets created after the call. Readers need no setting. */
+#define H5F_DEFLATE_DEFAULT 4
+void h5f_set_deflate(int level);
+int h5f_deflate(void);
+
 typedef struct {
     hid_t file;          /* open HDF5 file (the tmp file while writing) */
     char path[1024];     /* final path */

@@ -1,6 +1,7 @@
 /* Background grid: cells of side >= R = 2h over the domain box, a stable counting sort of the
  * particles by cell every step, and the faces each cell can see. */
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -98,15 +99,17 @@ void grid_free(sol_grid *g) {
     free(g->perm);
     free(g->fstart);
     free(g->fidx);
+    for (int t = 0; t < g->nhist; t++) free(g->hist[t].h);
+    free(g->hist);
     memset(g, 0, sizeof *g);
 }
 
 /* Gathers every per-particle state array into the sorted order, one array at a time through
  * one spare buffer per element type (the gathered array swaps with the spare, which then holds
  * the old order of that array and is reused for the next): 13 bytes per particle of scratch
- * rather than a second copy of the whole state. Each gather is one parallel loop with the same
- * static partition as the other particle loops, so each thread's particles land in its own
- * core's cache. */
+ * rather than a second copy of the whole state. The sequence of swaps is known in advance, so
+ * all the gathers run in one parallel region, one barrier apart, with the same static partition
+ * as the other particle loops (each thread's particles land in its own core's cache). */
 static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
     part_set *ps = &s->ps;
     double **fld[24];
@@ -133,23 +136,35 @@ static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
         (!s->alt_id && !(s->alt_id = malloc((cap + 1) * sizeof(int32_t)))) ||
         (!s->alt_kind && !(s->alt_kind = malloc(cap + 1))))
         return -1;
+    /* field f is gathered from src[f] into dst[f]; the array it leaves is the next one's dst */
+    const double *src[24];
+    double *dst[24];
+    double *spare = s->alt_f64;
     for (int f = 0; f < nf; f++) {
-        const double *src = *fld[f];
-        double *dst = s->alt_f64;
-#pragma omp parallel for schedule(static)
-        for (size_t i = 0; i < n; i++) dst[i] = src[perm[i]];
-        s->alt_f64 = *fld[f];
-        *fld[f] = dst;
+        src[f] = *fld[f];
+        dst[f] = spare;
+        spare = *fld[f];
     }
     const int32_t *id = ps->id;
     const uint8_t *kind = ps->kind;
     int32_t *did = s->alt_id;
     uint8_t *dkind = s->alt_kind;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        did[i] = id[perm[i]];
-        dkind[i] = kind[perm[i]];
+#pragma omp parallel
+    {
+        for (int f = 0; f < nf; f++) {
+            const double *S = src[f];
+            double *D = dst[f];
+#pragma omp for schedule(static)
+            for (size_t i = 0; i < n; i++) D[i] = S[perm[i]];
+        }
+#pragma omp for schedule(static) nowait
+        for (size_t i = 0; i < n; i++) {
+            did[i] = id[perm[i]];
+            dkind[i] = kind[perm[i]];
+        }
     }
+    for (int f = 0; f < nf; f++) *fld[f] = dst[f];
+    s->alt_f64 = spare;
     s->alt_id = ps->id;
     ps->id = did;
     s->alt_kind = ps->kind;
@@ -174,6 +189,35 @@ static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
     g->act_n = n;
 }
 
+/* Thread t's histogram: the cells of its particles i0 .. i1 - 1 (already in cell_of), counted
+ * over the slice of cells they occupy. Returns 0 or -1 when out of memory. */
+static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i1) {
+    size_t lo = g->ncell, hi = 0;
+    for (size_t i = i0; i < i1; i++) {
+        size_t c = g->cell_of[i];
+        lo = c < lo ? c : lo;
+        hi = c > hi ? c : hi;
+    }
+    H->lo = lo;
+    H->hi = hi;
+    if (i0 >= i1) return 0; /* hi < lo: empty */
+    size_t len = hi - lo + 1;
+    if (len > H->cap) {
+        uint32_t *h = realloc(H->h, (len + len / 4) * sizeof(uint32_t));
+        if (!h) return -1;
+        H->h = h;
+        H->cap = len + len / 4;
+    }
+    memset(H->h, 0, len * sizeof(uint32_t));
+    for (size_t i = i0; i < i1; i++) H->h[g->cell_of[i] - lo]++;
+    return 0;
+}
+
+/* Stable parallel counting sort, in one parallel region: each thread finds the cells of its
+ * block of particles and counts them; the cell range is then split among the threads, which
+ * turn the counts into each thread's first slot per cell (threads in order, so the sort is
+ * stable and the same for any thread count) and the cell starts; each thread finally scatters
+ * its own block. */
 int grid_sort(solver *s) {
     sol_grid *g = &s->grid;
     part_set *ps = &s->ps;
@@ -186,29 +230,81 @@ int grid_sort(solver *s) {
             return -1;
         }
     }
-    size_t lo = g->ncell, hi = 0;
-#pragma omp parallel for schedule(static) reduction(min : lo) reduction(max : hi)
-    for (size_t i = 0; i < n; i++) {
-        size_t c = grid_cell_of(g, s->dim, ps->x, i);
-        g->cell_of[i] = (uint32_t)c;
-        lo = c < lo ? c : lo;
-        hi = c > hi ? c : hi;
+    int nt = omp_get_max_threads();
+    if (nt > g->nhist) {
+        struct grid_hist *hs = realloc(g->hist, (size_t)nt * sizeof *hs);
+        if (!hs) {
+            log_error("out of memory sorting %zu particles", n);
+            return -1;
+        }
+        memset(hs + g->nhist, 0, (size_t)(nt - g->nhist) * sizeof *hs);
+        g->hist = hs;
+        g->nhist = nt;
     }
-    if (n == 0) lo = hi = 0;
-    grid_fill_outside(g, lo, hi, n);
-    memset(g->count + lo, 0, (hi - lo + 1) * sizeof(size_t));
-    for (size_t i = 0; i < n; i++) g->count[g->cell_of[i]]++;
-    size_t acc = 0;
-    for (size_t c = lo; c <= hi; c++) {
-        g->start[c] = acc;
-        acc += g->count[c];
-        g->count[c] = g->start[c];
+    int oom = 0, sorted = 1;
+#pragma omp parallel reduction(&& : sorted)
+    {
+        int t = omp_get_thread_num(), nth = omp_get_num_threads();
+        size_t i0 = n * (size_t)t / (size_t)nth, i1 = n * (size_t)(t + 1) / (size_t)nth;
+        for (size_t i = i0; i < i1; i++) g->cell_of[i] = (uint32_t)grid_cell_of(g, s->dim, ps->x, i);
+        struct grid_hist *H = &g->hist[t];
+        if (grid_hist_count(g, H, i0, i1)) {
+#pragma omp atomic write
+            oom = 1;
+        }
+#pragma omp barrier
+        int ok;
+#pragma omp atomic read
+        ok = oom;
+        ok = !ok;
+        size_t lo = g->ncell, hi = 0;
+        for (int u = 0; u < nth; u++)
+            if (g->hist[u].lo <= g->hist[u].hi) {
+                lo = g->hist[u].lo < lo ? g->hist[u].lo : lo;
+                hi = g->hist[u].hi > hi ? g->hist[u].hi : hi;
+            }
+        if (n == 0) lo = hi = 0;
+#pragma omp single nowait
+        grid_fill_outside(g, lo, hi, n);
+        /* this thread's chunk of cells: per cell, each thread's first slot (relative to the
+         * cell start) and the cell's total */
+        size_t len = hi - lo + 1;
+        size_t c0 = lo + len * (size_t)t / (size_t)nth, c1 = lo + len * (size_t)(t + 1) / (size_t)nth;
+        size_t sum = 0;
+        if (ok)
+            for (size_t c = c0; c < c1; c++) {
+                size_t tot = 0;
+                for (int u = 0; u < nth; u++) {
+                    struct grid_hist *U = &g->hist[u];
+                    if (c < U->lo || c > U->hi) continue;
+                    uint32_t v = U->h[c - U->lo];
+                    U->h[c - U->lo] = (uint32_t)tot;
+                    tot += v;
+                }
+                g->count[c] = tot;
+                sum += tot;
+            }
+        H->sum = sum;
+#pragma omp barrier
+        size_t off = 0;
+        for (int u = 0; u < t; u++) off += g->hist[u].sum;
+        if (ok)
+            for (size_t c = c0; c < c1; c++) {
+                g->start[c] = off;
+                off += g->count[c];
+            }
+#pragma omp barrier
+        if (ok && H->lo <= H->hi)
+            for (size_t i = i0; i < i1; i++) {
+                size_t c = g->cell_of[i];
+                size_t dst = g->start[c] + H->h[c - H->lo]++;
+                g->perm[dst] = (uint32_t)i;
+                if (dst != i) sorted = 0;
+            }
     }
-    int sorted = 1;
-    for (size_t i = 0; i < n; i++) {
-        size_t dst = g->count[g->cell_of[i]]++;
-        g->perm[dst] = (uint32_t)i; /* stable: equal cells keep their order */
-        if (dst != i) sorted = 0;
+    if (oom) {
+        log_error("out of memory sorting %zu particles", n);
+        return -1;
     }
     if (sorted) return 0;
     if (grid_permute_all(s, g->perm, n)) {

@@ -133,30 +133,33 @@ static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, flo
 #define PAIR_VEC 16
 
 /* Per-thread copy of one cell's candidates: positions relative to the cell centre (float32,
- * periodic shifts applied) and the pair data, padded to whole vectors with far-away zero-mass
- * entries (the kernel is exactly zero there). */
+ * periodic shifts applied), the pair data and the products the terms use (p/rho^2 and m/rho,
+ * formed once per cell rather than once per pair), padded to whole vectors with far-away
+ * zero-mass entries (the kernel is exactly zero there). */
+#define CAND_FIELDS 12
 typedef struct {
     size_t n, cap;
-    float *x[3], *v[3], *ir, *m, *rhod, *p;
+    float *x[3], *v[3], *ir, *m, *rhod, *p, *pr, *vol;
     float *block;
 } pair_cands;
 
 static int cands_grow(pair_cands *c, size_t need) {
     if (need <= c->cap) return 0;
     size_t cap = (need + need / 2 + PAIR_VEC) / PAIR_VEC * PAIR_VEC; /* arrays 64-byte aligned */
-    float *b = aligned_alloc(64, 10 * cap * sizeof(float));
+    float *b = aligned_alloc(64, CAND_FIELDS * cap * sizeof(float));
     if (!b) return -1;
     free(c->block);
     c->block = b;
     c->cap = cap;
-    float **arr[10] = {&c->x[0], &c->x[1], &c->x[2], &c->v[0], &c->v[1],
-                       &c->v[2], &c->ir,   &c->m,    &c->rhod, &c->p};
-    for (int f = 0; f < 10; f++) *arr[f] = b + (size_t)f * cap;
+    float **arr[CAND_FIELDS] = {&c->x[0], &c->x[1], &c->x[2], &c->v[0], &c->v[1], &c->v[2],
+                                &c->ir,   &c->m,    &c->rhod, &c->p,    &c->pr,   &c->vol};
+    for (int f = 0; f < CAND_FIELDS; f++) *arr[f] = b + (size_t)f * cap;
     return 0;
 }
 
 /* Copies the candidates of ranges rg[0 .. nr) into c, with positions relative to xc, and pads
- * them to a multiple of PAIR_VEC. Only the fields a pass reads are copied. Returns 0 or -1. */
+ * them to a multiple of PAIR_VEC. Only the fields a pass reads are filled: momentum m, 1/rho,
+ * p/rho^2; continuity m, m/rho, rho - rho0; smoothing m/rho, p. Returns 0 or -1. */
 static inline __attribute__((always_inline)) int cands_load(const solver *s, pair_cands *c,
                                                             const nb_range *rg, int nr,
                                                             const double xc[3], const int flags,
@@ -166,6 +169,8 @@ static inline __attribute__((always_inline)) int cands_load(const solver *s, pai
     size_t np = (n + PAIR_VEC - 1) / PAIR_VEC * PAIR_VEC;
     if (cands_grow(c, np)) return -1;
     const sol_pairdata *pd = &s->pd;
+    const int mom = flags & SOL_MOMENTUM, con = flags & SOL_CONTINUITY;
+    const int vol = flags & (SOL_CONTINUITY | SOL_SMOOTHING), pres = flags & SOL_SMOOTHING;
     size_t k = 0;
     for (int q = 0; q < nr; q++) {
         size_t j0 = rg[q].j0, len = rg[q].j1 - j0;
@@ -178,10 +183,21 @@ static inline __attribute__((always_inline)) int cands_load(const solver *s, pai
             memcpy(c->v[a] + k, pd->v[a] + j0, len * sizeof(float));
         }
         memcpy(c->m + k, pd->m + j0, len * sizeof(float));
-        memcpy(c->ir + k, pd->ir + j0, len * sizeof(float));
-        memcpy(c->p + k, pd->p + j0, len * sizeof(float));
-        if (flags & SOL_CONTINUITY)
-            memcpy(c->rhod + k, pd->rhod + j0, len * sizeof(float));
+        if (con) memcpy(c->rhod + k, pd->rhod + j0, len * sizeof(float));
+        if (pres) memcpy(c->p + k, pd->p + j0, len * sizeof(float));
+        const float *M = pd->m + j0, *IR = pd->ir + j0, *P = pd->p + j0;
+        float *dir = c->ir + k, *dpr = c->pr + k, *dvol = c->vol + k;
+        if (mom) {
+#pragma omp simd
+            for (size_t j = 0; j < len; j++) {
+                dir[j] = IR[j];
+                dpr[j] = P[j] * IR[j] * IR[j];
+            }
+        }
+        if (vol) {
+#pragma omp simd
+            for (size_t j = 0; j < len; j++) dvol[j] = M[j] * IR[j];
+        }
         k += len;
     }
     for (; k < np; k++) { /* padding: 1e6 m away, zero mass and volume */
@@ -189,7 +205,7 @@ static inline __attribute__((always_inline)) int cands_load(const solver *s, pai
             c->x[a][k] = a == 0 ? 1e6f : 0;
             c->v[a][k] = 0;
         }
-        c->ir[k] = c->m[k] = c->rhod[k] = c->p[k] = 0;
+        c->ir[k] = c->m[k] = c->rhod[k] = c->p[k] = c->pr[k] = c->vol[k] = 0;
     }
     c->n = np;
     return 0;
@@ -200,6 +216,23 @@ typedef struct {
     float ax, ay, az, dr, gm, spp, sux, suy, suz;
     long pairs;
 } pair_sums;
+
+/* the sums over one particle's candidates, kept per lane until the end */
+enum { S_AX, S_AY, S_AZ, S_DR, S_GM, S_SPP, S_SUX, S_SUY, S_SUZ, S_NP, S_N };
+
+/* a[0] + ... + a[PAIR_VEC - 1] by halving, in registers (GCC vector extensions: any target).
+ * GCC's own omp simd reduction ends each loop with a chain of 16 dependent scalar adds per sum,
+ * which measured as ~15 % of a 2D pass; the halving is 4 shuffles and adds. */
+typedef float lanes_v __attribute__((vector_size(PAIR_VEC * sizeof(float)), may_alias));
+typedef int lanes_i __attribute__((vector_size(PAIR_VEC * sizeof(int))));
+static inline __attribute__((always_inline)) float lanes_sum(const float *a) {
+    lanes_v v = *(const lanes_v *)a;
+    v += __builtin_shuffle(v, (lanes_i){8, 9, 10, 11, 12, 13, 14, 15, 0, 0, 0, 0, 0, 0, 0, 0});
+    v += __builtin_shuffle(v, (lanes_i){4, 5, 6, 7, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+    v += __builtin_shuffle(v, (lanes_i){2, 3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+    v += __builtin_shuffle(v, (lanes_i){1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});
+    return v[0];
+}
 
 /* The terms of particle i (position xi relative to the cell centre) over the candidates c. */
 static inline __attribute__((always_inline)) void pair_terms(const solver *s, size_t i,
@@ -216,53 +249,70 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
     const float delta_c = (float)(2 * s->cs.delta * s->h * s->c0);
     const float hyd = (float)(s->rho0 / (s->c0 * s->c0));
     const float g0 = (float)s->g[0], g1 = (float)s->g[1], g2 = (float)s->g[2];
-    const float *restrict X = c->x[0], *restrict Y = c->x[1];
-    const float *restrict Z = dim == 3 ? c->x[2] : c->x[0];
-    const float *restrict V0 = c->v[0], *restrict V1 = c->v[1];
-    const float *restrict V2 = dim == 3 ? c->v[2] : c->v[0];
-    const float *restrict IR = c->ir, *restrict M = c->m;
-    const float *restrict RD = c->rhod, *restrict P = c->p;
     const float vi0 = pd->v[0][i], vi1 = pd->v[1][i], vi2 = dim == 3 ? pd->v[2][i] : 0;
     const float iri = pd->ir[i], rdi = pd->rhod[i], pi = pd->p[i], pri = pi * iri * iri;
     const float xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
     const size_t nc = c->n;
-    float ax = 0, ay = 0, az = 0, dr = 0, gm = 0, spp = 0, sux = 0, suy = 0, suz = 0;
-    int np = 0;
-#pragma omp simd reduction(+ : ax, ay, az, dr, gm, spp, sux, suy, suz, np) aligned(X, Y, Z, V0, V1, V2, IR, M, RD, P : 64)
-    for (size_t j = 0; j < nc; j++) {
-        float rx = xi0 - X[j], ry = xi1 - Y[j], rz = dim == 3 ? xi2 - Z[j] : 0;
-        float r2 = rx * rx + ry * ry + rz * rz;
-        float r = sqrtf(r2);
-        float hr = h / (r > 1e-30f ? r : 1e-30f), q = r * inv_h;
-        float dwr = sdwr * kern_dwrq_f(kt, q, hr); /* zero for q >= 2 */
-        float vx = vi0 - V0[j], vy = vi1 - V1[j], vz = dim == 3 ? vi2 - V2[j] : 0;
-        float vr = vx * rx + vy * ry + vz * rz;
-        if (flags & SOL_MOMENTUM) {
-            /* Monaghan: only approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
-            float mj = M[j], ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
-            float mu = (vr < 0 ? vr : 0) * ir2;
-            float f = mj * dwr * (alpha_c * mu * irho - (pri + P[j] * IR[j] * IR[j]));
-            float fv = nu * mj * irho * dwr * r2 * ir2;
-            ax += f * rx + fv * vx;
-            ay += f * ry + fv * vy;
-            if (dim == 3) az += f * rz + fv * vz;
-            np += r2 < R2;
-        }
-        if (flags & SOL_CONTINUITY) {
-            float gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
-            float rhot = (RD[j] - rdi) + hyd * gr;
-            dr += dwr * M[j] * (vr - delta_c * IR[j] * rhot);
-        }
-        if (flags & SOL_SMOOTHING) {
-            float wv = sw * kern_wq_f(kt, q) * M[j] * IR[j]; /* zero for q >= 2 */
-            gm += wv;
-            spp += wv * (P[j] - pi);
-            sux -= wv * vx;
-            suy -= wv * vy;
-            if (dim == 3) suz -= wv * vz;
+    float acc[S_N][PAIR_VEC] __attribute__((aligned(64))) = {{0}};
+    for (size_t j0 = 0; j0 < nc; j0 += PAIR_VEC) {
+        const float *restrict X = c->x[0] + j0, *restrict Y = c->x[1] + j0;
+        const float *restrict Z = (dim == 3 ? c->x[2] : c->x[0]) + j0;
+        const float *restrict V0 = c->v[0] + j0, *restrict V1 = c->v[1] + j0;
+        const float *restrict V2 = (dim == 3 ? c->v[2] : c->v[0]) + j0;
+        const float *restrict IR = c->ir + j0, *restrict M = c->m + j0;
+        const float *restrict RD = c->rhod + j0, *restrict P = c->p + j0;
+        const float *restrict PR = c->pr + j0, *restrict VOL = c->vol + j0;
+#pragma omp simd aligned(X, Y, Z, V0, V1, V2, IR, M, RD, P, PR, VOL : 64)
+        for (int j = 0; j < PAIR_VEC; j++) {
+            float rx = xi0 - X[j], ry = xi1 - Y[j], rz = dim == 3 ? xi2 - Z[j] : 0;
+            float r2 = rx * rx + ry * ry + rz * rz;
+            float r = sqrtf(r2);
+            float hr = h / (r > 1e-30f ? r : 1e-30f), q = r * inv_h;
+            float dwr = sdwr * kern_dwrq_f(kt, q, hr); /* zero for q >= 2 */
+            float vx = vi0 - V0[j], vy = vi1 - V1[j], vz = dim == 3 ? vi2 - V2[j] : 0;
+            float vr = vx * rx + vy * ry + vz * rz;
+            if (flags & SOL_MOMENTUM) {
+                /* Monaghan: only approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
+                float mj = M[j], ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
+                float mu = (vr < 0 ? vr : 0) * ir2;
+                float f = mj * dwr * (alpha_c * mu * irho - (pri + PR[j]));
+                float fv = nu * mj * irho * dwr * r2 * ir2;
+                acc[S_AX][j] += f * rx + fv * vx;
+                acc[S_AY][j] += f * ry + fv * vy;
+                if (dim == 3) acc[S_AZ][j] += f * rz + fv * vz;
+                acc[S_NP][j] += r2 < R2 ? 1.0f : 0.0f;
+            }
+            if (flags & SOL_CONTINUITY) {
+                float gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
+                float rhot = (RD[j] - rdi) + hyd * gr;
+                acc[S_DR][j] += dwr * (M[j] * vr - delta_c * VOL[j] * rhot);
+            }
+            if (flags & SOL_SMOOTHING) {
+                float wv = sw * kern_wq_f(kt, q) * VOL[j]; /* zero for q >= 2 */
+                acc[S_GM][j] += wv;
+                acc[S_SPP][j] += wv * (P[j] - pi);
+                acc[S_SUX][j] -= wv * vx;
+                acc[S_SUY][j] -= wv * vy;
+                if (dim == 3) acc[S_SUZ][j] -= wv * vz;
+            }
         }
     }
-    *out = (pair_sums){ax, ay, az, dr, gm, spp, sux, suy, suz, np};
+    pair_sums o = {0};
+    if (flags & SOL_MOMENTUM) {
+        o.ax = lanes_sum(acc[S_AX]);
+        o.ay = lanes_sum(acc[S_AY]);
+        if (dim == 3) o.az = lanes_sum(acc[S_AZ]);
+        o.pairs = (long)lanes_sum(acc[S_NP]);
+    }
+    if (flags & SOL_CONTINUITY) o.dr = lanes_sum(acc[S_DR]);
+    if (flags & SOL_SMOOTHING) {
+        o.gm = lanes_sum(acc[S_GM]);
+        o.spp = lanes_sum(acc[S_SPP]);
+        o.sux = lanes_sum(acc[S_SUX]);
+        o.suy = lanes_sum(acc[S_SUY]);
+        if (dim == 3) o.suz = lanes_sum(acc[S_SUZ]);
+    }
+    *out = o;
 }
 
 /* Particle i's SA boundary terms (double) on top of its pair sums, stored into the derived
@@ -363,23 +413,68 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
     return np;
 }
 
+/* Load balance of the passes. Thread t takes the particles from cut[t] to cut[t + 1], as
+ * fractions of n, one set of cuts per pass kind (flags): a near-wall particle adds its SA terms
+ * and a particle at the free surface has fewer candidates, so equal counts are not equal work
+ * (10 % apart on the 2D dam break). After each pass the cuts move halfway towards equal
+ * predicted times, from each thread's measured time per particle. Which thread computes a
+ * particle does not change its sums, so results stay independent of the balance. */
+static double *pass_cuts(solver *s, int flags, int nt) {
+    sol_balance *b = &s->bal;
+    if (b->nt != nt) {
+        for (int k = 0; k < 8; k++) {
+            free(b->cut[k]);
+            b->cut[k] = NULL;
+        }
+        b->nt = nt;
+    }
+    if (!b->cut[flags]) {
+        b->cut[flags] = malloc((size_t)(nt + 1) * sizeof(double));
+        if (!b->cut[flags]) return NULL;
+        for (int t = 0; t <= nt; t++) b->cut[flags][t] = (double)t / nt;
+    }
+    return b->cut[flags];
+}
+
+static void pass_rebalance(double *cut, const double *tm, int nt) {
+    double rate[64], total = 0;
+    for (int t = 0; t < nt; t++) {
+        double share = cut[t + 1] - cut[t];
+        rate[t] = tm[t] > 0 && share > 0 ? share / tm[t] : 0;
+        total += rate[t];
+    }
+    if (!(total > 0)) return;
+    double at = 0;
+    for (int t = 0; t < nt - 1; t++) {
+        at += rate[t] / total; /* the cut that equalises the predicted times */
+        cut[t + 1] = 0.5 * (cut[t + 1] + at);
+    }
+}
+
 /* One function per (flags, dimension, kernel), cloned per instruction set; threads take
- * contiguous blocks of particles (static: a dynamic schedule moved particle data between the
- * cores' caches every pass and was measured no faster on 2 threads than on 1). */
+ * contiguous blocks of particles (balanced as above; a dynamic schedule moved particle data
+ * between the cores' caches every pass and was measured no faster on 2 threads than on 1). */
 #define PAIR_PASS(NAME, FLAGS, DIM, KT)                                                        \
     PAIR_TARGETS static double NAME##_block(solver *s, size_t i0, size_t i1) {                 \
         return pass_block(s, i0, i1, (FLAGS), DIM, KT);                                        \
     }                                                                                          \
     static double NAME(solver *s) {                                                            \
-        double np = 0;                                                                         \
-        int err = 0;                                                                           \
+        double np = 0, tm[64];                                                                 \
+        int err = 0, nt = omp_get_max_threads() < 64 ? omp_get_max_threads() : 64;            \
+        double *cut = pass_cuts(s, (FLAGS), nt);                                               \
+        if (!cut) return -1;                                                                   \
         size_t n = s->ps.n;                                                                    \
-        _Pragma("omp parallel reduction(+ : np, err)") {                                       \
-            size_t nt = (size_t)omp_get_num_threads(), t = (size_t)omp_get_thread_num();       \
-            double k = NAME##_block(s, n * t / nt, n * (t + 1) / nt);                          \
+        _Pragma("omp parallel num_threads(nt) reduction(+ : np, err)") {                       \
+            int t = omp_get_thread_num();                                                      \
+            size_t i0 = t == 0 ? 0 : (size_t)(cut[t] * n);                                     \
+            size_t i1 = t == nt - 1 ? n : (size_t)(cut[t + 1] * n);                            \
+            double w0 = omp_get_wtime();                                                       \
+            double k = NAME##_block(s, i0, i1);                                                \
+            tm[t] = omp_get_wtime() - w0;                                                      \
             if (k < 0) err = 1;                                                                \
             else np += k;                                                                      \
         }                                                                                      \
+        pass_rebalance(cut, tm, nt);                                                           \
         return err ? -1 : np;                                                                  \
     }
 
@@ -422,6 +517,8 @@ int interact_alloc(solver *s) {
 void interact_free(solver *s) {
     free(s->pd.block);
     memset(&s->pd, 0, sizeof s->pd);
+    for (int k = 0; k < 8; k++) free(s->bal.cut[k]);
+    memset(&s->bal, 0, sizeof s->bal);
 }
 
 /* the float32 factors the pair terms read: v, 1/rho, m, rho - rho0, p */

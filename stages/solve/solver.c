@@ -237,8 +237,10 @@ void sol_outflow(solver *s) {
     ps->n = k;
 }
 
-static void sol_summary(solver *s, double wall) {
-    double rate = wall > 0 ? s->pstep_total / wall : 0, prate = wall > 0 ? s->pairs_total / wall : 0;
+/* the run's totals; the rates are this run's (after --restart, the steps since the restart over
+ * this run's wall time) */
+static void sol_summary(solver *s, double wall, double psteps) {
+    double rate = wall > 0 ? psteps / wall : 0, prate = wall > 0 ? s->pairs_total / wall : 0;
     log_info("done: %ld steps, %zu particles, t = %.6g s, wall %.3f s, %.4g particle-steps/s, "
              "%.4g pair interactions/s, %ld boundary sweeps, %ld wall reflections",
              s->step, s->ps.n, s->t, wall, rate, prate, s->sweeps, s->reflections);
@@ -257,17 +259,25 @@ static void sol_summary(solver *s, double wall) {
     fclose(f);
 }
 
-/* the outputs of the time loop, timed (summary.txt's output_wall_s) */
+/* The outputs of the time loop, timed (summary.txt's output_wall_s). Snapshots and checkpoints
+ * are deflated at [run] snapshot_deflate (default 0: zlib at any level took ~18 ms per MB here,
+ * 8 % of a 2D dam break writing every 0.01 s, for files half the size); the small flood grids
+ * and monitors keep h5f's default level. */
 static int sol_snapshot(solver *s) {
     double w = log_wall();
+    h5f_set_deflate(s->cs.snapshot_deflate);
     int rc = out_snapshot(s);
+    h5f_set_deflate(H5F_DEFLATE_DEFAULT);
     s->output_wall += log_wall() - w;
     return rc;
 }
 
 static int sol_checkpoint(solver *s) {
     double w = log_wall();
-    int rc = out_checkpoint(s) || flood_write(s) || monitor_write(s);
+    h5f_set_deflate(s->cs.snapshot_deflate);
+    int rc = out_checkpoint(s);
+    h5f_set_deflate(H5F_DEFLATE_DEFAULT);
+    rc = rc || flood_write(s) || monitor_write(s);
     s->output_wall += log_wall() - w;
     return rc;
 }
@@ -275,7 +285,7 @@ static int sol_checkpoint(solver *s) {
 int sol_run(solver *s) {
     const case_t *c = &s->cs;
     double t_end = c->t_end, eps = 1e-9 * t_end;
-    if (s->step == 0 && s->snap_count == 0 && out_snapshot(s)) return -1;
+    if (s->step == 0 && s->snap_count == 0 && sol_snapshot(s)) return -1;
     log_progress pr;
     log_progress_start(&pr, s->t, t_end);
     double w0 = log_wall(), ps0 = s->pstep_total;
@@ -326,6 +336,6 @@ int sol_run(solver *s) {
     if (s->snap_count == 0 || s->snap_times[s->snap_count - 1] < s->t - eps)
         if (sol_snapshot(s)) return -1;
     if (sol_checkpoint(s)) return -1;
-    sol_summary(s, log_wall() - w0);
+    sol_summary(s, log_wall() - w0, s->pstep_total - ps0);
     return 0;
 }

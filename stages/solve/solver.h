@@ -33,7 +33,15 @@ typedef struct {
     size_t act_lo, act_hi, act_n; /* the last sort's lowest and highest occupied cell, and n */
     uint32_t *cell_of;        /* per particle, during the sort (cells < 2^31: grid_setup) */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
-    size_t *count;
+    size_t *count;            /* per cell: the sort's totals; face binning's cursor */
+    /* the sort's per-thread histograms: thread t counts its own block of particles over the
+     * cells lo .. hi that block occupies (only its slice of the grid: the particles are still
+     * in the last step's cell order) */
+    struct grid_hist {
+        uint32_t *h;
+        size_t cap, lo, hi, sum; /* hi < lo: the block is empty; sum: the thread's cell chunk */
+    } *hist;
+    int nhist;
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
     size_t *fstart;
     int32_t *fidx;
@@ -43,14 +51,20 @@ typedef struct {
 enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4 };
 
 /* float32 copies of the per-particle factors the pair terms read (same order as the particles),
- * refreshed at the start of every pass; one allocation (block). p/rho^2 and m/rho are formed in
- * the pair loop (two multiplies are cheaper than the memory). */
+ * refreshed at the start of every pass; one allocation (block). p/rho^2 and m/rho are formed
+ * once per cell when the pair loop copies its candidates (interact.c). */
 typedef struct {
     float *v[3];              /* velocity */
     float *ir, *m;            /* 1/rho, mass */
     float *rhod, *p;          /* rho - rho0 (keeps the digits of density differences), p */
     float *block;
 } sol_pairdata;
+
+/* the pair passes' thread cuts, one set per pass kind (flags), fractions of n (interact.c) */
+typedef struct {
+    double *cut[8];
+    int nt;
+} sol_balance;
 
 typedef struct {
     case_t cs;
@@ -78,6 +92,7 @@ typedef struct {
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     long sweeps;              /* ray sweeps done (statistics) */
     sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
+    sol_balance bal;          /* pair-pass load balance (interact.c) */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */

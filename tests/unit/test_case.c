@@ -140,6 +140,7 @@ static void test_minimal_derived_defaults(void **state) {
     assert_near(cs.gravity[2], -9.81, 0);
     assert_near(cs.gravity[1], 0, 0);
     assert_near(cs.checkpoint_interval, 0.5, 0);
+    assert_int_equal(cs.snapshot_deflate, 0);
     assert_int_equal(cs.walls[0].open, CASE_OPEN_ZMAX);
 }
 
@@ -176,6 +177,7 @@ static void test_every_key_2d(void **state) {
         "t_end = 3\n"
         "output_interval = 0.1\n"
         "checkpoint_interval = 1\n"
+        "snapshot_deflate = 4\n"
         "[wall:bed]\n"
         "polyline = 0 2  0 0  15 0\n"
         "           15 2\n" /* continuation */
@@ -224,10 +226,11 @@ static void test_every_key_2d(void **state) {
     assert_near(cs.t_end, 3, 0);
     assert_near(cs.output_interval, 0.1, 0);
     assert_near(cs.checkpoint_interval, 1, 0);
+    assert_int_equal(cs.snapshot_deflate, 4);
     assert_int_equal(cs.nwalls, 2);
     const case_wall *w = &cs.walls[0];
     assert_string_equal(w->name, "bed");
-    assert_int_equal(w->line, 31);
+    assert_int_equal(w->line, 32);
     assert_int_equal(w->shape, CASE_WALL_POLYLINE);
     assert_int_equal(w->ncoords, 8);
     static const double pts[8] = {0, 2, 0, 0, 15, 0, 15, 2};
@@ -333,6 +336,8 @@ static void test_error_missing(void **state) {
     expect_error(BASE2 "[wall:t]\nslip = no\n", 6, "[wall:t] needs a shape");
     expect_error(BASE2 "[block:b]\nlevel = 1\n", 6, "[block:b] needs box");
     expect_error(BASE2 "[fluid]\nrho0 =\n", 7, "[fluid] rho0: missing value");
+    expect_error(BASE2 "snapshot_deflate = 2.5\n", 6, "[run] snapshot_deflate: must be an integer, got 2.5");
+    expect_error(BASE2 "snapshot_deflate = 10\n", 6, "[run] snapshot_deflate: must be in [0, 9], got 10");
 
     int rc = case_load("/nonexistent/dir/case.ini", &cs);
     assert_int_equal(rc, -1);
