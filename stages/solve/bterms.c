@@ -94,10 +94,16 @@ static int bterms_update_compact(solver *s) {
     long sweeps = 0;
     int err = 0;
     static const sab_terms has_terms; /* placeholder until the pool stops moving */
-#pragma omp parallel num_threads(s->npool) reduction(+ : sweeps, err)
+    /* the particles near walls come in runs (the bed rows sort first): cut by measured time */
+    int nt = s->npool < sol_threads() ? s->npool : sol_threads();
+    double *cut = sol_cuts(s, SOL_BAL_BTERMS, nt), tm[SOL_MAX_THREADS] = {0};
+    if (!cut) return -1;
+#pragma omp parallel num_threads(nt) reduction(+ : sweeps, err)
     {
-        int t = omp_get_thread_num(), T = omp_get_num_threads();
-        size_t i0 = n * (size_t)t / (size_t)T, i1 = n * (size_t)(t + 1) / (size_t)T, k = 0;
+        int t = omp_get_thread_num();
+        double w0 = omp_get_wtime();
+        size_t i0, i1, k = 0;
+        sol_cut_range(cut, nt, n, &i0, &i1);
         sab_terms tmp;
         for (size_t i = i0; i < i1; i++) {
             const int32_t *cand;
@@ -124,7 +130,9 @@ static int bterms_update_compact(solver *s) {
         }
         for (size_t i = i0, q = 0; i < i1; i++)
             if (s->bt_of[i]) s->bt_of[i] = &s->pool[t][q++];
+        tm[t] = omp_get_wtime() - w0;
     }
+    sol_rebalance(cut, tm, nt);
     s->sweeps += sweeps;
     return err ? -1 : 0;
 }

@@ -43,16 +43,18 @@ double sol_dt(const solver *s) {
     return dt;
 }
 
-/* p from the EOS, then the partial smoothing of pressure and velocity (Di Monaco et al. 2011):
+/* rho += dt drho/dt first when add_drho (the leapfrog's density update, fused with this loop);
+ * p from the EOS, then the partial smoothing of pressure and velocity (Di Monaco et al. 2011):
  * p += theta_p (c dt/h) dp with dp = S/Gamma inside the fluid and S + (0 - p)(1 - Gamma) near
  * the free surface (Gamma < 0.95), rho back from the EOS; v += theta_u (c dt/h) S_u. */
-static void integ_pressure_and_smoothing(solver *s, double dt, int have_sums) {
+static void integ_pressure_and_smoothing(solver *s, double dt, int have_sums, int add_drho) {
     size_t n = s->ps.n;
     double fp = fmin(1.0, s->cs.theta_p * s->c0 * dt / s->h);
     double fu = fmin(1.0, s->cs.theta_u * s->c0 * dt / s->h);
     int dop = have_sums && fp > 0, dou = have_sums && fu > 0;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {
+        if (add_drho) s->ps.rho[i] += dt * s->drho[i];
         double p = sol_eos_p(s, s->ps.rho[i]);
         if (dop) {
             double gm = s->gam[i];
@@ -67,9 +69,11 @@ static void integ_pressure_and_smoothing(solver *s, double dt, int have_sums) {
 }
 
 /* x += v dt; a move that crossed a face is mirrored back across it (and the normal velocity
- * relative to the wall reversed): SA walls have no particles to stop a fast particle. */
+ * relative to the wall reversed): SA walls have no particles to stop a fast particle. When the
+ * boundary terms were computed this step at xfrom (terms_at_start), a move shorter than their
+ * dmin, the distance to the nearest face, cannot cross one, and its faces are not tested. */
 static void integ_drift(solver *s, const double *const *xfrom, const double *const *vel,
-                        double dt) {
+                        double dt, int terms_at_start) {
     size_t n = s->ps.n;
     long refl = 0;
     const sol_grid *g = &s->grid;
@@ -80,7 +84,14 @@ static void integ_drift(solver *s, const double *const *xfrom, const double *con
             a[d] = xfrom[d][i];
             b[d] = a[d] + vel[d][i] * dt;
         }
-        if (s->bt_of[i]) {
+        const sab_terms *t = s->bt_of[i];
+        int test = t != NULL;
+        if (test && terms_at_start) {
+            double l2 = 0;
+            for (int d = 0; d < s->dim; d++) l2 += (b[d] - a[d]) * (b[d] - a[d]);
+            test = !(l2 < t->dmin * t->dmin);
+        }
+        if (test) {
             /* the faces of the cell the move starts from (positions before the move) */
             size_t c = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
             for (size_t q = g->fstart[c]; q < g->fstart[c + 1]; q++) {
@@ -125,16 +136,22 @@ static int integ_leapfrog(solver *s) {
     double dt = sol_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++)
-        for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += kick * s->a[a][i];
+    for (int a = 0; a < s->dim; a++) {
+        double *v = s->ps.v[a];
+        const double *acc = s->a[a];
+        float *vf = s->pd.v[a]; /* the next pass's pair data: only v changes in between */
+#pragma omp parallel for simd schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            v[i] += kick * acc[i];
+            vf[i] = (float)v[i];
+        }
+    }
     /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
-    if (interact(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0)) < 0) return -1;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) s->ps.rho[i] += dt * s->drho[i];
-    integ_pressure_and_smoothing(s, dt, sm);
-    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt);
+    if (interact_same_state(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0)) < 0) return -1;
+    integ_pressure_and_smoothing(s, dt, sm, 1);
+    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt,
+                s->refresh <= 0);
     s->dt = dt;
     return 0;
 }
@@ -151,8 +168,9 @@ static int integ_euler(solver *s) {
         for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += dt * s->a[a][i];
         s->ps.rho[i] += dt * s->drho[i];
     }
-    integ_pressure_and_smoothing(s, dt, sm);
-    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt);
+    integ_pressure_and_smoothing(s, dt, sm, 0);
+    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt,
+                s->refresh <= 0);
     s->dt = dt;
     return 0;
 }
@@ -178,7 +196,8 @@ static int integ_heun(solver *s) {
         s->ps.rho[i] = s->rho0v[i] + dt * s->drho0[i];
         s->ps.p[i] = sol_eos_p(s, s->ps.rho[i]);
     }
-    integ_drift(s, (const double *const *)s->x0, (const double *const *)s->v0, dt);
+    integ_drift(s, (const double *const *)s->x0, (const double *const *)s->v0, dt,
+                s->refresh <= 0);
     if (grid_sort(s) || bterms_update(s)) return -1;
     np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
@@ -193,8 +212,9 @@ static int integ_heun(solver *s) {
         }
         s->ps.rho[i] = s->rho0v[i] + 0.5 * dt * (s->drho0[i] + s->drho[i]);
     }
-    integ_pressure_and_smoothing(s, dt, sm);
-    integ_drift(s, (const double *const *)s->x0, (const double *const *)s->a, dt);
+    integ_pressure_and_smoothing(s, dt, sm, 0);
+    /* the terms are the predicted state's, not those at x0 */
+    integ_drift(s, (const double *const *)s->x0, (const double *const *)s->a, dt, 0);
     s->stage_live = 0;
     s->dt = dt;
     return 0;

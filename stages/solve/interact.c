@@ -132,6 +132,16 @@ static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, flo
 /* Candidates are processed in whole vectors of PAIR_VEC lanes (AVX-512 float32). */
 #define PAIR_VEC 16
 
+/* Physics variants of a pass, as flag bits above the pass kind (SOL_MOMENTUM ...): Morris's
+ * laminar viscosity (nu > 0), Monaghan's artificial viscosity (alpha > 0) and the delta-SPH
+ * density diffusion (delta > 0). A pass built without one leaves out its arithmetic: the
+ * default inviscid scene pays nothing for viscosity (a quarter of the momentum pass's
+ * arithmetic). Leaving a term out gives what the full pass gives with its coefficient at 0, up
+ * to float32 rounding (the sums fuse differently). The leapfrog's two passes come in every
+ * variant; the other integrators' combined passes carry every term. */
+enum { PH_NU = 8, PH_ALPHA = 16, PH_DELTA = 32, PH_ALL = PH_NU | PH_ALPHA | PH_DELTA };
+#define PASS_KIND(flags) ((flags) & (SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING))
+
 /* Per-thread copy of one cell's candidates: positions relative to the cell centre (float32,
  * periodic shifts applied), the pair data and the products the terms use (p/rho^2 and m/rho,
  * formed once per cell rather than once per pair), padded to whole vectors with far-away
@@ -159,7 +169,8 @@ static int cands_grow(pair_cands *c, size_t need) {
 
 /* Copies the candidates of ranges rg[0 .. nr) into c, with positions relative to xc, and pads
  * them to a multiple of PAIR_VEC. Only the fields a pass reads are filled: momentum m, 1/rho,
- * p/rho^2; continuity m, m/rho, rho - rho0; smoothing m/rho, p. Returns 0 or -1. */
+ * p/rho^2; continuity m (and m/rho, rho - rho0 for delta-SPH); smoothing m/rho, p. Returns 0
+ * or -1. */
 static inline __attribute__((always_inline)) int cands_load(const solver *s, pair_cands *c,
                                                             const nb_range *rg, int nr,
                                                             const double xc[3], const int flags,
@@ -169,34 +180,36 @@ static inline __attribute__((always_inline)) int cands_load(const solver *s, pai
     size_t np = (n + PAIR_VEC - 1) / PAIR_VEC * PAIR_VEC;
     if (cands_grow(c, np)) return -1;
     const sol_pairdata *pd = &s->pd;
-    const int mom = flags & SOL_MOMENTUM, con = flags & SOL_CONTINUITY;
-    const int vol = flags & (SOL_CONTINUITY | SOL_SMOOTHING), pres = flags & SOL_SMOOTHING;
+    const int mom = flags & SOL_MOMENTUM, con = (flags & SOL_CONTINUITY) && (flags & PH_DELTA);
+    const int vol = con || (flags & SOL_SMOOTHING), pres = flags & SOL_SMOOTHING;
     size_t k = 0;
     for (int q = 0; q < nr; q++) {
         size_t j0 = rg[q].j0, len = rg[q].j1 - j0;
+        /* short ranges (a row of 3 cells): plain loops, not memcpy calls */
         for (int a = 0; a < dim; a++) {
             const double *X = s->ps.x[a] + j0;
+            const float *V = pd->v[a] + j0;
             double o = rg[q].sh[a] - xc[a];
-            float *dst = c->x[a] + k;
-#pragma omp simd
-            for (size_t j = 0; j < len; j++) dst[j] = (float)(X[j] + o);
-            memcpy(c->v[a] + k, pd->v[a] + j0, len * sizeof(float));
-        }
-        memcpy(c->m + k, pd->m + j0, len * sizeof(float));
-        if (con) memcpy(c->rhod + k, pd->rhod + j0, len * sizeof(float));
-        if (pres) memcpy(c->p + k, pd->p + j0, len * sizeof(float));
-        const float *M = pd->m + j0, *IR = pd->ir + j0, *P = pd->p + j0;
-        float *dir = c->ir + k, *dpr = c->pr + k, *dvol = c->vol + k;
-        if (mom) {
+            float *dx = c->x[a] + k, *dv = c->v[a] + k;
 #pragma omp simd
             for (size_t j = 0; j < len; j++) {
+                dx[j] = (float)(X[j] + o);
+                dv[j] = V[j];
+            }
+        }
+        const float *M = pd->m + j0, *IR = pd->ir + j0, *P = pd->p + j0, *RD = pd->rhod + j0;
+        float *dm = c->m + k, *dir = c->ir + k, *dpr = c->pr + k, *dvol = c->vol + k;
+        float *drd = c->rhod + k, *dp = c->p + k;
+#pragma omp simd
+        for (size_t j = 0; j < len; j++) {
+            dm[j] = M[j];
+            if (mom) {
                 dir[j] = IR[j];
                 dpr[j] = P[j] * IR[j] * IR[j];
             }
-        }
-        if (vol) {
-#pragma omp simd
-            for (size_t j = 0; j < len; j++) dvol[j] = M[j] * IR[j];
+            if (vol) dvol[j] = M[j] * IR[j];
+            if (con) drd[j] = RD[j];
+            if (pres) dp[j] = P[j];
         }
         k += len;
     }
@@ -272,20 +285,33 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
             float vx = vi0 - V0[j], vy = vi1 - V1[j], vz = dim == 3 ? vi2 - V2[j] : 0;
             float vr = vx * rx + vy * ry + vz * rz;
             if (flags & SOL_MOMENTUM) {
-                /* Monaghan: only approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
-                float mj = M[j], ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
-                float mu = (vr < 0 ? vr : 0) * ir2;
-                float f = mj * dwr * (alpha_c * mu * irho - (pri + PR[j]));
-                float fv = nu * mj * irho * dwr * r2 * ir2;
-                acc[S_AX][j] += f * rx + fv * vx;
-                acc[S_AY][j] += f * ry + fv * vy;
-                if (dim == 3) acc[S_AZ][j] += f * rz + fv * vz;
+                float mj = M[j], f = -(pri + PR[j]);
+                float ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
+                if (flags & PH_ALPHA) {
+                    /* Monaghan: approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
+                    float mu = (vr < 0 ? vr : 0) * ir2;
+                    f = alpha_c * mu * irho + f;
+                }
+                f *= mj * dwr;
+                acc[S_AX][j] += f * rx;
+                acc[S_AY][j] += f * ry;
+                if (dim == 3) acc[S_AZ][j] += f * rz;
+                if (flags & PH_NU) { /* Morris */
+                    float fv = nu * mj * irho * dwr * r2 * ir2;
+                    acc[S_AX][j] += fv * vx;
+                    acc[S_AY][j] += fv * vy;
+                    if (dim == 3) acc[S_AZ][j] += fv * vz;
+                }
                 acc[S_NP][j] += r2 < R2 ? 1.0f : 0.0f;
             }
             if (flags & SOL_CONTINUITY) {
-                float gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
-                float rhot = (RD[j] - rdi) + hyd * gr;
-                acc[S_DR][j] += dwr * (M[j] * vr - delta_c * VOL[j] * rhot);
+                float d = M[j] * vr;
+                if (flags & PH_DELTA) {
+                    float gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
+                    float rhot = (RD[j] - rdi) + hyd * gr;
+                    d -= delta_c * VOL[j] * rhot;
+                }
+                acc[S_DR][j] += dwr * d;
             }
             if (flags & SOL_SMOOTHING) {
                 float wv = sw * kern_wq_f(kt, q) * VOL[j]; /* zero for q >= 2 */
@@ -413,82 +439,56 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
     return np;
 }
 
-/* Load balance of the passes. Thread t takes the particles from cut[t] to cut[t + 1], as
- * fractions of n, one set of cuts per pass kind (flags): a near-wall particle adds its SA terms
- * and a particle at the free surface has fewer candidates, so equal counts are not equal work
- * (10 % apart on the 2D dam break). After each pass the cuts move halfway towards equal
- * predicted times, from each thread's measured time per particle. Which thread computes a
- * particle does not change its sums, so results stay independent of the balance. */
-static double *pass_cuts(solver *s, int flags, int nt) {
-    sol_balance *b = &s->bal;
-    if (b->nt != nt) {
-        for (int k = 0; k < 8; k++) {
-            free(b->cut[k]);
-            b->cut[k] = NULL;
-        }
-        b->nt = nt;
-    }
-    if (!b->cut[flags]) {
-        b->cut[flags] = malloc((size_t)(nt + 1) * sizeof(double));
-        if (!b->cut[flags]) return NULL;
-        for (int t = 0; t <= nt; t++) b->cut[flags][t] = (double)t / nt;
-    }
-    return b->cut[flags];
-}
-
-static void pass_rebalance(double *cut, const double *tm, int nt) {
-    double rate[64], total = 0;
-    for (int t = 0; t < nt; t++) {
-        double share = cut[t + 1] - cut[t];
-        rate[t] = tm[t] > 0 && share > 0 ? share / tm[t] : 0;
-        total += rate[t];
-    }
-    if (!(total > 0)) return;
-    double at = 0;
-    for (int t = 0; t < nt - 1; t++) {
-        at += rate[t] / total; /* the cut that equalises the predicted times */
-        cut[t + 1] = 0.5 * (cut[t + 1] + at);
-    }
-}
-
-/* One function per (flags, dimension, kernel), cloned per instruction set; threads take
- * contiguous blocks of particles (balanced as above; a dynamic schedule moved particle data
- * between the cores' caches every pass and was measured no faster on 2 threads than on 1). */
+/* One function per (flags, dimension, kernel), cloned per instruction set. Threads take
+ * contiguous blocks of particles, cut by measured time (sol_cuts: a near-wall particle adds its
+ * SA terms and one at the free surface has fewer candidates, so equal counts are not equal
+ * work, 10 % apart on the 2D dam break); a dynamic schedule moved particle data between the
+ * cores' caches every pass and was measured no faster on 2 threads than on 1. */
 #define PAIR_PASS(NAME, FLAGS, DIM, KT)                                                        \
     PAIR_TARGETS static double NAME##_block(solver *s, size_t i0, size_t i1) {                 \
         return pass_block(s, i0, i1, (FLAGS), DIM, KT);                                        \
     }                                                                                          \
     static double NAME(solver *s) {                                                            \
-        double np = 0, tm[64];                                                                 \
-        int err = 0, nt = omp_get_max_threads() < 64 ? omp_get_max_threads() : 64;            \
-        double *cut = pass_cuts(s, (FLAGS), nt);                                               \
+        double np = 0, tm[SOL_MAX_THREADS] = {0};                                              \
+        int err = 0, nt = sol_threads();                                                       \
+        double *cut = sol_cuts(s, PASS_KIND(FLAGS), nt);                                       \
         if (!cut) return -1;                                                                   \
         size_t n = s->ps.n;                                                                    \
         _Pragma("omp parallel num_threads(nt) reduction(+ : np, err)") {                       \
-            int t = omp_get_thread_num();                                                      \
-            size_t i0 = t == 0 ? 0 : (size_t)(cut[t] * n);                                     \
-            size_t i1 = t == nt - 1 ? n : (size_t)(cut[t + 1] * n);                            \
+            size_t i0, i1;                                                                     \
+            sol_cut_range(cut, nt, n, &i0, &i1);                                               \
             double w0 = omp_get_wtime();                                                       \
             double k = NAME##_block(s, i0, i1);                                                \
-            tm[t] = omp_get_wtime() - w0;                                                      \
+            tm[omp_get_thread_num()] = omp_get_wtime() - w0;                                   \
             if (k < 0) err = 1;                                                                \
             else np += k;                                                                      \
         }                                                                                      \
-        pass_rebalance(cut, tm, nt);                                                           \
+        sol_rebalance(cut, tm, nt);                                                            \
         return err ? -1 : np;                                                                  \
     }
 
-/* the passes the integrators use, for 2D/3D and both kernels */
+/* the passes the integrators use, for 2D/3D and both kernels; ph: the PH_ bits in use */
 #define PAIR_DIM_KERNEL(DIM, KT, SUF)                                                          \
     PAIR_PASS(pass_m_##SUF, SOL_MOMENTUM, DIM, KT)                                             \
+    PAIR_PASS(pass_mn_##SUF, SOL_MOMENTUM | PH_NU, DIM, KT)                                    \
+    PAIR_PASS(pass_ma_##SUF, SOL_MOMENTUM | PH_ALPHA, DIM, KT)                                 \
+    PAIR_PASS(pass_mna_##SUF, SOL_MOMENTUM | PH_NU | PH_ALPHA, DIM, KT)                        \
     PAIR_PASS(pass_cs_##SUF, SOL_CONTINUITY | SOL_SMOOTHING, DIM, KT)                          \
-    PAIR_PASS(pass_c_##SUF, SOL_CONTINUITY, DIM, KT)                                           \
-    PAIR_PASS(pass_mc_##SUF, SOL_MOMENTUM | SOL_CONTINUITY, DIM, KT)                           \
-    PAIR_PASS(pass_mcs_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING, DIM, KT)          \
-    static double pass_##SUF(solver *s, int flags) {                                           \
+    PAIR_PASS(pass_csd_##SUF, SOL_CONTINUITY | SOL_SMOOTHING | PH_DELTA, DIM, KT)              \
+    PAIR_PASS(pass_c_##SUF, SOL_CONTINUITY | PH_ALL, DIM, KT)                                  \
+    PAIR_PASS(pass_mc_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | PH_ALL, DIM, KT)                  \
+    PAIR_PASS(pass_mcs_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING | PH_ALL, DIM, KT) \
+    static double pass_##SUF(solver *s, int flags, int ph) {                                   \
         switch (flags) {                                                                       \
-        case SOL_MOMENTUM: return pass_m_##SUF(s);                                             \
-        case SOL_CONTINUITY | SOL_SMOOTHING: return pass_cs_##SUF(s);                          \
+        case SOL_MOMENTUM:                                                                     \
+            switch (ph & (PH_NU | PH_ALPHA)) {                                                 \
+            case 0: return pass_m_##SUF(s);                                                    \
+            case PH_NU: return pass_mn_##SUF(s);                                               \
+            case PH_ALPHA: return pass_ma_##SUF(s);                                            \
+            default: return pass_mna_##SUF(s);                                                 \
+            }                                                                                  \
+        case SOL_CONTINUITY | SOL_SMOOTHING:                                                   \
+            return ph & PH_DELTA ? pass_csd_##SUF(s) : pass_cs_##SUF(s);                       \
         case SOL_CONTINUITY: return pass_c_##SUF(s);                                           \
         case SOL_MOMENTUM | SOL_CONTINUITY: return pass_mc_##SUF(s);                           \
         case SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING: return pass_mcs_##SUF(s);          \
@@ -517,8 +517,6 @@ int interact_alloc(solver *s) {
 void interact_free(solver *s) {
     free(s->pd.block);
     memset(&s->pd, 0, sizeof s->pd);
-    for (int k = 0; k < 8; k++) free(s->bal.cut[k]);
-    memset(&s->bal, 0, sizeof s->bal);
 }
 
 /* the float32 factors the pair terms read: v, 1/rho, m, rho - rho0, p */
@@ -526,23 +524,39 @@ static void interact_prepare(solver *s) {
     size_t n = s->ps.n;
     const part_set *ps = &s->ps;
     sol_pairdata *pd = &s->pd;
-    int dim = s->dim;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        double ir = 1 / ps->rho[i];
-        for (int a = 0; a < dim; a++) pd->v[a][i] = (float)ps->v[a][i];
-        pd->ir[i] = (float)ir;
-        pd->m[i] = (float)ps->mass[i];
-        pd->rhod[i] = (float)(ps->rho[i] - s->rho0);
-        pd->p[i] = (float)ps->p[i];
+    const double rho0 = s->rho0;
+    for (int a = 0; a < s->dim; a++) {
+        const double *V = ps->v[a];
+        float *F = pd->v[a];
+#pragma omp parallel for simd schedule(static)
+        for (size_t i = 0; i < n; i++) F[i] = (float)V[i];
     }
+    const double *rho = ps->rho, *mass = ps->mass, *p = ps->p;
+    float *ir = pd->ir, *m = pd->m, *rhod = pd->rhod, *pf = pd->p;
+#pragma omp parallel for simd schedule(static)
+    for (size_t i = 0; i < n; i++) {
+        ir[i] = (float)(1 / rho[i]);
+        m[i] = (float)mass[i];
+        rhod[i] = (float)(rho[i] - rho0);
+        pf[i] = (float)p[i];
+    }
+}
+
+static double interact_passes(solver *s, int flags) {
+    int wend = s->k.type == KERN_WENDLAND;
+    int ph = (s->nu > 0 ? PH_NU : 0) | (s->alpha > 0 ? PH_ALPHA : 0) |
+             (s->cs.delta > 0 ? PH_DELTA : 0);
+    double np = s->dim == 2 ? (wend ? pass_2w(s, flags, ph) : pass_2c(s, flags, ph))
+                            : (wend ? pass_3w(s, flags, ph) : pass_3c(s, flags, ph));
+    if (np < 0) log_error("out of memory in the pair loop (%zu particles)", s->ps.n);
+    return np;
 }
 
 double interact(solver *s, int flags) {
     interact_prepare(s);
-    int wend = s->k.type == KERN_WENDLAND;
-    double np = s->dim == 2 ? (wend ? pass_2w(s, flags) : pass_2c(s, flags))
-                            : (wend ? pass_3w(s, flags) : pass_3c(s, flags));
-    if (np < 0) log_error("out of memory in the pair loop (%zu particles)", s->ps.n);
-    return np;
+    return interact_passes(s, flags);
+}
+
+double interact_same_state(solver *s, int flags) {
+    return interact_passes(s, flags);
 }

@@ -1,6 +1,7 @@
 /* Solver set-up, the run loop with outputs and checkpoints, and the instability detector. */
 #include <errno.h>
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -146,10 +147,54 @@ void sol_free(solver *s) {
     flood_free(s);
     monitor_free(s);
     interact_free(s);
+    for (int k = 0; k < SOL_BAL_N; k++) free(s->bal.cut[k]);
+    memset(&s->bal, 0, sizeof s->bal);
     grid_free(&s->grid);
     sab_free(&s->sab);
     part_free(&s->ps);
     bnd_free(&s->bnd);
+}
+
+/* Measured load balance: the cuts start equal and, after each loop that reports its threads'
+ * times, move halfway towards the cuts that would have equalised them, from each thread's
+ * measured time per particle. Which thread handles a particle never changes its result, so the
+ * balance moves work, not numbers. */
+int sol_threads(void) {
+    int nt = omp_get_max_threads();
+    return nt < SOL_MAX_THREADS ? nt : SOL_MAX_THREADS;
+}
+
+double *sol_cuts(solver *s, int kind, int nt) {
+    sol_balance *b = &s->bal;
+    if (b->nt != nt) {
+        for (int k = 0; k < SOL_BAL_N; k++) {
+            free(b->cut[k]);
+            b->cut[k] = NULL;
+        }
+        b->nt = nt;
+    }
+    if (!b->cut[kind]) {
+        b->cut[kind] = malloc((size_t)(nt + 1) * sizeof(double));
+        if (!b->cut[kind]) return NULL;
+        for (int t = 0; t <= nt; t++) b->cut[kind][t] = (double)t / nt;
+    }
+    return b->cut[kind];
+}
+
+void sol_rebalance(double *cut, const double *tm, int nt) {
+    double rate[SOL_MAX_THREADS], total = 0;
+    for (int t = 0; t < nt; t++) {
+        double share = cut[t + 1] - cut[t];
+        if (!(tm[t] > 0)) return;
+        rate[t] = share > 0 ? share / tm[t] : 0;
+        total += rate[t];
+    }
+    if (!(total > 0)) return;
+    double at = 0;
+    for (int t = 0; t < nt - 1; t++) {
+        at += rate[t] / total; /* the cut that equalises the predicted times */
+        cut[t + 1] = 0.5 * (cut[t + 1] + at);
+    }
 }
 
 /* why particle i makes the run unstable, or NULL */

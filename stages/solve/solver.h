@@ -9,6 +9,7 @@
 #define SPATE_SOLVER_H
 
 #include <math.h>
+#include <omp.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -60,9 +61,12 @@ typedef struct {
     float *block;
 } sol_pairdata;
 
-/* the pair passes' thread cuts, one set per pass kind (flags), fractions of n (interact.c) */
+/* Loops balanced by measured time (sol_cuts): per kind of loop (the pair-pass kinds 1 .. 7,
+ * the boundary terms), thread t of nt takes the particles from cut[t] n to cut[t + 1] n. */
+enum { SOL_BAL_BTERMS = 8, SOL_BAL_N = 9 };
+#define SOL_MAX_THREADS 256
 typedef struct {
-    double *cut[8];
+    double *cut[SOL_BAL_N];
     int nt;
 } sol_balance;
 
@@ -92,7 +96,7 @@ typedef struct {
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     long sweeps;              /* ray sweeps done (statistics) */
     sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
-    sol_balance bal;          /* pair-pass load balance (interact.c) */
+    sol_balance bal;          /* measured load balance (sol_cuts) */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
@@ -149,6 +153,26 @@ static inline size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3]
     return c;
 }
 
+/* solver.c: measured load balance. sol_threads() is the thread count of balanced loops (at most
+ * SOL_MAX_THREADS); sol_cuts() gives the cuts of one kind of loop (NULL when out of memory);
+ * after the loop, sol_rebalance() moves them by the threads' measured times tm[0 .. nt) (left
+ * as they are if a time is missing: tm[t] = 0). */
+int sol_threads(void);
+double *sol_cuts(solver *s, int kind, int nt);
+void sol_rebalance(double *cut, const double *tm, int nt);
+/* inside the loop's parallel region: the calling thread's particles i0 .. i1 - 1 (an equal
+ * share if the region got other than nt threads) */
+static inline void sol_cut_range(const double *cut, int nt, size_t n, size_t *i0, size_t *i1) {
+    int t = omp_get_thread_num(), T = omp_get_num_threads();
+    if (T != nt) {
+        *i0 = n * (size_t)t / (size_t)T;
+        *i1 = n * (size_t)(t + 1) / (size_t)T;
+        return;
+    }
+    *i0 = t == 0 ? 0 : (size_t)(cut[t] * (double)n);
+    *i1 = t == nt - 1 ? n : (size_t)(cut[t + 1] * (double)n);
+}
+
 /* cells.c */
 int grid_setup(solver *s);
 int grid_sort(solver *s);
@@ -160,8 +184,11 @@ int bterms_alloc(solver *s);
 int bterms_update(solver *s);
 
 /* interact.c: pair loop over all particles with the given pass flags; returns the number of
- * pair interactions, or -1 (out of memory, after log_error) */
+ * pair interactions, or -1 (out of memory, after log_error). interact() first refreshes the
+ * float32 pair data (s->pd) from the state; interact_same_state() reuses it, for a pass whose
+ * state differs from the last pass's only where the caller updated s->pd itself. */
 double interact(solver *s, int flags);
+double interact_same_state(solver *s, int flags);
 int interact_alloc(solver *s);
 void interact_free(solver *s);
 
