@@ -478,29 +478,38 @@ static inline void sab_lookup5(const sab_ctx *c, double t, double out[5]) {
     for (int j = 0; j < 5; j++) out[j] = a[j] + f * (b[j] - a[j]);
 }
 
-/* adds the outside interval [a, b) of ray (e, w) leaving the fluid through face f */
-static void sab_add_interval(const sab_ctx *c, const double *e, double w, double a, double b,
-                             size_t f, sab_terms *t) {
-    double ga[5], gb[5];
-    sab_lookup5(c, a, ga);
-    if (b < c->k.R) {
-        sab_lookup5(c, b, gb);
-        for (int j = 0; j < 5; j++) ga[j] -= gb[j];
-    }
-    double gw = ga[0], gd = ga[1], gm = ga[2], gl = ga[3], gp = ga[4];
-    const double *nf = c->fn + 3 * f, *uw = c->fvel + 3 * f;
-    double sg = sab_dot(nf, e) < 0 ? 1 : -1, n[3] = {sg * nf[0], sg * nf[1], sg * nf[2]};
-    double gk[3] = {w * gd * e[0], w * gd * e[1], w * gd * e[2]};
-    double ng = sab_dot(n, gk), un = sab_dot(n, uw), lam = w * gl;
+/* The sweep sums, over the rays, the kernel integrals of each ray's outside interval [t_hit, R)
+ * (the part of the support beyond the first face the ray meets). Terms that involve the face
+ * (its normal, velocity and slip) are linear in two per-ray sums, w gd e and w gl, so those are
+ * summed per face and the face's factors applied once per face (sab_sweep_face) rather than
+ * once per ray: the same sums, a third of the arithmetic per ray. */
+static void sab_sweep_ray(const double *e, double w, const double g[5], double *gface,
+                          double *lface, sab_terms *t) {
+    double gw = g[0], gd = g[1], gm = g[2], gl = g[3], gp = g[4];
     t->gamma += w * gw;
     for (int i = 0; i < 3; i++) {
-        t->gv[i] += gk[i];
+        double gk = w * gd * e[i];
+        t->gv[i] += gk;
+        gface[i] += gk;
         t->pm[i] += w * gp * e[i];
+    }
+    *lface += w * gl;
+    sab_sym_add(t->mg, w * gm, e);
+}
+
+/* face f's share: gk = sum of w gd e and lam = sum of w gl over the rays that leave through it;
+ * sd: the signed distance of its plane from the particle along its normal */
+static void sab_sweep_face(const sab_ctx *c, size_t f, double sd, const double gk[3], double lam,
+                           sab_terms *t) {
+    const double *nf = c->fn + 3 * f, *uw = c->fvel + 3 * f;
+    /* rays reach the plane only where e . nf has the sign of sd: n points to the particle */
+    double sg = sd < 0 ? 1 : -1, n[3] = {sg * nf[0], sg * nf[1], sg * nf[2]};
+    double ng = sab_dot(n, gk), un = sab_dot(n, uw);
+    for (int i = 0; i < 3; i++) {
         t->q[i] += n[i] * ng;
         t->lanw[i] += lam * n[i] * un;
     }
     t->qw += un * ng;
-    sab_sym_add(t->mg, w * gm, e);
     sab_sym_add(t->lan, lam, n);
     if (c->fslip[f]) {
         t->lno += lam;
@@ -511,18 +520,21 @@ static void sab_add_interval(const sab_ctx *c, const double *e, double w, double
     }
 }
 
+/* Ray sweep over the near faces: each ray's first hit ends the fluid along it. */
 static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, int nnear,
                       sab_terms *t) {
     double R = c->k.R;
-    /* per near face: signed distance of its plane along its normal, and whether the face
-     * covers its whole chord of the support (then no inside test is needed) */
-    double sdbuf[SAB_STACK_FACES], *sd = sdbuf;
+    /* per near face: signed distance of its plane along its normal, whether the face covers
+     * its whole chord of the support (then no inside test is needed), and its ray sums */
+    double sdbuf[SAB_STACK_FACES], gbuf[4 * SAB_STACK_FACES], *sd = sdbuf, *gsum = gbuf;
     uint8_t fullbuf[SAB_STACK_FACES], *full = fullbuf;
     if (nnear > SAB_STACK_FACES) {
         sd = malloc((size_t)nnear * sizeof(double));
+        gsum = malloc(4 * (size_t)nnear * sizeof(double));
         full = malloc((size_t)nnear);
-        if (!sd || !full) {
+        if (!sd || !gsum || !full) {
             free(sd);
+            free(gsum);
             free(full);
             return;
         }
@@ -533,12 +545,13 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
         double chord2 = R * R - sd[j] * sd[j];
         double m = sab_foot_margin(c, near[j], x0);
         full[j] = m > 0 && m * m >= chord2;
+        for (int k = 0; k < 4; k++) gsum[4 * j + k] = 0;
     }
     for (int r = 0; r < c->nray; r++) {
         const double *e = c->dir + 3 * r;
         /* the first face the ray meets: beyond it the support is outside the fluid */
         double tmin = R;
-        int fmin = -1;
+        int jmin = -1;
         for (int j = 0; j < nnear; j++) {
             const double *n = c->fn + 3 * near[j];
             double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
@@ -549,12 +562,18 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
                 if (sab_outside_sphere(c, near[j], p, 0) || !sab_in_face(c, near[j], p)) continue;
             }
             tmin = tc;
-            fmin = near[j];
+            jmin = j;
         }
-        if (fmin >= 0) sab_add_interval(c, e, c->wt[r], tmin, R, (size_t)fmin, t);
+        if (jmin < 0) continue;
+        double g[5];
+        sab_lookup5(c, tmin, g); /* the interval's integrals: G(t_hit) - G(R), G(R) = 0 */
+        sab_sweep_ray(e, c->wt[r], g, gsum + 4 * jmin, gsum + 4 * jmin + 3, t);
     }
+    for (int j = 0; j < nnear; j++) /* a face no ray reaches adds zeros */
+        sab_sweep_face(c, (size_t)near[j], sd[j], gsum + 4 * j, gsum[4 * j + 3], t);
     if (sd != sdbuf) {
         free(sd);
+        free(gsum);
         free(full);
     }
 }

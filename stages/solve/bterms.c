@@ -102,20 +102,14 @@ static int bterms_update_compact(solver *s) {
     {
         int t = omp_get_thread_num();
         double w0 = omp_get_wtime();
-        size_t i0, i1, k = 0;
+        size_t i0, i1, k = 0, i;
         sol_cut_range(cut, nt, n, &i0, &i1);
-        sab_terms tmp;
-        for (size_t i = i0; i < i1; i++) {
+        for (i = i0; i < i1; i++) {
             const int32_t *cand;
             int ncand = bterms_faces(s, i, &cand);
             s->bt_of[i] = NULL;
             if (ncand == 0) continue;
-            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
-            int kind = sab_compute(&s->sab, x0, cand, ncand, &tmp);
-            if (kind < 0) err = 1;
-            if (kind <= 0) continue; /* SAB_NONE: no face within R after all */
-            sweeps += kind == SAB_SWEEP;
-            if (k == s->pool_cap[t]) {
+            if (k == s->pool_cap[t]) { /* room for this particle's terms first */
                 size_t cap = k + k / 8 + 16;
                 sab_terms *p = realloc(s->pool[t], cap * sizeof(sab_terms));
                 if (!p) {
@@ -125,11 +119,17 @@ static int bterms_update_compact(solver *s) {
                 s->pool[t] = p;
                 s->pool_cap[t] = cap;
             }
-            s->pool[t][k++] = tmp;
+            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
+            int kind = sab_compute(&s->sab, x0, cand, ncand, &s->pool[t][k]);
+            if (kind < 0) err = 1;
+            if (kind <= 0) continue; /* SAB_NONE: no face within R after all; slot reused */
+            sweeps += kind == SAB_SWEEP;
+            k++;
             s->bt_of[i] = &has_terms;
         }
-        for (size_t i = i0, q = 0; i < i1; i++)
-            if (s->bt_of[i]) s->bt_of[i] = &s->pool[t][q++];
+        for (size_t j = i0, q = 0; j < i; j++)
+            if (s->bt_of[j]) s->bt_of[j] = &s->pool[t][q++];
+        for (size_t j = i; j < i1; j++) s->bt_of[j] = NULL; /* after running out of memory */
         tm[t] = omp_get_wtime() - w0;
     }
     sol_rebalance(cut, tm, nt);

@@ -7,23 +7,6 @@
 #include "log.h"
 #include "solver.h"
 
-double sol_eos_p(const solver *s, double rho) {
-    if (s->cs.eos == CASE_EOS_TAIT) {
-        double B = s->c0 * s->c0 * s->rho0 / 7, r = rho / s->rho0;
-        double r2 = r * r, r3 = r2 * r;
-        return B * (r3 * r3 * r - 1);
-    }
-    return s->c0 * s->c0 * (rho - s->rho0); /* eq. 2.8 */
-}
-
-double sol_eos_rho(const solver *s, double p) {
-    if (s->cs.eos == CASE_EOS_TAIT) {
-        double B = s->c0 * s->c0 * s->rho0 / 7, x = 1 + p / B;
-        return s->rho0 * (x > 0 ? pow(x, 1.0 / 7) : 0);
-    }
-    return s->rho0 + p / (s->c0 * s->c0);
-}
-
 /* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times */
 double sol_dt(const solver *s) {
     double vmax2 = 0;
@@ -136,11 +119,13 @@ static int integ_leapfrog(solver *s) {
     double dt = sol_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
-    for (int a = 0; a < s->dim; a++) {
+    const int dim = s->dim;
+#pragma omp parallel
+    for (int a = 0; a < dim; a++) {
         double *v = s->ps.v[a];
         const double *acc = s->a[a];
         float *vf = s->pd.v[a]; /* the next pass's pair data: only v changes in between */
-#pragma omp parallel for simd schedule(static)
+#pragma omp for simd schedule(static) nowait
         for (size_t i = 0; i < n; i++) {
             v[i] += kick * acc[i];
             vf[i] = (float)v[i];

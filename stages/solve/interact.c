@@ -525,20 +525,24 @@ static void interact_prepare(solver *s) {
     const part_set *ps = &s->ps;
     sol_pairdata *pd = &s->pd;
     const double rho0 = s->rho0;
-    for (int a = 0; a < s->dim; a++) {
-        const double *V = ps->v[a];
-        float *F = pd->v[a];
-#pragma omp parallel for simd schedule(static)
-        for (size_t i = 0; i < n; i++) F[i] = (float)V[i];
-    }
     const double *rho = ps->rho, *mass = ps->mass, *p = ps->p;
     float *ir = pd->ir, *m = pd->m, *rhod = pd->rhod, *pf = pd->p;
-#pragma omp parallel for simd schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        ir[i] = (float)(1 / rho[i]);
-        m[i] = (float)mass[i];
-        rhod[i] = (float)(rho[i] - rho0);
-        pf[i] = (float)p[i];
+    const int dim = s->dim;
+#pragma omp parallel
+    {
+        for (int a = 0; a < dim; a++) {
+            const double *V = ps->v[a];
+            float *F = pd->v[a];
+#pragma omp for simd schedule(static) nowait
+            for (size_t i = 0; i < n; i++) F[i] = (float)V[i];
+        }
+#pragma omp for simd schedule(static) nowait
+        for (size_t i = 0; i < n; i++) {
+            ir[i] = (float)(1 / rho[i]);
+            m[i] = (float)mass[i];
+            rhod[i] = (float)(rho[i] - rho0);
+            pf[i] = (float)p[i];
+        }
     }
 }
 

@@ -220,8 +220,23 @@ int monitor_write(solver *s);
 int monitor_restart(solver *s);
 void monitor_free(solver *s);
 
-/* equation of state (eq. 2.8 or Tait) */
-double sol_eos_p(const solver *s, double rho);
-double sol_eos_rho(const solver *s, double p);
+/* equation of state (eq. 2.8 or Tait): p of rho and rho of p; inline, as they run for every
+ * particle every step */
+static inline double sol_eos_p(const solver *s, double rho) {
+    if (s->cs.eos == CASE_EOS_TAIT) {
+        double B = s->c0 * s->c0 * s->rho0 / 7, r = rho / s->rho0;
+        double r2 = r * r, r3 = r2 * r;
+        return B * (r3 * r3 * r - 1);
+    }
+    return s->c0 * s->c0 * (rho - s->rho0); /* eq. 2.8 */
+}
+
+static inline double sol_eos_rho(const solver *s, double p) {
+    if (s->cs.eos == CASE_EOS_TAIT) {
+        double B = s->c0 * s->c0 * s->rho0 / 7, x = 1 + p / B;
+        return s->rho0 * (x > 0 ? pow(x, 1.0 / 7) : 0);
+    }
+    return s->rho0 + p / (s->c0 * s->c0);
+}
 
 #endif
