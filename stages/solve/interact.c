@@ -40,15 +40,9 @@
 #include <string.h>
 
 #include "log.h"
+#include "simd.h"
 #include "solver.h"
 
-/* the hot passes are built for these instruction sets and chosen at load time */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(SPATE_NO_CLONES)
-#define PAIR_TARGETS                                                                            \
-    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define PAIR_TARGETS
-#endif
 
 /* One contiguous candidate range of a stencil and the periodic shift of its cells. */
 typedef struct {
@@ -445,7 +439,7 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
  * work, 10 % apart on the 2D dam break); a dynamic schedule moved particle data between the
  * cores' caches every pass and was measured no faster on 2 threads than on 1. */
 #define PAIR_PASS(NAME, FLAGS, DIM, KT)                                                        \
-    PAIR_TARGETS static double NAME##_block(solver *s, size_t i0, size_t i1) {                 \
+    SPATE_HOT static double NAME##_block(solver *s, size_t i0, size_t i1) {                 \
         return pass_block(s, i0, i1, (FLAGS), DIM, KT);                                        \
     }                                                                                          \
     static double NAME(solver *s) {                                                            \
