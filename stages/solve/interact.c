@@ -13,15 +13,16 @@
  *
  * Precision: positions are taken relative to the cell centre in double and only then rounded to
  * float32, so offsets r_ij keep ~1e-7 of R however large the domain; the per-particle factors
- * are float32 copies made at the start of each pass, with the density as rho - rho0 (so
- * density differences keep their digits). Kernel, terms and the sums over one particle's
+ * are float32 copies (s->pd) made by interact() before its pass, with the density as rho - rho0
+ * (so density differences keep their digits). Kernel, terms and the sums over one particle's
  * neighbours are float32 (16 lanes on AVX-512); the SA boundary terms and everything after the
  * sums are double.
  *
  * One source, specialised at compile time: pair_terms() is always inlined into one function
- * per (pass flags, dimension, kernel), and each of those is compiled for x86-64-v4, -v3 and the
- * baseline (target_clones, picked at load time), so a 2D pass without continuity carries no dead
- * code and the binary still runs on any x86-64. Gather (each pair seen from both sides) sums
+ * per (pass kind, physics variant, dimension, kernel), and each of those is compiled for
+ * x86-64-v4, -v3 and the baseline (SPATE_HOT, common/simd.h), so a pass carries no dead code
+ * for terms the scene does not use and the binary still runs on any x86-64. Sums are kept per
+ * lane and reduced once per particle (lanes_sum). Gather (each pair seen from both sides) sums
  * every particle's terms in a fixed order, so results do not depend on the thread count.
  *
  * Terms (r_ij = x_i - x_j, grad_i W_ij = W'/r r_ij, V_j = m_j/rho_j):
