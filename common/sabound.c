@@ -5,7 +5,6 @@
 #include <string.h>
 
 #include "log.h"
-#include "simd.h"
 
 #define SAB_STACK_FACES 256
 
@@ -187,15 +186,6 @@ static int sab_build_rays(sab_ctx *c, int hint) {
     return 0;
 }
 
-/* the ray directions by component, for the sweep's vector loops */
-static int sab_split_rays(sab_ctx *c) {
-    for (int a = 0; a < 3; a++) {
-        if (!(c->de[a] = malloc(((size_t)c->nray + 1) * sizeof(double)))) return -1;
-        for (int r = 0; r < c->nray; r++) c->de[a][r] = c->dir[3 * r + a];
-    }
-    return 0;
-}
-
 int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
     memset(c, 0, sizeof *c);
     c->dim = k->dim;
@@ -210,7 +200,7 @@ int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
     double **p[6] = {&c->pg, &c->pf, &c->pma, &c->pmb, &c->pl, &c->ppm};
     for (int j = 0; j < 6; j++)
         if (!(*p[j] = calloc(c->nplane + 1, sizeof(double)))) return -1;
-    if (sab_build_rays(c, nray_hint) || sab_split_rays(c)) return -1;
+    if (sab_build_rays(c, nray_hint)) return -1;
     sab_build_radial(c);
     if (!(c->g5 = malloc(5 * (c->ntab + 1) * sizeof(double)))) return -1;
     for (int i = 0; i <= c->ntab; i++) {
@@ -230,7 +220,6 @@ int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
 
 void sab_free(sab_ctx *c) {
     free(c->dir);
-    for (int a = 0; a < 3; a++) free(c->de[a]);
     free(c->wt);
     free(c->gw);
     free(c->gd);
@@ -492,10 +481,21 @@ static inline void sab_lookup5(const sab_ctx *c, double t, double out[5]) {
 /* The sweep sums, over the rays, the kernel integrals of each ray's outside interval [t_hit, R)
  * (the part of the support beyond the first face the ray meets). Terms that involve the face
  * (its normal, velocity and slip) are linear in two per-ray sums, w gd e and w gl, so those are
- * summed per face and the face's factors applied once per face (sab_sweep_face). The rays go
- * in blocks of SAB_RAY_BLOCK through vector loops (omp simd, double): first the hits, face by
- * face over all the rays of the block, then the integrals and their sums. */
-#define SAB_RAY_BLOCK 128
+ * summed per face and the face's factors applied once per face (sab_sweep_face) rather than
+ * once per ray: the same sums, a third of the arithmetic per ray. */
+static void sab_sweep_ray(const double *e, double w, const double g[5], double *gface,
+                          double *lface, sab_terms *t) {
+    double gw = g[0], gd = g[1], gm = g[2], gl = g[3], gp = g[4];
+    t->gamma += w * gw;
+    for (int i = 0; i < 3; i++) {
+        double gk = w * gd * e[i];
+        t->gv[i] += gk;
+        gface[i] += gk;
+        t->pm[i] += w * gp * e[i];
+    }
+    *lface += w * gl;
+    sab_sym_add(t->mg, w * gm, e);
+}
 
 /* face f's share: gk = sum of w gd e and lam = sum of w gl over the rays that leave through it;
  * sd: the signed distance of its plane from the particle along its normal */
@@ -520,78 +520,12 @@ static void sab_sweep_face(const sab_ctx *c, size_t f, double sd, const double g
     }
 }
 
-/* Rays r0 .. r0 + nb - 1 against near face j (index f, plane at signed distance s): where the
- * ray meets the face before tmin, tmin and jmin become this face's. A face that covers its
- * whole chord of the support (full) needs no inside test; otherwise the hit point must lie in
- * the face (sab_in_face's test: the segment's parameter in [0, 1) in 2D, the same side of
- * every edge in 3D; inside the face implies inside its bounding sphere, so that pre-test is
- * not needed here). */
-static inline __attribute__((always_inline)) void
-sab_sweep_face_hits(const sab_ctx *c, const double *x0, size_t f, int j, double s, int full,
-                    int r0, int nb, double *restrict tmin, int *restrict jmin) {
-    const double *restrict ex = c->de[0] + r0, *restrict ey = c->de[1] + r0;
-    const double *restrict ez = c->de[2] + r0;
-    const double *n = c->fn + 3 * f, *v = c->fv + 12 * f;
-    const double n0 = n[0], n1 = n[1], n2 = n[2], x = x0[0], y = x0[1], z = x0[2];
-    if (full) {
-#pragma omp simd
-        for (int r = 0; r < nb; r++) {
-            double tc = s / (n0 * ex[r] + n1 * ey[r] + n2 * ez[r]);
-            int hit = (tc > 0) & (tc < tmin[r]);
-            tmin[r] = hit ? tc : tmin[r];
-            jmin[r] = hit ? j : jmin[r];
-        }
-    } else if (c->dim == 2) {
-        const double ax = v[0], ay = v[1], sx = v[3] - v[0], sy = v[4] - v[1];
-        const double l2 = sx * sx + sy * sy;
-#pragma omp simd
-        for (int r = 0; r < nb; r++) {
-            double tc = s / (n0 * ex[r] + n1 * ey[r] + n2 * ez[r]);
-            double px = x + tc * ex[r], py = y + tc * ey[r];
-            double u = ((px - ax) * sx + (py - ay) * sy) / l2;
-            int hit = (tc > 0) & (tc < tmin[r]) & (u >= 0) & (u < 1);
-            tmin[r] = hit ? tc : tmin[r];
-            jmin[r] = hit ? j : jmin[r];
-        }
-    } else {
-        /* edge k from vertex a to b: p is on its left where (b - a) x (p - a) . n > 0, that is
-         * m . p - m . a > 0 with m = n x (b - a); a triangle's fourth edge has m = 0, on
-         * neither side */
-        const int nv = c->fnv[f];
-        double m[4][3] = {{0}}, mc[4] = {0};
-        for (int k = 0; k < nv; k++) {
-            const double *a = v + 3 * k, *b = v + 3 * ((k + 1) % nv);
-            double ed[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            sab_cross(n, ed, m[k]);
-            mc[k] = sab_dot(m[k], a);
-        }
-        const double mx0 = m[0][0], my0 = m[0][1], mz0 = m[0][2], c0 = mc[0];
-        const double mx1 = m[1][0], my1 = m[1][1], mz1 = m[1][2], c1 = mc[1];
-        const double mx2 = m[2][0], my2 = m[2][1], mz2 = m[2][2], c2 = mc[2];
-        const double mx3 = m[3][0], my3 = m[3][1], mz3 = m[3][2], c3 = mc[3];
-#pragma omp simd
-        for (int r = 0; r < nb; r++) {
-            double tc = s / (n0 * ex[r] + n1 * ey[r] + n2 * ez[r]);
-            double p0 = x + tc * ex[r], p1 = y + tc * ey[r], p2 = z + tc * ez[r];
-            double s0 = mx0 * p0 + my0 * p1 + mz0 * p2 - c0;
-            double s1 = mx1 * p0 + my1 * p1 + mz1 * p2 - c1;
-            double s2 = mx2 * p0 + my2 * p1 + mz2 * p2 - c2;
-            double s3 = mx3 * p0 + my3 * p1 + mz3 * p2 - c3;
-            int pos = (s0 > 0) + (s1 > 0) + (s2 > 0) + (s3 > 0);
-            int neg = (s0 < 0) + (s1 < 0) + (s2 < 0) + (s3 < 0);
-            int hit = (tc > 0) & (tc < tmin[r]) & ((pos == 0) | (neg == 0));
-            tmin[r] = hit ? tc : tmin[r];
-            jmin[r] = hit ? j : jmin[r];
-        }
-    }
-}
-
 /* Ray sweep over the near faces: each ray's first hit ends the fluid along it. */
-SPATE_HOT static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, int nnear,
+static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, int nnear,
                       sab_terms *t) {
     double R = c->k.R;
     /* per near face: signed distance of its plane along its normal, whether the face covers
-     * its whole chord of the support, and its ray sums (w gd e, w gl) */
+     * its whole chord of the support (then no inside test is needed), and its ray sums */
     double sdbuf[SAB_STACK_FACES], gbuf[4 * SAB_STACK_FACES], *sd = sdbuf, *gsum = gbuf;
     uint8_t fullbuf[SAB_STACK_FACES], *full = fullbuf;
     if (nnear > SAB_STACK_FACES) {
@@ -613,92 +547,28 @@ SPATE_HOT static void sab_sweep(const sab_ctx *c, const double *x0, const int32_
         full[j] = m > 0 && m * m >= chord2;
         for (int k = 0; k < 4; k++) gsum[4 * j + k] = 0;
     }
-    /* per ray of a block: hit distance and face, table row, fraction and weight, and w times
-     * the five integrals */
-    double tmin[SAB_RAY_BLOCK], frac[SAB_RAY_BLOCK], wr[SAB_RAY_BLOCK], gv5[5][SAB_RAY_BLOCK];
-    int jmin[SAB_RAY_BLOCK], row[SAB_RAY_BLOCK];
-    const double *wgd, *wgl;
-    double gam = 0, gv0 = 0, gv1 = 0, gv2 = 0, pm0 = 0, pm1 = 0, pm2 = 0;
-    double m0 = 0, m1 = 0, m2 = 0, m3 = 0, m4 = 0, m5 = 0;
-    const double inv_dtab = 1 / c->dtab;
-    for (int r0 = 0; r0 < c->nray; r0 += SAB_RAY_BLOCK) {
-        int nb = c->nray - r0 < SAB_RAY_BLOCK ? c->nray - r0 : SAB_RAY_BLOCK;
-        for (int r = 0; r < nb; r++) {
-            tmin[r] = R;
-            jmin[r] = -1;
-        }
-        for (int j = 0; j < nnear; j++)
-            sab_sweep_face_hits(c, x0, (size_t)near[j], j, sd[j], full[j], r0, nb, tmin, jmin);
-        /* the outside interval's integrals, G(t_hit) - G(R) with G(R) = 0 (sab_lookup5): the
-         * table row and weight per ray, the rows gathered, then the sums (three loops, each of
-         * which vectorises) */
-        const double *restrict ex = c->de[0] + r0, *restrict ey = c->de[1] + r0;
-        const double *restrict ez = c->de[2] + r0, *restrict wt = c->wt + r0;
-        const double *restrict g5 = c->g5;
-        const int ntab = c->ntab;
-#pragma omp simd
-        for (int r = 0; r < nb; r++) {
-            double u = tmin[r] * inv_dtab;
-            /* a miss or a hit beyond the table adds nothing (w = 0, row 0) */
-            double hit = jmin[r] >= 0, inside = u < ntab;
-            wr[r] = wt[r] * hit * inside;
-            u = u > 0 ? u : 0;
-            u = u < ntab ? u : 0;
-            double fl = floor(u); /* (int)u with its fraction u - (int)u does not vectorise */
-            row[r] = 5 * (int)fl;
-            frac[r] = u - fl;
-        }
-        for (int k = 0; k < 5; k++) {
-            double *restrict gk = gv5[k];
-#pragma omp simd
-            for (int r = 0; r < nb; r++) {
-                double a = g5[row[r] + k], b = g5[row[r] + k + 5];
-                gk[r] = wr[r] * (a + frac[r] * (b - a));
-            }
-        }
-        const double *restrict wgw = gv5[0], *restrict wgm = gv5[2], *restrict wgp = gv5[4];
-        wgd = gv5[1];
-        wgl = gv5[3];
-#pragma omp simd reduction(+ : gam, gv0, gv1, gv2, pm0, pm1, pm2, m0, m1, m2, m3, m4, m5)
-        for (int r = 0; r < nb; r++) {
-            double e0 = ex[r], e1 = ey[r], e2 = ez[r], wm = wgm[r];
-            gam += wgw[r];
-            gv0 += wgd[r] * e0;
-            gv1 += wgd[r] * e1;
-            gv2 += wgd[r] * e2;
-            pm0 += wgp[r] * e0;
-            pm1 += wgp[r] * e1;
-            pm2 += wgp[r] * e2;
-            m0 += wm * e0 * e0;
-            m1 += wm * e1 * e1;
-            m2 += wm * e2 * e2;
-            m3 += wm * e0 * e1;
-            m4 += wm * e0 * e2;
-            m5 += wm * e1 * e2;
-        }
+    for (int r = 0; r < c->nray; r++) {
+        const double *e = c->dir + 3 * r;
+        /* the first face the ray meets: beyond it the support is outside the fluid */
+        double tmin = R;
+        int jmin = -1;
         for (int j = 0; j < nnear; j++) {
-            double g0 = 0, g1 = 0, g2 = 0, l = 0;
-#pragma omp simd reduction(+ : g0, g1, g2, l)
-            for (int r = 0; r < nb; r++) {
-                double on = jmin[r] == j ? 1 : 0;
-                g0 += on * wgd[r] * ex[r];
-                g1 += on * wgd[r] * ey[r];
-                g2 += on * wgd[r] * ez[r];
-                l += on * wgl[r];
+            const double *n = c->fn + 3 * near[j];
+            double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
+            double tc = sd[j] / den;
+            if (!(tc > 0 && tc < tmin)) continue;
+            if (!full[j]) {
+                double p[3] = {x0[0] + tc * e[0], x0[1] + tc * e[1], x0[2] + tc * e[2]};
+                if (sab_outside_sphere(c, near[j], p, 0) || !sab_in_face(c, near[j], p)) continue;
             }
-            gsum[4 * j] += g0;
-            gsum[4 * j + 1] += g1;
-            gsum[4 * j + 2] += g2;
-            gsum[4 * j + 3] += l;
+            tmin = tc;
+            jmin = j;
         }
+        if (jmin < 0) continue;
+        double g[5];
+        sab_lookup5(c, tmin, g); /* the interval's integrals: G(t_hit) - G(R), G(R) = 0 */
+        sab_sweep_ray(e, c->wt[r], g, gsum + 4 * jmin, gsum + 4 * jmin + 3, t);
     }
-    t->gamma += gam;
-    double gv[3] = {gv0, gv1, gv2}, pm[3] = {pm0, pm1, pm2}, mg[6] = {m0, m1, m2, m3, m4, m5};
-    for (int i = 0; i < 3; i++) {
-        t->gv[i] += gv[i];
-        t->pm[i] += pm[i];
-    }
-    for (int i = 0; i < 6; i++) t->mg[i] += mg[i];
     for (int j = 0; j < nnear; j++) /* a face no ray reaches adds zeros */
         sab_sweep_face(c, (size_t)near[j], sd[j], gsum + 4 * j, gsum[4 * j + 3], t);
     if (sd != sdbuf) {

@@ -49,7 +49,6 @@ typedef struct {
     kern k;
     int nray;               /* rays of the sweep */
     double *dir;            /* nray x 3 unit directions */
-    double *de[3];          /* the same by component (the sweep's vector loops) */
     double *wt;             /* nray solid-angle weights (sum 2 pi in 2D, 4 pi in 3D) */
     int ntab;               /* samples of the radial primitives on [0, R] */
     double dtab;
