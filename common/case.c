@@ -386,6 +386,20 @@ static int need_in(ctx *x, int line, const char *key, double v, double lo, int l
     return -1;
 }
 
+/* an integer value in [lo, hi] into *out (0), or -1 after fail() */
+static int get_int_in(ctx *x, int line, const char *key, const char *value, int lo, int hi,
+                      int *out) {
+    double v;
+    if (get_num(x, line, key, value, &v) < 0 || need_in(x, line, key, v, lo, 0, hi, 0) < 0)
+        return -1;
+    if (v != (int)v) {
+        fail(x, line, "[%s] %s: must be an integer, got %s", x->secname, key, value);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
 /* a keyword among `names` (case-insensitive); returns its index or -1 after fail() */
 static int get_word(ctx *x, int line, const char *key, const char *value, const char *const *names,
                     int n, const char *expect) {
@@ -693,24 +707,8 @@ static int global_key(ctx *x, int line, const char *name, const char *value, int
             return -1;
         c->boundary_refresh = v;
         return 0;
-    case G_BRAYS:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 0, 4096, 0) < 0)
-            return -1;
-        if (v != (int)v) {
-            fail(x, line, "[numerics] %s: must be an integer, got %s", name, value);
-            return -1;
-        }
-        c->boundary_rays = (int)v;
-        return 0;
-    case G_SNAPDEFL:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 0, 9, 0) < 0)
-            return -1;
-        if (v != (int)v) {
-            fail(x, line, "[run] %s: must be an integer, got %s", name, value);
-            return -1;
-        }
-        c->snapshot_deflate = (int)v;
-        return 0;
+    case G_BRAYS: return get_int_in(x, line, name, value, 0, 4096, &c->boundary_rays);
+    case G_SNAPDEFL: return get_int_in(x, line, name, value, 0, 9, &c->snapshot_deflate);
     case G_DTMIN:
     case G_TEND:
     case G_OUT:
