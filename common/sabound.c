@@ -235,6 +235,7 @@ void sab_free(sab_ctx *c) {
     free(c->ppm);
     free(c->fv);
     free(c->fs);
+    free(c->fe);
     free(c->fnv);
     free(c->fn);
     free(c->fvel);
@@ -243,6 +244,33 @@ void sab_free(sab_ctx *c) {
 }
 
 /* ---------------------------------------------------------------- faces */
+
+/* Face f's edge half-planes (3D, a convex polygon): unit in-plane normals pointing inside, so
+ * that m . p - off is the signed in-plane distance of p (or of its foot on the plane) from the
+ * edge line. The offsets give way by 1e-12 of the face's size, so a point on an edge shared by
+ * two faces is inside both rather than, by rounding, inside neither. */
+static void sab_set_edges(sab_ctx *c, size_t f) {
+    const double *v = c->fv + 12 * f, *n = c->fn + 3 * f, *sp = c->fs + 4 * f;
+    double *fe = c->fe + 16 * f, tol = 1e-12 * sqrt(sp[3]);
+    int nv = c->fnv[f];
+    for (int j = 0; j < 4; j++) {
+        double *m = fe + 4 * j;
+        if (j >= nv) { /* unused slot: always inside */
+            m[0] = m[1] = m[2] = 0;
+            m[3] = -1;
+            continue;
+        }
+        const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
+        double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        sab_cross(n, e, m);
+        double l = sqrt(sab_dot(m, m));
+        for (int i = 0; i < 3; i++) m[i] /= l;
+        /* the vertex order about n is arbitrary: the centre must be inside */
+        double sg = sab_dot(m, sp) - sab_dot(m, a) < 0 ? -1 : 1;
+        for (int i = 0; i < 3; i++) m[i] *= sg;
+        m[3] = sab_dot(m, a) - tol;
+    }
+}
 
 int sab_set_faces(sab_ctx *c, const bnd_set *b) {
     size_t nf = b->nf;
@@ -253,7 +281,8 @@ int sab_set_faces(sab_ctx *c, const bnd_set *b) {
     c->fvel = calloc(nf * 3 + 1, sizeof(double));
     c->fslip = calloc(nf + 1, 1);
     c->fs = calloc(nf * 4 + 1, sizeof(double));
-    if (!c->fv || !c->fnv || !c->fn || !c->fvel || !c->fslip || !c->fs) return -1;
+    c->fe = calloc(nf * 16 + 1, sizeof(double));
+    if (!c->fv || !c->fnv || !c->fn || !c->fvel || !c->fslip || !c->fs || !c->fe) return -1;
     for (size_t f = 0; f < nf; f++) {
         int nv = 0;
         for (int j = 0; j < 4; j++) {
@@ -293,6 +322,7 @@ int sab_set_faces(sab_ctx *c, const bnd_set *b) {
             for (int a = 0; a < 3; a++) d2 += (v[3 * j + a] - sp[a]) * (v[3 * j + a] - sp[a]);
             sp[3] = fmax(sp[3], d2 * (1 + 1e-12));
         }
+        if (c->dim == 3) sab_set_edges(c, f);
     }
     return 0;
 }
@@ -321,36 +351,15 @@ static void sab_closest_on_segment(const double *a, const double *b, const doubl
 /* Distance from the projection of x on the face plane to the polygon's edges (>= 0 inside,
  * < 0 outside). 2D: distance of the foot point to the nearer segment end. */
 static double sab_foot_margin(const sab_ctx *c, size_t f, const double *x) {
-    const double *v = c->fv + 12 * f, *n = c->fn + 3 * f;
     if (c->dim == 2) {
+        const double *v = c->fv + 12 * f;
         double ab[2] = {v[3] - v[0], v[4] - v[1]}, l = hypot(ab[0], ab[1]);
         double u = ((x[0] - v[0]) * ab[0] + (x[1] - v[1]) * ab[1]) / l;
         return fmin(u, l - u);
     }
-    int nv = c->fnv[f];
+    const double *fe = c->fe + 16 * f;
     double m = INFINITY;
-    for (int j = 0; j < nv; j++) {
-        const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
-        double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, in[3], ax[3];
-        sab_cross(n, e, in); /* in-plane inward normal for counter-clockwise order about n */
-        double l = sqrt(sab_dot(in, in));
-        for (int i = 0; i < 3; i++) ax[i] = x[i] - a[i];
-        double s = sab_dot(ax, in) / l;
-        m = fmin(m, s);
-    }
-    /* the polygon's orientation about n is arbitrary: inside means all signs equal */
-    if (m < 0) {
-        double mm = INFINITY;
-        for (int j = 0; j < nv; j++) {
-            const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
-            double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, in[3], ax[3];
-            sab_cross(e, n, in);
-            double l = sqrt(sab_dot(in, in));
-            for (int i = 0; i < 3; i++) ax[i] = x[i] - a[i];
-            mm = fmin(mm, sab_dot(ax, in) / l);
-        }
-        m = fmax(m, mm);
-    }
+    for (int j = 0; j < c->fnv[f]; j++) m = fmin(m, sab_dot(fe + 4 * j, x) - fe[4 * j + 3]);
     return m;
 }
 
@@ -393,18 +402,10 @@ static inline int sab_in_face(const sab_ctx *c, size_t f, const double *p) {
         double u = ((p[0] - v[0]) * sx + (p[1] - v[1]) * sy) / (sx * sx + sy * sy);
         return u >= 0 && u < 1;
     }
-    const double *n = c->fn + 3 * f;
-    int nv = c->fnv[f], pos = 0, neg = 0;
-    for (int j = 0; j < nv; j++) {
-        const double *a = v + 3 * j, *b = v + 3 * ((j + 1) % nv);
-        double ed[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-        double ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]}, cr[3];
-        sab_cross(ed, ap, cr);
-        double s = sab_dot(cr, n);
-        if (s > 0) pos++;
-        else if (s < 0) neg++;
-    }
-    return !(pos && neg);
+    const double *fe = c->fe + 16 * f;
+    for (int j = 0; j < 4; j++)
+        if (sab_dot(fe + 4 * j, p) < fe[4 * j + 3]) return 0;
+    return 1;
 }
 
 /* Ray x0 + t e, 0 < t < tmax, against face f: returns t or -1. */
@@ -520,62 +521,96 @@ static void sab_sweep_face(const sab_ctx *c, size_t f, double sd, const double g
     }
 }
 
+/* A near face as the sweep sees it from x0: its plane's signed distance along its normal, the
+ * edges whose lines cut the support's chord disc on that plane (the other edges hold the whole
+ * disc inside, so a ray that reaches the plane within R passes them), each as the in-plane
+ * distance o of x0's foot from the edge and the edge normal m (a hit at x0 + t e is inside the
+ * edge where o + t (m . e) >= 0), and the face's ray sums (w gd e, w gl). */
+typedef struct {
+    double sd;
+    double m[4][3], o[4];
+    int nact;               /* edges that cut the disc; -1: the disc is wholly outside */
+    double gsum[4];
+} sab_near_face;
+
+#define SAB_STACK_NEAR 64
+
+static void sab_near_face_init(const sab_ctx *c, size_t f, const double *x0, sab_near_face *nf) {
+    const double *v = c->fv + 12 * f, *n = c->fn + 3 * f;
+    double R = c->k.R;
+    nf->sd = (v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2];
+    nf->nact = 0;
+    for (int k = 0; k < 4; k++) nf->gsum[k] = 0;
+    if (c->dim == 2) { /* a segment: its two ends, as edges along it */
+        double ab[3] = {v[3] - v[0], v[4] - v[1], 0}, l = hypot(ab[0], ab[1]);
+        double u = ((x0[0] - v[0]) * ab[0] + (x0[1] - v[1]) * ab[1]) / l;
+        double rho = sqrt(fmax(R * R - nf->sd * nf->sd, 0));
+        double o[2] = {u, l - u};
+        for (int k = 0; k < 2; k++) {
+            if (o[k] <= -rho) nf->nact = -1;
+            if (nf->nact < 0 || o[k] >= rho) continue;
+            double sg = k == 0 ? 1 / l : -1 / l;
+            nf->m[nf->nact][0] = sg * ab[0];
+            nf->m[nf->nact][1] = sg * ab[1];
+            nf->m[nf->nact][2] = 0;
+            nf->o[nf->nact++] = o[k];
+        }
+        return;
+    }
+    double rho = sqrt(fmax(R * R - nf->sd * nf->sd, 0));
+    const double *fe = c->fe + 16 * f;
+    for (int k = 0; k < c->fnv[f]; k++) {
+        double o = sab_dot(fe + 4 * k, x0) - fe[4 * k + 3];
+        if (o <= -rho) {
+            nf->nact = -1;
+            return;
+        }
+        if (o >= rho) continue;
+        memcpy(nf->m[nf->nact], fe + 4 * k, 3 * sizeof(double));
+        nf->o[nf->nact++] = o;
+    }
+}
+
+/* the first near face that the ray e meets before R (index into nf), or -1; *thit its distance */
+static inline int sab_first_hit(const sab_ctx *c, const int32_t *near, const sab_near_face *nf,
+                                int nnear, const double *e, double *thit) {
+    double tmin = c->k.R;
+    int jmin = -1;
+    for (int j = 0; j < nnear; j++) {
+        const double *n = c->fn + 3 * near[j];
+        double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
+        double tc = nf[j].sd / den;
+        if (!(tc > 0 && tc < tmin)) continue;
+        int in = nf[j].nact >= 0;
+        for (int k = 0; k < nf[j].nact && in; k++) {
+            const double *m = nf[j].m[k];
+            in = nf[j].o[k] + tc * (m[0] * e[0] + m[1] * e[1] + m[2] * e[2]) >= 0;
+        }
+        if (!in) continue;
+        tmin = tc;
+        jmin = j;
+    }
+    *thit = tmin;
+    return jmin;
+}
+
 /* Ray sweep over the near faces: each ray's first hit ends the fluid along it. */
 static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, int nnear,
                       sab_terms *t) {
-    double R = c->k.R;
-    /* per near face: signed distance of its plane along its normal, whether the face covers
-     * its whole chord of the support (then no inside test is needed), and its ray sums */
-    double sdbuf[SAB_STACK_FACES], gbuf[4 * SAB_STACK_FACES], *sd = sdbuf, *gsum = gbuf;
-    uint8_t fullbuf[SAB_STACK_FACES], *full = fullbuf;
-    if (nnear > SAB_STACK_FACES) {
-        sd = malloc((size_t)nnear * sizeof(double));
-        gsum = malloc(4 * (size_t)nnear * sizeof(double));
-        full = malloc((size_t)nnear);
-        if (!sd || !gsum || !full) {
-            free(sd);
-            free(gsum);
-            free(full);
-            return;
-        }
-    }
-    for (int j = 0; j < nnear; j++) {
-        const double *v = c->fv + 12 * near[j], *n = c->fn + 3 * near[j];
-        sd[j] = (v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2];
-        double chord2 = R * R - sd[j] * sd[j];
-        double m = sab_foot_margin(c, near[j], x0);
-        full[j] = m > 0 && m * m >= chord2;
-        for (int k = 0; k < 4; k++) gsum[4 * j + k] = 0;
-    }
+    sab_near_face stackbuf[SAB_STACK_NEAR], *nf = stackbuf;
+    if (nnear > SAB_STACK_NEAR && !(nf = malloc((size_t)nnear * sizeof *nf))) return;
+    for (int j = 0; j < nnear; j++) sab_near_face_init(c, (size_t)near[j], x0, nf + j);
     for (int r = 0; r < c->nray; r++) {
         const double *e = c->dir + 3 * r;
-        /* the first face the ray meets: beyond it the support is outside the fluid */
-        double tmin = R;
-        int jmin = -1;
-        for (int j = 0; j < nnear; j++) {
-            const double *n = c->fn + 3 * near[j];
-            double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
-            double tc = sd[j] / den;
-            if (!(tc > 0 && tc < tmin)) continue;
-            if (!full[j]) {
-                double p[3] = {x0[0] + tc * e[0], x0[1] + tc * e[1], x0[2] + tc * e[2]};
-                if (sab_outside_sphere(c, near[j], p, 0) || !sab_in_face(c, near[j], p)) continue;
-            }
-            tmin = tc;
-            jmin = j;
-        }
-        if (jmin < 0) continue;
-        double g[5];
-        sab_lookup5(c, tmin, g); /* the interval's integrals: G(t_hit) - G(R), G(R) = 0 */
-        sab_sweep_ray(e, c->wt[r], g, gsum + 4 * jmin, gsum + 4 * jmin + 3, t);
+        double thit, g[5];
+        int j = sab_first_hit(c, near, nf, nnear, e, &thit);
+        if (j < 0) continue;
+        sab_lookup5(c, thit, g); /* the interval's integrals: G(t_hit) - G(R), G(R) = 0 */
+        sab_sweep_ray(e, c->wt[r], g, nf[j].gsum, nf[j].gsum + 3, t);
     }
     for (int j = 0; j < nnear; j++) /* a face no ray reaches adds zeros */
-        sab_sweep_face(c, (size_t)near[j], sd[j], gsum + 4 * j, gsum[4 * j + 3], t);
-    if (sd != sdbuf) {
-        free(sd);
-        free(gsum);
-        free(full);
-    }
+        sab_sweep_face(c, (size_t)near[j], nf[j].sd, nf[j].gsum, nf[j].gsum[3], t);
+    if (nf != stackbuf) free(nf);
 }
 
 static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t *cand,

@@ -63,6 +63,8 @@ typedef struct {
     int *fnv;               /* vertices per face */
     double *fn;             /* nf x 3 unit normal (arbitrary orientation) */
     double *fs;             /* nf x 4 bounding sphere: centre of the vertices, radius^2 */
+    double *fe;             /* 3D: nf x 4 edges x (m[3], off): m the unit in-plane normal of
+                             * the edge towards the face's inside, m . p - off >= 0 inside */
     double ring[2 * 16];    /* cos, sin of the tiled-surface test's 16 sample angles */
     double *fvel;           /* nf x 3 */
     uint8_t *fslip;
