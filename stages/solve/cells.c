@@ -78,11 +78,14 @@ int grid_setup(solver *s) {
         g->inv_cs[a] = g->n[a] / L;
         g->ncell *= (size_t)g->n[a];
     }
-    g->start = calloc(g->ncell + 1, sizeof(size_t));
-    g->count = calloc(g->ncell + 1, sizeof(size_t));
-    g->fstart = calloc(g->ncell + 1, sizeof(size_t));
+    if (s->ps.cap >= UINT32_MAX) {
+        log_error("%s: %zu particles: the cell grid counts them in 32 bits", s->case_path, s->ps.cap);
+        return -1;
+    }
+    g->start = calloc(g->ncell + 1, sizeof(uint32_t));
+    g->fstart = calloc(g->ncell + 1, sizeof(uint32_t));
     g->act_n = SIZE_MAX; /* the first sort fills every cell's start */
-    if (!g->start || !g->count || !g->fstart) {
+    if (!g->start || !g->fstart) {
         log_error("out of memory for %zu cells", g->ncell);
         return -1;
     }
@@ -94,7 +97,6 @@ int grid_setup(solver *s) {
 
 void grid_free(sol_grid *g) {
     free(g->start);
-    free(g->count);
     free(g->cell_of);
     free(g->perm);
     free(g->fstart);
@@ -266,38 +268,37 @@ int grid_sort(solver *s) {
         if (n == 0) lo = hi = 0;
 #pragma omp single nowait
         grid_fill_outside(g, lo, hi, n);
-        /* this thread's chunk of cells: per cell, each thread's first slot (relative to the
-         * cell start) and the cell's total */
+        /* this thread's chunk of cells: first the particles it holds (read only), then, with
+         * the chunks before it summed, each cell's start and each thread's first slot in the
+         * cell (threads in order: the sort is stable), written over the counts */
         size_t len = hi - lo + 1;
         size_t c0 = lo + len * (size_t)t / (size_t)nth, c1 = lo + len * (size_t)(t + 1) / (size_t)nth;
         size_t sum = 0;
+        if (ok && nth > 1)
+            for (int u = 0; u < nth; u++) {
+                const struct grid_hist *U = &g->hist[u];
+                size_t a = c0 > U->lo ? c0 : U->lo, b = c1 < U->hi + 1 ? c1 : U->hi + 1;
+                for (size_t c = a; c < b; c++) sum += U->h[c - U->lo];
+            }
+        H->sum = sum;
+#pragma omp barrier
+        uint32_t off = 0;
+        for (int u = 0; u < t; u++) off += (uint32_t)g->hist[u].sum;
         if (ok)
             for (size_t c = c0; c < c1; c++) {
-                size_t tot = 0;
+                g->start[c] = off;
                 for (int u = 0; u < nth; u++) {
                     struct grid_hist *U = &g->hist[u];
                     if (c < U->lo || c > U->hi) continue;
                     uint32_t v = U->h[c - U->lo];
-                    U->h[c - U->lo] = (uint32_t)tot;
-                    tot += v;
+                    U->h[c - U->lo] = off;
+                    off += v;
                 }
-                g->count[c] = tot;
-                sum += tot;
-            }
-        H->sum = sum;
-#pragma omp barrier
-        size_t off = 0;
-        for (int u = 0; u < t; u++) off += g->hist[u].sum;
-        if (ok)
-            for (size_t c = c0; c < c1; c++) {
-                g->start[c] = off;
-                off += g->count[c];
             }
 #pragma omp barrier
         if (ok && H->lo <= H->hi)
             for (size_t i = i0; i < i1; i++) {
-                size_t c = g->cell_of[i];
-                size_t dst = g->start[c] + H->h[c - H->lo]++;
+                uint32_t dst = H->h[g->cell_of[i] - H->lo]++;
                 g->perm[dst] = (uint32_t)i;
                 if (dst != i) sorted = 0;
             }
@@ -315,23 +316,36 @@ int grid_sort(solver *s) {
 }
 
 /* Faces are binned into every cell that their bounding box, grown by R, overlaps: a particle
- * in a cell then finds every face within R among its cell's faces. */
-void grid_bin_faces(solver *s) {
+ * in a cell then finds every face within R among its cell's faces. Returns 0, or -1 when out of
+ * memory or past the 32-bit count of the bins. */
+int grid_bin_faces(solver *s) {
     sol_grid *g = &s->grid;
     const bnd_set *b = &s->bnd;
     int lo[3], hi[3];
-    memset(g->fstart, 0, (g->ncell + 1) * sizeof(size_t));
+    uint32_t *cursor = NULL;
+    memset(g->fstart, 0, (g->ncell + 1) * sizeof(uint32_t));
     for (int pass = 0; pass < 2; pass++) {
         if (pass == 1) {
             size_t acc = 0;
             for (size_t c = 0; c <= g->ncell; c++) {
                 size_t k = g->fstart[c];
-                g->fstart[c] = acc;
+                g->fstart[c] = (uint32_t)acc;
                 acc += k;
+                if (acc >= UINT32_MAX) {
+                    log_error("%s: more than 2^32 cell-face pairs: the cells are too small for "
+                              "the %zu faces", s->case_path, b->nf);
+                    return -1;
+                }
             }
             free(g->fidx);
             g->fidx = malloc((acc + 1) * sizeof(int32_t));
-            memcpy(g->count, g->fstart, (g->ncell + 1) * sizeof(size_t));
+            cursor = malloc((g->ncell + 1) * sizeof(uint32_t));
+            if (!g->fidx || !cursor) {
+                free(cursor);
+                log_error("out of memory binning %zu faces", b->nf);
+                return -1;
+            }
+            memcpy(cursor, g->fstart, (g->ncell + 1) * sizeof(uint32_t));
         }
         for (size_t f = 0; f < b->nf; f++) {
             double flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -357,8 +371,10 @@ void grid_bin_faces(solver *s) {
                     for (int i = lo[0]; i <= hi[0]; i++) {
                         size_t c = ((size_t)k * g->n[1] + j) * g->n[0] + i;
                         if (pass == 0) g->fstart[c]++;
-                        else g->fidx[g->count[c]++] = (int32_t)f;
+                        else g->fidx[cursor[c]++] = (int32_t)f;
                     }
         }
     }
+    free(cursor);
+    return 0;
 }

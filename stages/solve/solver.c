@@ -96,8 +96,7 @@ int sol_setup(solver *s) {
         log_warn("%s: [numerics] integrator = heun: cfl %.3g > 0.4, above its measured stability "
                  "limit (the 2D still tank goes wrong at 0.45)", s->case_path, c->cfl);
     s->n_ids = s->ps.n;
-    if (grid_setup(s)) return -1;
-    grid_bin_faces(s);
+    if (grid_setup(s) || grid_bin_faces(s)) return -1;
     s->refresh = c->boundary_refresh;
     if (sol_alloc_arrays(s) || bterms_alloc(s) || interact_alloc(s)) {
         log_error("out of memory for %zu particles", s->ps.n);

@@ -30,11 +30,10 @@ typedef struct {
     int periodic[3];
     int any_periodic;
     size_t ncell;
-    size_t *start;            /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
+    uint32_t *start;          /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
     size_t act_lo, act_hi, act_n; /* the last sort's lowest and highest occupied cell, and n */
     uint32_t *cell_of;        /* per particle, during the sort (cells < 2^31: grid_setup) */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
-    size_t *count;            /* per cell: the sort's totals; face binning's cursor */
     /* the sort's per-thread histograms: thread t counts its own block of particles over the
      * cells lo .. hi that block occupies (only its slice of the grid: the particles are still
      * in the last step's cell order) */
@@ -44,7 +43,7 @@ typedef struct {
     } *hist;
     int nhist;
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
-    size_t *fstart;
+    uint32_t *fstart;
     int32_t *fidx;
 } sol_grid;
 
@@ -176,7 +175,7 @@ static inline void sol_cut_range(const double *cut, int nt, size_t n, size_t *i0
 /* cells.c */
 int grid_setup(solver *s);
 int grid_sort(solver *s);
-void grid_bin_faces(solver *s);
+int grid_bin_faces(solver *s);
 void grid_free(sol_grid *g);
 
 /* boundary terms for every particle near a face (bterms.c) */
