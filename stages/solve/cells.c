@@ -191,19 +191,46 @@ static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
     g->act_n = n;
 }
 
-/* Thread t's histogram: the cells of its particles i0 .. i1 - 1 (already in cell_of), counted
- * over the slice of cells they occupy. Returns 0 or -1 when out of memory. */
-static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i1) {
-    size_t lo = g->ncell, hi = 0;
+/* grid_axis_index's clamp without branches, so that the loop over the particles vectorises */
+static inline uint32_t grid_axis_index_clamped(double u, double nmax) {
+    u = u >= 0 ? u : 0; /* below the grid, or NaN */
+    u = u < nmax ? u : nmax - 1;
+    return (uint32_t)(int)u;
+}
+
+/* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 */
+static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, size_t i1) {
+    const double *x0 = x[0], *x1 = x[1], *x2 = dim == 3 ? x[2] : x[1];
+    double l0 = g->lo[0], l1 = g->lo[1], l2 = g->lo[2];
+    double s0 = g->inv_cs[0], s1 = g->inv_cs[1], s2 = g->inv_cs[2];
+    double n0 = g->n[0], n1 = g->n[1], n2 = dim == 3 ? g->n[2] : 1;
+    uint32_t nx = (uint32_t)g->n[0], nxy = (uint32_t)g->n[0] * (uint32_t)g->n[1];
+    uint32_t *out = g->cell_of;
+#pragma omp simd
     for (size_t i = i0; i < i1; i++) {
-        size_t c = g->cell_of[i];
-        lo = c < lo ? c : lo;
-        hi = c > hi ? c : hi;
+        uint32_t ix = grid_axis_index_clamped((x0[i] - l0) * s0, n0);
+        uint32_t iy = grid_axis_index_clamped((x1[i] - l1) * s1, n1);
+        uint32_t iz = dim == 3 ? grid_axis_index_clamped((x2[i] - l2) * s2, n2) : 0;
+        out[i] = iz * nxy + iy * nx + ix;
     }
-    H->lo = lo;
+}
+
+/* Thread t's histogram: the cells of its particles i0 .. i1 - 1 (already in cell_of), counted
+ * over the slice of cells they occupy. The particles are still in the last step's cell order,
+ * so they come in runs of one cell, counted a run at a time. Returns 0 or -1 when out of
+ * memory. */
+static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i1) {
+    const uint32_t *cell = g->cell_of;
+    uint32_t lo = UINT32_MAX, hi = 0;
+#pragma omp simd reduction(min : lo) reduction(max : hi)
+    for (size_t i = i0; i < i1; i++) {
+        lo = cell[i] < lo ? cell[i] : lo;
+        hi = cell[i] > hi ? cell[i] : hi;
+    }
+    H->lo = i0 < i1 ? lo : g->ncell;
     H->hi = hi;
     if (i0 >= i1) return 0; /* hi < lo: empty */
-    size_t len = hi - lo + 1;
+    size_t len = (size_t)hi - lo + 1;
     if (len > H->cap) {
         uint32_t *h = realloc(H->h, (len + len / 4) * sizeof(uint32_t));
         if (!h) return -1;
@@ -211,7 +238,16 @@ static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i
         H->cap = len + len / 4;
     }
     memset(H->h, 0, len * sizeof(uint32_t));
-    for (size_t i = i0; i < i1; i++) H->h[g->cell_of[i] - lo]++;
+    uint32_t run = 0, c = cell[i0];
+    for (size_t i = i0; i < i1; i++) {
+        if (cell[i] != c) {
+            H->h[c - lo] += run;
+            c = cell[i];
+            run = 0;
+        }
+        run++;
+    }
+    H->h[c - lo] += run;
     return 0;
 }
 
@@ -248,7 +284,7 @@ int grid_sort(solver *s) {
     {
         int t = omp_get_thread_num(), nth = omp_get_num_threads();
         size_t i0 = n * (size_t)t / (size_t)nth, i1 = n * (size_t)(t + 1) / (size_t)nth;
-        for (size_t i = i0; i < i1; i++) g->cell_of[i] = (uint32_t)grid_cell_of(g, s->dim, ps->x, i);
+        grid_cells_of(g, s->dim, ps->x, i0, i1);
         struct grid_hist *H = &g->hist[t];
         if (grid_hist_count(g, H, i0, i1)) {
 #pragma omp atomic write
@@ -296,12 +332,18 @@ int grid_sort(solver *s) {
                 }
             }
 #pragma omp barrier
-        if (ok && H->lo <= H->hi)
+        if (ok && H->lo <= H->hi) { /* a run of one cell fills consecutive slots */
+            uint32_t c = g->cell_of[i0], dst = H->h[c - H->lo];
             for (size_t i = i0; i < i1; i++) {
-                uint32_t dst = H->h[g->cell_of[i] - H->lo]++;
+                if (g->cell_of[i] != c) {
+                    H->h[c - H->lo] = dst;
+                    c = g->cell_of[i];
+                    dst = H->h[c - H->lo];
+                }
                 g->perm[dst] = (uint32_t)i;
-                if (dst != i) sorted = 0;
+                if (dst++ != i) sorted = 0;
             }
+        }
     }
     if (oom) {
         log_error("out of memory sorting %zu particles", n);
