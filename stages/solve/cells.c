@@ -198,21 +198,27 @@ static inline uint32_t grid_axis_index_clamped(double u, double nmax) {
     return (uint32_t)(int)u;
 }
 
-/* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 */
+/* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 (one loop per dimension: no
+ * branch in the loop) */
 static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, size_t i1) {
-    const double *x0 = x[0], *x1 = x[1], *x2 = dim == 3 ? x[2] : x[1];
-    double l0 = g->lo[0], l1 = g->lo[1], l2 = g->lo[2];
-    double s0 = g->inv_cs[0], s1 = g->inv_cs[1], s2 = g->inv_cs[2];
-    double n0 = g->n[0], n1 = g->n[1], n2 = dim == 3 ? g->n[2] : 1;
-    uint32_t nx = (uint32_t)g->n[0], nxy = (uint32_t)g->n[0] * (uint32_t)g->n[1];
-    uint32_t *out = g->cell_of;
+    const double *x0 = x[0], *x1 = x[1], *x2 = x[dim == 3 ? 2 : 1];
+    const double l0 = g->lo[0], l1 = g->lo[1], l2 = g->lo[2];
+    const double s0 = g->inv_cs[0], s1 = g->inv_cs[1], s2 = g->inv_cs[2];
+    const double n0 = g->n[0], n1 = g->n[1], n2 = g->n[2];
+    const uint32_t nx = (uint32_t)g->n[0], nxy = (uint32_t)g->n[0] * (uint32_t)g->n[1];
+    uint32_t *restrict out = g->cell_of;
+    if (dim == 2) {
 #pragma omp simd
-    for (size_t i = i0; i < i1; i++) {
-        uint32_t ix = grid_axis_index_clamped((x0[i] - l0) * s0, n0);
-        uint32_t iy = grid_axis_index_clamped((x1[i] - l1) * s1, n1);
-        uint32_t iz = dim == 3 ? grid_axis_index_clamped((x2[i] - l2) * s2, n2) : 0;
-        out[i] = iz * nxy + iy * nx + ix;
+        for (size_t i = i0; i < i1; i++)
+            out[i] = grid_axis_index_clamped((x1[i] - l1) * s1, n1) * nx +
+                     grid_axis_index_clamped((x0[i] - l0) * s0, n0);
+        return;
     }
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++)
+        out[i] = grid_axis_index_clamped((x2[i] - l2) * s2, n2) * nxy +
+                 grid_axis_index_clamped((x1[i] - l1) * s1, n1) * nx +
+                 grid_axis_index_clamped((x0[i] - l0) * s0, n0);
 }
 
 /* Thread t's histogram: the cells of its particles i0 .. i1 - 1 (already in cell_of), counted
