@@ -1,5 +1,6 @@
 /* Solver set-up, the run loop with outputs and checkpoints, and the instability detector. */
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -7,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "log.h"
+#include "simd.h"
 #include "solver.h"
 
 static double *sol_alloc_f64(size_t n) { return calloc(n + 1, sizeof(double)); }
@@ -196,18 +198,55 @@ void sol_rebalance(double *cut, const double *tm, int nt) {
     }
 }
 
-/* why particle i makes the run unstable, or NULL */
-static const char *sol_particle_problem(const solver *s, size_t i, double rho_lo, double rho_hi) {
-    const part_set *ps = &s->ps;
+/* What makes particle i unstable, as bits (0: nothing), without branches so that the scan over
+ * all particles vectorises: a NaN or infinite position or velocity, a position outside the
+ * domain box on a non-periodic axis, a NaN density, a density outside [rho_lo, rho_hi]. */
+enum { SOL_BAD_NAN = 1, SOL_BAD_BOX = 2, SOL_BAD_RHO_NAN = 4, SOL_BAD_RHO = 8 };
+static const char *const sol_bad_why[] = {"position or velocity is NaN", "left the domain box",
+                                          "density is NaN", "density outside the allowed band"};
+
+static inline __attribute__((always_inline)) uint64_t sol_axis_flags(double x, double v, double lo, double hi) {
+    return (uint64_t)!((fabs(x) <= DBL_MAX) & (fabs(v) <= DBL_MAX)) * SOL_BAD_NAN |
+           (uint64_t)((x < lo) | (x > hi)) * SOL_BAD_BOX;
+}
+
+/* the limits the check applies: the domain box (infinite on periodic axes and, in 2D, on z)
+ * and the density band */
+typedef struct {
+    double lo[3], hi[3], rho_lo, rho_hi;
+} sol_limits;
+
+static inline __attribute__((always_inline)) uint64_t sol_particle_flags(const sol_limits *L, double x, double y, double z,
+                                          double vx, double vy, double vz, double rho) {
+    return sol_axis_flags(x, vx, L->lo[0], L->hi[0]) | sol_axis_flags(y, vy, L->lo[1], L->hi[1]) |
+           sol_axis_flags(z, vz, L->lo[2], L->hi[2]) | (uint64_t)(rho != rho) * SOL_BAD_RHO_NAN |
+           (uint64_t)((rho < L->rho_lo) | (rho > L->rho_hi)) * SOL_BAD_RHO;
+}
+
+/* the union of the flags of the particles i0 .. i1 - 1 (a vector loop) */
+SPATE_HOT static uint64_t sol_flags_any(const sol_limits *limits, const double *const x[3],
+                              const double *const v[3], const double *rho, size_t i0, size_t i1) {
+    const sol_limits L = *limits;
+    const double *x0 = x[0], *x1 = x[1], *x2 = x[2], *v0 = v[0], *v1 = v[1], *v2 = v[2];
+    uint64_t any = 0;
+#pragma omp simd reduction(| : any)
+    for (size_t i = i0; i < i1; i++)
+        any |= sol_particle_flags(&L, x0[i], x1[i], x2[i], v0[i], v1[i], v2[i], rho[i]);
+    return any;
+}
+
+/* the check's view of the particles: 3 axes (2D: the first axis again, never out of bounds) */
+static void sol_check_view(const solver *s, const double *x[3], const double *v[3], sol_limits *L) {
     const sol_grid *g = &s->grid;
-    for (int a = 0; a < s->dim; a++) {
-        if (!isfinite(ps->x[a][i]) || !isfinite(ps->v[a][i])) return "position or velocity is NaN";
-        if (!g->periodic[a] && (ps->x[a][i] < g->lo[a] || ps->x[a][i] > g->hi[a]))
-            return "left the domain box";
+    for (int a = 0; a < 3; a++) {
+        int on = a < s->dim;
+        x[a] = s->ps.x[on ? a : 0];
+        v[a] = s->ps.v[on ? a : 0];
+        L->lo[a] = on && !g->periodic[a] ? g->lo[a] : -INFINITY;
+        L->hi[a] = on && !g->periodic[a] ? g->hi[a] : INFINITY;
     }
-    if (!isfinite(ps->rho[i])) return "density is NaN";
-    if (ps->rho[i] < rho_lo || ps->rho[i] > rho_hi) return "density outside the allowed band";
-    return NULL;
+    L->rho_lo = s->cs.rho_min * s->rho0;
+    L->rho_hi = s->cs.rho_max * s->rho0;
 }
 
 /* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
@@ -216,26 +255,34 @@ static const char *sol_particle_problem(const solver *s, size_t i, double rho_lo
 int sol_check(solver *s) {
     const part_set *ps = &s->ps;
     const sol_grid *g = &s->grid;
-    double lo = s->cs.rho_min * s->rho0, hi = s->cs.rho_max * s->rho0;
     if (!(s->dt >= s->cs.dt_min)) {
         log_error("unstable: step %ld, t = %.6g s: time step %.3g s below dt_min %.3g s", s->step,
                   s->t, s->dt, s->cs.dt_min);
         return -1;
     }
     size_t n = ps->n;
-    long nbad = 0;
-#pragma omp parallel for schedule(static) reduction(+ : nbad)
-    for (size_t i = 0; i < n; i++) nbad += sol_particle_problem(s, i, lo, hi) != NULL;
-    if (nbad == 0) return 0;
+    const double *x[3], *v[3];
+    sol_limits L;
+    sol_check_view(s, x, v, &L);
+    uint64_t any = 0;
+#pragma omp parallel reduction(| : any)
+    {
+        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
+        any |= sol_flags_any(&L, x, v, ps->rho, n * t / T, n * (t + 1) / T);
+    }
+    if (any == 0) return 0;
     long bad = -1;
-    const char *cause = "";
+    uint64_t why = 0;
     for (size_t i = 0; i < n; i++) {
-        const char *why = sol_particle_problem(s, i, lo, hi);
-        if (why && (bad < 0 || ps->id[i] < ps->id[bad])) {
+        uint64_t f = sol_flags_any(&L, x, v, ps->rho, i, i + 1);
+        if (f && (bad < 0 || ps->id[i] < ps->id[bad])) {
             bad = (long)i;
-            cause = why;
+            why = f;
         }
     }
+    int k = 0;
+    while (!(why & (uint64_t)1 << k)) k++; /* the first cause in sol_bad_why's order */
+    const char *cause = sol_bad_why[k];
     size_t i = (size_t)bad;
     log_error("unstable: step %ld, t = %.6g s: particle %d at (%.6g, %.6g, %.6g) v = (%.4g, %.4g, "
               "%.4g) rho = %.6g kg/m3: %s (band %.6g-%.6g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
