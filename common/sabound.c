@@ -621,6 +621,9 @@ static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t 
     t->fmin = -1;
     for (int j = 0; j < ncand; j++) {
         if (sab_outside_sphere(c, cand[j], x0, c->k.R)) continue; /* wholly beyond R */
+        const double *v = c->fv + 12 * cand[j], *nf = c->fn + 3 * cand[j];
+        double sd = (x0[0] - v[0]) * nf[0] + (x0[1] - v[1]) * nf[1] + (x0[2] - v[2]) * nf[2];
+        if (fabs(sd) >= c->k.R) continue; /* its plane is beyond R */
         double n[3], d = sab_face_distance(c, cand[j], x0, n);
         if (d >= c->k.R) continue;
         near[nnear++] = cand[j];
@@ -694,10 +697,9 @@ static int sab_disc_covered(const sab_ctx *c, const double *x0, const double *n,
         int in = 0;
         for (int t = 0; t < nnear && !in; t++) {
             int j = t == 0 ? last : t == last ? 0 : t;
-            const double *v = c->fv + 12 * near[j], *nf = c->fn + 3 * near[j];
-            double s = (p[0] - v[0]) * nf[0] + (p[1] - v[1]) * nf[1] + (p[2] - v[2]) * nf[2];
-            double q[3] = {p[0] - s * nf[0], p[1] - s * nf[1], p[2] - s * nf[2]};
-            if (!sab_outside_sphere(c, near[j], q, 0) && (in = sab_in_face(c, near[j], q))) last = j;
+            /* the edge half-planes are normal to the face: testing p is testing its
+             * projection on the face's plane */
+            if ((in = sab_in_face(c, near[j], p))) last = j;
         }
         if (!in) return 0;
     }
