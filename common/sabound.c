@@ -368,21 +368,27 @@ double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n
     double cp[3];
     if (c->dim == 2) {
         sab_closest_on_segment(v, v + 3, x, cp);
-    } else if (sab_foot_margin(c, f, x) >= 0) {
-        double s = (x[0] - v[0]) * n[0] + (x[1] - v[1]) * n[1] + (x[2] - v[2]) * n[2];
-        for (int i = 0; i < 3; i++) cp[i] = x[i] - s * n[i];
     } else {
+        /* the foot, if it is inside every edge; else the nearest point lies on an edge whose
+         * line the foot is outside of (the polygon is convex), so only those are searched */
+        const double *fe = c->fe + 16 * f;
+        int nv = c->fnv[f], outside = 0;
         double best = INFINITY;
-        int nv = c->fnv[f];
         for (int j = 0; j < nv; j++) {
+            if (sab_dot(fe + 4 * j, x) - fe[4 * j + 3] >= 0) continue;
             double q[3];
             sab_closest_on_segment(v + 3 * j, v + 3 * ((j + 1) % nv), x, q);
             double d2 = (x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) +
                         (x[2] - q[2]) * (x[2] - q[2]);
+            outside = 1;
             if (d2 < best) {
                 best = d2;
                 memcpy(cp, q, sizeof cp);
             }
+        }
+        if (!outside) {
+            double s = (x[0] - v[0]) * n[0] + (x[1] - v[1]) * n[1] + (x[2] - v[2]) * n[2];
+            for (int i = 0; i < 3; i++) cp[i] = x[i] - s * n[i];
         }
     }
     double r[3] = {x[0] - cp[0], x[1] - cp[1], x[2] - cp[2]};
@@ -578,9 +584,10 @@ static inline int sab_first_hit(const sab_ctx *c, const int32_t *near, const sab
     int jmin = -1;
     for (int j = 0; j < nnear; j++) {
         const double *n = c->fn + 3 * near[j];
-        double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2];
-        double tc = nf[j].sd / den;
-        if (!(tc > 0 && tc < tmin)) continue;
+        double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2], sd = nf[j].sd;
+        /* 0 < sd / den < tmin without the division, which only a hit needs */
+        if (!(sd * den > 0 && fabs(sd) < tmin * fabs(den))) continue;
+        double tc = sd / den;
         int in = nf[j].nact >= 0;
         for (int k = 0; k < nf[j].nact && in; k++) {
             const double *m = nf[j].m[k];
