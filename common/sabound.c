@@ -471,37 +471,47 @@ static void sab_terms_from_plane(const sab_ctx *c, double d, const double *n, co
     }
 }
 
-/* the five radial primitives at t, from the interleaved table */
-static inline void sab_lookup5(const sab_ctx *c, double t, double out[5]) {
-    double u = t / c->dtab;
-    if (u >= c->ntab) {
-        for (int j = 0; j < 5; j++) out[j] = 0;
-        return;
-    }
-    if (u < 0) u = 0;
-    int i = (int)u;
-    double f = u - i;
-    const double *a = c->g5 + 5 * i, *b = a + 5;
-    for (int j = 0; j < 5; j++) out[j] = a[j] + f * (b[j] - a[j]);
-}
-
 /* The sweep sums, over the rays, the kernel integrals of each ray's outside interval [t_hit, R)
  * (the part of the support beyond the first face the ray meets). Terms that involve the face
  * (its normal, velocity and slip) are linear in two per-ray sums, w gd e and w gl, so those are
  * summed per face and the face's factors applied once per face (sab_sweep_face) rather than
  * once per ray: the same sums, a third of the arithmetic per ray. */
-static void sab_sweep_ray(const double *e, double w, const double g[5], double *gface,
-                          double *lface, sab_terms *t) {
-    double gw = g[0], gd = g[1], gm = g[2], gl = g[3], gp = g[4];
-    t->gamma += w * gw;
-    for (int i = 0; i < 3; i++) {
-        double gk = w * gd * e[i];
-        t->gv[i] += gk;
-        gface[i] += gk;
-        t->pm[i] += w * gp * e[i];
-    }
-    *lface += w * gl;
-    sab_sym_add(t->mg, w * gm, e);
+typedef struct {
+    double gamma, gv0, gv1, gv2, pm0, pm1, pm2, mxx, myy, mzz, mxy, mxz, myz;
+} sab_ray_sums;
+
+/* one ray's interval: the radial primitives at t (interpolated in the interleaved table) times
+ * the ray's weight, into the sums (kept in registers by the caller: no arrays) */
+static inline void sab_sweep_ray(const sab_ctx *c, const double *e, double w, double t,
+                                 double *gface, sab_ray_sums *S) {
+    double u = t / c->dtab;
+    if (u >= c->ntab) return; /* at R by rounding: nothing beyond */
+    if (u < 0) u = 0;
+    int i = (int)u;
+    double f = u - i;
+    const double *a = c->g5 + 5 * i;
+    double gw = a[0] + f * (a[5] - a[0]), gd = a[1] + f * (a[6] - a[1]);
+    double gm = a[2] + f * (a[7] - a[2]), gl = a[3] + f * (a[8] - a[3]);
+    double gp = a[4] + f * (a[9] - a[4]);
+    double wd = w * gd, wp = w * gp, wm = w * gm;
+    double k0 = wd * e[0], k1 = wd * e[1], k2 = wd * e[2];
+    S->gamma += w * gw;
+    S->gv0 += k0;
+    S->gv1 += k1;
+    S->gv2 += k2;
+    gface[0] += k0;
+    gface[1] += k1;
+    gface[2] += k2;
+    gface[3] += w * gl;
+    S->pm0 += wp * e[0];
+    S->pm1 += wp * e[1];
+    S->pm2 += wp * e[2];
+    S->mxx += wm * e[0] * e[0];
+    S->myy += wm * e[1] * e[1];
+    S->mzz += wm * e[2] * e[2];
+    S->mxy += wm * e[0] * e[1];
+    S->mxz += wm * e[0] * e[2];
+    S->myz += wm * e[1] * e[2];
 }
 
 /* face f's share: gk = sum of w gd e and lam = sum of w gl over the rays that leave through it;
@@ -607,14 +617,27 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
     sab_near_face stackbuf[SAB_STACK_NEAR], *nf = stackbuf;
     if (nnear > SAB_STACK_NEAR && !(nf = malloc((size_t)nnear * sizeof *nf))) return;
     for (int j = 0; j < nnear; j++) sab_near_face_init(c, (size_t)near[j], x0, nf + j);
+    sab_ray_sums S = {0};
     for (int r = 0; r < c->nray; r++) {
         const double *e = c->dir + 3 * r;
-        double thit, g[5];
+        double thit;
         int j = sab_first_hit(c, near, nf, nnear, e, &thit);
-        if (j < 0) continue;
-        sab_lookup5(c, thit, g); /* the interval's integrals: G(t_hit) - G(R), G(R) = 0 */
-        sab_sweep_ray(e, c->wt[r], g, nf[j].gsum, nf[j].gsum + 3, t);
+        /* the interval's integrals: G(t_hit) - G(R), G(R) = 0 (t_hit < R: inside the table) */
+        if (j >= 0) sab_sweep_ray(c, e, c->wt[r], thit, nf[j].gsum, &S);
     }
+    t->gamma += S.gamma;
+    t->gv[0] += S.gv0;
+    t->gv[1] += S.gv1;
+    t->gv[2] += S.gv2;
+    t->pm[0] += S.pm0;
+    t->pm[1] += S.pm1;
+    t->pm[2] += S.pm2;
+    t->mg[0] += S.mxx;
+    t->mg[1] += S.myy;
+    t->mg[2] += S.mzz;
+    t->mg[3] += S.mxy;
+    t->mg[4] += S.mxz;
+    t->mg[5] += S.myz;
     for (int j = 0; j < nnear; j++) /* a face no ray reaches adds zeros */
         sab_sweep_face(c, (size_t)near[j], nf[j].sd, nf[j].gsum, nf[j].gsum[3], t);
     if (nf != stackbuf) free(nf);
