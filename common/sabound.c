@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "log.h"
+#include "simd.h"
 
 #define SAB_STACK_FACES 256
 
@@ -211,6 +212,10 @@ int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
         c->g5[5 * i + 4] = c->gp[i];
     }
     sab_build_planes(c);
+    for (int a = 0; a < 3; a++) { /* by component: the vector hit test's loads */
+        if (!(c->rdir[a] = malloc((size_t)c->nray * sizeof(double)))) return -1;
+        for (int r = 0; r < c->nray; r++) c->rdir[a][r] = c->dir[3 * r + a];
+    }
     for (int k = 0; k < 16; k++) {
         c->ring[2 * k] = cos(2 * M_PI * k / 16);
         c->ring[2 * k + 1] = sin(2 * M_PI * k / 16);
@@ -221,6 +226,7 @@ int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
 void sab_free(sab_ctx *c) {
     free(c->dir);
     free(c->wt);
+    for (int a = 0; a < 3; a++) free(c->rdir[a]);
     free(c->gw);
     free(c->gd);
     free(c->gm);
@@ -482,7 +488,7 @@ typedef struct {
 
 /* one ray's interval: the radial primitives at t (interpolated in the interleaved table) times
  * the ray's weight, into the sums (kept in registers by the caller: no arrays) */
-static inline void sab_sweep_ray(const sab_ctx *c, const double *e, double w, double t,
+static inline __attribute__((always_inline)) void sab_sweep_ray(const sab_ctx *c, const double *e, double w, double t,
                                  double *gface, sab_ray_sums *S) {
     double u = t / c->dtab;
     if (u >= c->ntab) return; /* at R by rounding: nothing beyond */
@@ -587,28 +593,64 @@ static void sab_near_face_init(const sab_ctx *c, size_t f, const double *x0, sab
     }
 }
 
-/* the first near face that the ray e meets before R (index into nf), or -1; *thit its distance */
-static inline int sab_first_hit(const sab_ctx *c, const int32_t *near, const sab_near_face *nf,
-                                int nnear, const double *e, double *thit) {
-    double tmin = c->k.R;
-    int jmin = -1;
-    for (int j = 0; j < nnear; j++) {
-        const double *n = c->fn + 3 * near[j];
-        double den = n[0] * e[0] + n[1] * e[1] + n[2] * e[2], sd = nf[j].sd;
-        /* 0 < sd / den < tmin without the division, which only a hit needs */
-        if (!(sd * den > 0 && fabs(sd) < tmin * fabs(den))) continue;
-        double tc = sd / den;
-        int in = nf[j].nact >= 0;
-        for (int k = 0; k < nf[j].nact && in; k++) {
-            const double *m = nf[j].m[k];
-            in = nf[j].o[k] + tc * (m[0] * e[0] + m[1] * e[1] + m[2] * e[2]) >= 0;
-        }
-        if (!in) continue;
-        tmin = tc;
-        jmin = j;
+#define SAB_RAY_BLOCK 64
+
+/* The first hits of the rays r0 .. r0 + nb - 1, face by face (vector loops over the rays):
+ * tmin[] the distance (R: none), jm[] the near face (-1: none). A ray hits face j where
+ * 0 < t = sd / (n . e) < tmin (tested without the division) and the hit point is inside the
+ * face's active edges (o + t (m . e) >= 0); edge slots beyond nact are padded to always pass. */
+static inline __attribute__((always_inline)) void
+sab_block_hits(const sab_ctx *c, const int32_t *near, const sab_near_face *nf, int nnear, int r0,
+               int nb, double *restrict tmin, int32_t *restrict jm) {
+    const double *ex = c->rdir[0] + r0, *ey = c->rdir[1] + r0, *ez = c->rdir[2] + r0;
+    for (int r = 0; r < nb; r++) {
+        tmin[r] = c->k.R;
+        jm[r] = -1;
     }
-    *thit = tmin;
-    return jmin;
+    for (int j = 0; j < nnear; j++) {
+        if (nf[j].nact < 0) continue;
+        const double *n = c->fn + 3 * near[j];
+        const double nx = n[0], ny = n[1], nz = n[2], sd = nf[j].sd, asd = fabs(sd);
+        double m[4][3] = {{0}}, o[4] = {1, 1, 1, 1};
+        for (int k = 0; k < nf[j].nact; k++) {
+            memcpy(m[k], nf[j].m[k], sizeof m[k]);
+            o[k] = nf[j].o[k];
+        }
+        const double a0 = m[0][0], a1 = m[0][1], a2 = m[0][2], b0 = m[1][0], b1 = m[1][1],
+                     b2 = m[1][2], c0 = m[2][0], c1 = m[2][1], c2 = m[2][2], d0 = m[3][0],
+                     d1 = m[3][1], d2 = m[3][2], oa = o[0], ob = o[1], oc = o[2], od = o[3];
+#pragma omp simd
+        for (int r = 0; r < nb; r++) {
+            double x = ex[r], y = ey[r], z = ez[r];
+            double den = nx * x + ny * y + nz * z;
+            double tc = sd / den;
+            int in = (sd * den > 0) & (asd < tmin[r] * fabs(den)) &
+                     (oa + tc * (a0 * x + a1 * y + a2 * z) >= 0) &
+                     (ob + tc * (b0 * x + b1 * y + b2 * z) >= 0) &
+                     (oc + tc * (c0 * x + c1 * y + c2 * z) >= 0) &
+                     (od + tc * (d0 * x + d1 * y + d2 * z) >= 0);
+            tmin[r] = in ? tc : tmin[r];
+            jm[r] = in ? j : jm[r];
+        }
+    }
+}
+
+/* The rays in blocks: the first hits by vector loops over the rays (sab_block_hits), then each
+ * hit ray's integrals ray by ray (table lookups: as gathers in a vector loop they measured
+ * slower). The order of the sums is the rays' order, as in a plain ray-by-ray sweep. */
+SPATE_HOT static void sab_sweep_rays(const sab_ctx *c, const int32_t *near, sab_near_face *nf,
+                                     int nnear, sab_ray_sums *out) {
+    double tmin[SAB_RAY_BLOCK];
+    int32_t jm[SAB_RAY_BLOCK];
+    sab_ray_sums S = {0}; /* a local, so that the sums stay in registers */
+    for (int r0 = 0; r0 < c->nray; r0 += SAB_RAY_BLOCK) {
+        int nb = c->nray - r0 < SAB_RAY_BLOCK ? c->nray - r0 : SAB_RAY_BLOCK;
+        sab_block_hits(c, near, nf, nnear, r0, nb, tmin, jm);
+        for (int r = 0; r < nb; r++)
+            if (jm[r] >= 0)
+                sab_sweep_ray(c, c->dir + 3 * (r0 + r), c->wt[r0 + r], tmin[r], nf[jm[r]].gsum, &S);
+    }
+    *out = S;
 }
 
 /* Ray sweep over the near faces: each ray's first hit ends the fluid along it. */
@@ -617,14 +659,8 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
     sab_near_face stackbuf[SAB_STACK_NEAR], *nf = stackbuf;
     if (nnear > SAB_STACK_NEAR && !(nf = malloc((size_t)nnear * sizeof *nf))) return;
     for (int j = 0; j < nnear; j++) sab_near_face_init(c, (size_t)near[j], x0, nf + j);
-    sab_ray_sums S = {0};
-    for (int r = 0; r < c->nray; r++) {
-        const double *e = c->dir + 3 * r;
-        double thit;
-        int j = sab_first_hit(c, near, nf, nnear, e, &thit);
-        /* the interval's integrals: G(t_hit) - G(R), G(R) = 0 (t_hit < R: inside the table) */
-        if (j >= 0) sab_sweep_ray(c, e, c->wt[r], thit, nf[j].gsum, &S);
-    }
+    sab_ray_sums S;
+    sab_sweep_rays(c, near, nf, nnear, &S);
     t->gamma += S.gamma;
     t->gv[0] += S.gv0;
     t->gv[1] += S.gv1;

@@ -50,6 +50,7 @@ typedef struct {
     int nray;               /* rays of the sweep */
     double *dir;            /* nray x 3 unit directions */
     double *wt;             /* nray solid-angle weights (sum 2 pi in 2D, 4 pi in 3D) */
+    double *rdir[3];        /* the directions by component (the vector sweep's loads) */
     int ntab;               /* samples of the radial primitives on [0, R] */
     double dtab;
     double *gw, *gd, *gm, *gl, *gp; /* int_t^R of W, W', W' s, W'/s, W s  (times s^(d-1)) */
