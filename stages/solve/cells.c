@@ -106,12 +106,15 @@ void grid_free(sol_grid *g) {
     memset(g, 0, sizeof *g);
 }
 
-/* Gathers every per-particle state array into the sorted order, one array at a time through
- * one spare buffer per element type (the gathered array swaps with the spare, which then holds
- * the old order of that array and is reused for the next): 13 bytes per particle of scratch
- * rather than a second copy of the whole state. The sequence of swaps is known in advance, so
- * all the gathers run in one parallel region, one barrier apart, with the same static partition
- * as the other particle loops (each thread's particles land in its own core's cache). */
+/* Gathers every per-particle state array into the sorted order, one array at a time into one
+ * of SOL_SPARES spare buffers; the gathered array swaps with the spare, which then holds the
+ * old order of that array and becomes the spare of a later field. The gathers of SOL_SPARES
+ * fields in a row are independent, so they run without a barrier between them; a barrier
+ * comes only before a spare is reused (after every SOL_SPARES fields: each thread must have
+ * read the old array first). 8 bytes per particle per spare (and 5 for id and kind) of
+ * scratch rather than a second copy of the whole state. All of it runs in one parallel region
+ * with the same static partition as the other particle loops (each thread's particles land
+ * in its own core's cache). */
 static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
     part_set *ps = &s->ps;
     double **fld[24];
@@ -134,18 +137,18 @@ static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
     }
     /* the spares are as long as the arrays they swap with (ps->cap: the sort keeps it) */
     size_t cap = ps->cap > n ? ps->cap : n;
-    if ((!s->alt_f64 && !(s->alt_f64 = malloc((cap + 1) * sizeof(double)))) ||
-        (!s->alt_id && !(s->alt_id = malloc((cap + 1) * sizeof(int32_t)))) ||
+    for (int k = 0; k < SOL_SPARES; k++)
+        if (!s->alt_f64[k] && !(s->alt_f64[k] = malloc((cap + 1) * sizeof(double)))) return -1;
+    if ((!s->alt_id && !(s->alt_id = malloc((cap + 1) * sizeof(int32_t)))) ||
         (!s->alt_kind && !(s->alt_kind = malloc(cap + 1))))
         return -1;
-    /* field f is gathered from src[f] into dst[f]; the array it leaves is the next one's dst */
+    /* field f is gathered from src[f] into dst[f]; the array it leaves is the spare of field
+     * f + SOL_SPARES */
     const double *src[24];
     double *dst[24];
-    double *spare = s->alt_f64;
     for (int f = 0; f < nf; f++) {
         src[f] = *fld[f];
-        dst[f] = spare;
-        spare = *fld[f];
+        dst[f] = f < SOL_SPARES ? s->alt_f64[f] : *fld[f - SOL_SPARES];
     }
     const int32_t *id = ps->id;
     const uint8_t *kind = ps->kind;
@@ -153,20 +156,24 @@ static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
     uint8_t *dkind = s->alt_kind;
 #pragma omp parallel
     {
+        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
+        size_t i0 = n * t / T, i1 = n * (t + 1) / T;
         for (int f = 0; f < nf; f++) {
+            if (f > 0 && f % SOL_SPARES == 0) {
+#pragma omp barrier
+            }
             const double *S = src[f];
             double *D = dst[f];
-#pragma omp for schedule(static)
-            for (size_t i = 0; i < n; i++) D[i] = S[perm[i]];
+            for (size_t i = i0; i < i1; i++) D[i] = S[perm[i]];
         }
-#pragma omp for schedule(static) nowait
-        for (size_t i = 0; i < n; i++) {
+        for (size_t i = i0; i < i1; i++) {
             did[i] = id[perm[i]];
             dkind[i] = kind[perm[i]];
         }
     }
+    /* the last SOL_SPARES old arrays are the spares for the next sort */
     for (int f = 0; f < nf; f++) *fld[f] = dst[f];
-    s->alt_f64 = spare;
+    for (int k = 0; k < SOL_SPARES && k < nf; k++) s->alt_f64[k] = (double *)src[nf - 1 - k];
     s->alt_id = ps->id;
     ps->id = did;
     s->alt_kind = ps->kind;

@@ -26,84 +26,117 @@ double sol_dt(const solver *s) {
     return dt;
 }
 
-/* rho += dt drho/dt first when add_drho (the leapfrog's density update, fused with this loop);
- * p from the EOS, then the partial smoothing of pressure and velocity (Di Monaco et al. 2011):
- * p += theta_p (c dt/h) dp with dp = S/Gamma inside the fluid and S + (0 - p)(1 - Gamma) near
- * the free surface (Gamma < 0.95), rho back from the EOS; v += theta_u (c dt/h) S_u. */
-static void integ_pressure_and_smoothing(solver *s, double dt, int have_sums, int add_drho) {
-    size_t n = s->ps.n;
-    double fp = fmin(1.0, s->cs.theta_p * s->c0 * dt / s->h);
-    double fu = fmin(1.0, s->cs.theta_u * s->c0 * dt / s->h);
-    int dop = have_sums && fp > 0, dou = have_sums && fu > 0;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        if (add_drho) s->ps.rho[i] += dt * s->drho[i];
-        double p = sol_eos_p(s, s->ps.rho[i]);
-        if (dop) {
-            double gm = s->gam[i];
-            double dp = gm >= 0.95 ? s->sp[i] / gm : s->sp[i] - p * (1 - gm);
-            p += fp * dp;
-            s->ps.rho[i] = sol_eos_rho(s, p);
-        }
-        s->ps.p[i] = p;
-        if (dou)
-            for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += fu * s->su[a][i];
-    }
+/* The pressure and smoothing factors of a step (integ_pressure_one). */
+typedef struct {
+    double dt, fp, fu;
+    int dop, dou, add_drho;
+} integ_update;
+
+static integ_update integ_update_of(const solver *s, double dt, int have_sums, int add_drho) {
+    integ_update u = {dt, fmin(1.0, s->cs.theta_p * s->c0 * dt / s->h),
+                      fmin(1.0, s->cs.theta_u * s->c0 * dt / s->h), 0, 0, add_drho};
+    u.dop = have_sums && u.fp > 0;
+    u.dou = have_sums && u.fu > 0;
+    return u;
 }
 
-/* x += v dt; a move that crossed a face is mirrored back across it (and the normal velocity
- * relative to the wall reversed): SA walls have no particles to stop a fast particle. When the
- * boundary terms were computed this step at xfrom (terms_at_start), a move shorter than their
- * dmin, the distance to the nearest face, cannot cross one, and its faces are not tested. */
+/* Particle i: rho += dt drho/dt first when add_drho (the leapfrog's density update); p from the
+ * EOS, then the partial smoothing of pressure and velocity (Di Monaco et al. 2011):
+ * p += theta_p (c dt/h) dp with dp = S/Gamma inside the fluid and S + (0 - p)(1 - Gamma) near
+ * the free surface (Gamma < 0.95), rho back from the EOS; v += theta_u (c dt/h) S_u. */
+static inline void integ_pressure_one(solver *s, const integ_update *u, size_t i) {
+    if (u->add_drho) s->ps.rho[i] += u->dt * s->drho[i];
+    double p = sol_eos_p(s, s->ps.rho[i]);
+    if (u->dop) {
+        double gm = s->gam[i];
+        double dp = gm >= 0.95 ? s->sp[i] / gm : s->sp[i] - p * (1 - gm);
+        p += u->fp * dp;
+        s->ps.rho[i] = sol_eos_rho(s, p);
+    }
+    s->ps.p[i] = p;
+    if (u->dou)
+        for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += u->fu * s->su[a][i];
+}
+
+/* Particle i: x = xfrom + vel dt; a move that crossed a face is mirrored back across it (and
+ * the normal velocity relative to the wall reversed): SA walls have no particles to stop a fast
+ * particle. When the boundary terms were computed this step at xfrom (terms_at_start), a move
+ * shorter than their dmin, the distance to the nearest face, cannot cross one, and its faces
+ * are not tested. Returns the number of reflections. */
+static inline long integ_drift_one(solver *s, const double *const *xfrom,
+                                   const double *const *vel, double dt, int terms_at_start,
+                                   size_t i) {
+    const sol_grid *g = &s->grid;
+    long refl = 0;
+    double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
+    for (int d = 0; d < s->dim; d++) {
+        a[d] = xfrom[d][i];
+        b[d] = a[d] + vel[d][i] * dt;
+    }
+    const sab_terms *t = s->bt_of[i];
+    int test = t != NULL;
+    if (test && terms_at_start) {
+        double l2 = 0;
+        for (int d = 0; d < s->dim; d++) l2 += (b[d] - a[d]) * (b[d] - a[d]);
+        test = !(l2 < t->dmin * t->dmin);
+    }
+    if (test) {
+        /* the faces of the cell the move starts from (positions before the move) */
+        size_t c = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
+        for (size_t q = g->fstart[c]; q < g->fstart[c + 1]; q++) {
+            int32_t f = g->fidx[q];
+            double frac;
+            if (!sab_segment_crosses(&s->sab, f, a, b, &frac)) continue;
+            const double *nf = s->sab.fn + 3 * f, *v0 = s->sab.fv + 12 * f;
+            const double *uw = s->sab.fvel + 3 * f;
+            double sd = 0, vn = 0;
+            for (int d = 0; d < s->dim; d++) {
+                sd += (b[d] - v0[d]) * nf[d];
+                vn += (s->ps.v[d][i] - uw[d]) * nf[d];
+            }
+            for (int d = 0; d < s->dim; d++) {
+                b[d] -= 2 * sd * nf[d];
+                s->ps.v[d][i] -= 2 * vn * nf[d];
+            }
+            refl++;
+        }
+    }
+    for (int d = 0; d < s->dim; d++) {
+        if (g->periodic[d]) {
+            double L = g->hi[d] - g->lo[d];
+            if (b[d] < g->lo[d]) b[d] += L;
+            else if (b[d] >= g->hi[d]) b[d] -= L;
+        }
+        s->ps.x[d][i] = b[d];
+    }
+    return refl;
+}
+
+/* The end of every integrator's step, one loop (one pass over memory, one parallel region):
+ * per particle the pressure update and smoothing (integ_pressure_one), then the drift from
+ * xfrom with the velocity vel (integ_drift_one). Each touches only its own particle, so the
+ * order is that of two separate loops. */
+static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
+                                   const double *const *xfrom, const double *const *vel,
+                                   int terms_at_start) {
+    size_t n = s->ps.n;
+    const integ_update u = integ_update_of(s, dt, have_sums, add_drho);
+    long refl = 0;
+#pragma omp parallel for schedule(static) reduction(+ : refl)
+    for (size_t i = 0; i < n; i++) {
+        integ_pressure_one(s, &u, i);
+        refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
+    }
+    s->reflections += refl;
+}
+
+/* the drift alone (Heun's predictor) */
 static void integ_drift(solver *s, const double *const *xfrom, const double *const *vel,
                         double dt, int terms_at_start) {
     size_t n = s->ps.n;
     long refl = 0;
-    const sol_grid *g = &s->grid;
 #pragma omp parallel for schedule(static) reduction(+ : refl)
-    for (size_t i = 0; i < n; i++) {
-        double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
-        for (int d = 0; d < s->dim; d++) {
-            a[d] = xfrom[d][i];
-            b[d] = a[d] + vel[d][i] * dt;
-        }
-        const sab_terms *t = s->bt_of[i];
-        int test = t != NULL;
-        if (test && terms_at_start) {
-            double l2 = 0;
-            for (int d = 0; d < s->dim; d++) l2 += (b[d] - a[d]) * (b[d] - a[d]);
-            test = !(l2 < t->dmin * t->dmin);
-        }
-        if (test) {
-            /* the faces of the cell the move starts from (positions before the move) */
-            size_t c = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
-            for (size_t q = g->fstart[c]; q < g->fstart[c + 1]; q++) {
-                int32_t f = g->fidx[q];
-                double frac;
-                if (!sab_segment_crosses(&s->sab, f, a, b, &frac)) continue;
-                const double *nf = s->sab.fn + 3 * f, *v0 = s->sab.fv + 12 * f;
-                const double *uw = s->sab.fvel + 3 * f;
-                double sd = 0, vn = 0;
-                for (int d = 0; d < s->dim; d++) {
-                    sd += (b[d] - v0[d]) * nf[d];
-                    vn += (s->ps.v[d][i] - uw[d]) * nf[d];
-                }
-                for (int d = 0; d < s->dim; d++) {
-                    b[d] -= 2 * sd * nf[d];
-                    s->ps.v[d][i] -= 2 * vn * nf[d];
-                }
-                refl++;
-            }
-        }
-        for (int d = 0; d < s->dim; d++) {
-            if (g->periodic[d]) {
-                double L = g->hi[d] - g->lo[d];
-                if (b[d] < g->lo[d]) b[d] += L;
-                else if (b[d] >= g->hi[d]) b[d] -= L;
-            }
-            s->ps.x[d][i] = b[d];
-        }
-    }
+    for (size_t i = 0; i < n; i++) refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
     s->reflections += refl;
 }
 
@@ -134,9 +167,8 @@ static int integ_leapfrog(solver *s) {
     /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
     if (interact_same_state(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0)) < 0) return -1;
-    integ_pressure_and_smoothing(s, dt, sm, 1);
-    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt,
-                s->refresh <= 0);
+    integ_update_and_drift(s, dt, sm, 1, (const double *const *)s->ps.x,
+                           (const double *const *)s->ps.v, s->refresh <= 0);
     s->dt = dt;
     return 0;
 }
@@ -153,9 +185,8 @@ static int integ_euler(solver *s) {
         for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += dt * s->a[a][i];
         s->ps.rho[i] += dt * s->drho[i];
     }
-    integ_pressure_and_smoothing(s, dt, sm, 0);
-    integ_drift(s, (const double *const *)s->ps.x, (const double *const *)s->ps.v, dt,
-                s->refresh <= 0);
+    integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->ps.x,
+                           (const double *const *)s->ps.v, s->refresh <= 0);
     s->dt = dt;
     return 0;
 }
@@ -197,9 +228,9 @@ static int integ_heun(solver *s) {
         }
         s->ps.rho[i] = s->rho0v[i] + 0.5 * dt * (s->drho0[i] + s->drho[i]);
     }
-    integ_pressure_and_smoothing(s, dt, sm, 0);
     /* the terms are the predicted state's, not those at x0 */
-    integ_drift(s, (const double *const *)s->x0, (const double *const *)s->a, dt, 0);
+    integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->x0,
+                           (const double *const *)s->a, 0);
     s->stage_live = 0;
     s->dt = dt;
     return 0;

@@ -140,7 +140,7 @@ void sol_free(solver *s) {
     free(s->bcv);
     free(s->rho0v);
     free(s->drho0);
-    free(s->alt_f64);
+    for (int k = 0; k < SOL_SPARES; k++) free(s->alt_f64[k]);
     free(s->alt_id);
     free(s->alt_kind);
     free(s->snap_times);

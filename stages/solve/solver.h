@@ -47,6 +47,9 @@ typedef struct {
     int32_t *fidx;
 } sol_grid;
 
+/* spare arrays of the sort's gathers: one barrier per SOL_SPARES gathered fields */
+enum { SOL_SPARES = 4 };
+
 /* pass flags of the pair loop (interact.c): the terms a pass computes */
 enum { SOL_MOMENTUM = 1, SOL_CONTINUITY = 2, SOL_SMOOTHING = 4 };
 
@@ -100,7 +103,7 @@ typedef struct {
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
     /* spare buffers the sort gathers through (cells.c): one per element type */
-    double *alt_f64;
+    double *alt_f64[SOL_SPARES]; /* the sort's spare state arrays (cells.c, grid_permute_all) */
     int32_t *alt_id;
     uint8_t *alt_kind;
     /* time */
