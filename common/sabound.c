@@ -488,8 +488,9 @@ typedef struct {
 
 /* one ray's interval: the radial primitives at t (interpolated in the interleaved table) times
  * the ray's weight, into the sums (kept in registers by the caller: no arrays) */
-static inline __attribute__((always_inline)) void sab_sweep_ray(const sab_ctx *c, const double *e, double w, double t,
-                                 double *gface, sab_ray_sums *S) {
+static inline __attribute__((always_inline)) void
+sab_sweep_ray(const sab_ctx *c, const double *e, double w, double t, double *gface,
+              sab_ray_sums *S) {
     double u = t / c->dtab;
     if (u >= c->ntab) return; /* at R by rounding: nothing beyond */
     if (u < 0) u = 0;

@@ -79,7 +79,8 @@ int grid_setup(solver *s) {
         g->ncell *= (size_t)g->n[a];
     }
     if (s->ps.cap >= UINT32_MAX) {
-        log_error("%s: %zu particles: the cell grid counts them in 32 bits", s->case_path, s->ps.cap);
+        log_error("%s: %zu particles: the cell grid counts them in 32 bits", s->case_path,
+                  s->ps.cap);
         return -1;
     }
     g->start = calloc(g->ncell + 1, sizeof(uint32_t));

@@ -205,7 +205,8 @@ enum { SOL_BAD_NAN = 1, SOL_BAD_BOX = 2, SOL_BAD_RHO_NAN = 4, SOL_BAD_RHO = 8 };
 static const char *const sol_bad_why[] = {"position or velocity is NaN", "left the domain box",
                                           "density is NaN", "density outside the allowed band"};
 
-static inline __attribute__((always_inline)) uint64_t sol_axis_flags(double x, double v, double lo, double hi) {
+static inline __attribute__((always_inline)) uint64_t sol_axis_flags(double x, double v,
+                                                                      double lo, double hi) {
     return (uint64_t)!((fabs(x) <= DBL_MAX) & (fabs(v) <= DBL_MAX)) * SOL_BAD_NAN |
            (uint64_t)((x < lo) | (x > hi)) * SOL_BAD_BOX;
 }
@@ -216,8 +217,9 @@ typedef struct {
     double lo[3], hi[3], rho_lo, rho_hi;
 } sol_limits;
 
-static inline __attribute__((always_inline)) uint64_t sol_particle_flags(const sol_limits *L, double x, double y, double z,
-                                          double vx, double vy, double vz, double rho) {
+static inline __attribute__((always_inline)) uint64_t
+sol_particle_flags(const sol_limits *L, double x, double y, double z, double vx, double vy,
+                   double vz, double rho) {
     return sol_axis_flags(x, vx, L->lo[0], L->hi[0]) | sol_axis_flags(y, vy, L->lo[1], L->hi[1]) |
            sol_axis_flags(z, vz, L->lo[2], L->hi[2]) | (uint64_t)(rho != rho) * SOL_BAD_RHO_NAN |
            (uint64_t)((rho < L->rho_lo) | (rho > L->rho_hi)) * SOL_BAD_RHO;
@@ -225,7 +227,8 @@ static inline __attribute__((always_inline)) uint64_t sol_particle_flags(const s
 
 /* the union of the flags of the particles i0 .. i1 - 1 (a vector loop) */
 SPATE_HOT static uint64_t sol_flags_any(const sol_limits *limits, const double *const x[3],
-                              const double *const v[3], const double *rho, size_t i0, size_t i1) {
+                                        const double *const v[3], const double *rho, size_t i0,
+                                        size_t i1) {
     const sol_limits L = *limits;
     const double *x0 = x[0], *x1 = x[1], *x2 = x[2], *v0 = v[0], *v1 = v[1], *v2 = v[2];
     uint64_t any = 0;
@@ -236,7 +239,8 @@ SPATE_HOT static uint64_t sol_flags_any(const sol_limits *limits, const double *
 }
 
 /* the check's view of the particles: 3 axes (2D: the first axis again, never out of bounds) */
-static void sol_check_view(const solver *s, const double *x[3], const double *v[3], sol_limits *L) {
+static void sol_check_view(const solver *s, const double *x[3], const double *v[3],
+                           sol_limits *L) {
     const sol_grid *g = &s->grid;
     for (int a = 0; a < 3; a++) {
         int on = a < s->dim;
