@@ -691,6 +691,16 @@ static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t 
         const double *v = c->fv + 12 * cand[j], *nf = c->fn + 3 * cand[j];
         double sd = (x0[0] - v[0]) * nf[0] + (x0[1] - v[1]) * nf[1] + (x0[2] - v[2]) * nf[2];
         if (fabs(sd) >= c->k.R) continue; /* its plane is beyond R */
+        if (c->dim == 3) { /* the foot outside an edge by o: the face is at least
+                            * sqrt(sd^2 + o^2) away */
+            const double *fe = c->fe + 16 * cand[j];
+            double o = 0;
+            for (int k = 0; k < 4; k++) {
+                double ok = sab_dot(fe + 4 * k, x0) - fe[4 * k + 3];
+                o = ok < o ? ok : o;
+            }
+            if (sd * sd + o * o >= c->k.R * c->k.R) continue;
+        }
         double n[3], d = sab_face_distance(c, cand[j], x0, n);
         if (d >= c->k.R) continue;
         near[nnear++] = cand[j];
@@ -743,8 +753,9 @@ int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int n
 /* Is the support's chord disc on the plane (x0, n) at distance d covered by the near faces?
  * Sampled at the foot point and SAB_TILE_RING points each on the disc's rim and half-radius
  * circle; each sample, projected on a face's plane, must lie inside some near face. */
-static int sab_disc_covered(const sab_ctx *c, const double *x0, const double *n, double d,
-                            const int32_t *near, int nnear) {
+#define SAB_TILE_SAMPLES (2 * SAB_TILE_RING + 1)
+SPATE_HOT static int sab_disc_covered(const sab_ctx *c, const double *x0, const double *n,
+                                      double d, const int32_t *near, int nnear) {
     double R = c->k.R, rho = sqrt(fmax(R * R - d * d, 0));
     double u[3] = {0, 0, 0}, w[3];
     int ax = fabs(n[0]) < 0.9 ? 0 : 1;
@@ -754,22 +765,37 @@ static int sab_disc_covered(const sab_ctx *c, const double *x0, const double *n,
     double ul = sqrt(sab_dot(u, u));
     for (int i = 0; i < 3; i++) u[i] /= ul;
     sab_cross(n, u, w);
-    int last = 0;
-    for (int k = 0; k <= 2 * SAB_TILE_RING; k++) {
+    double px[SAB_TILE_SAMPLES], py[SAB_TILE_SAMPLES], pz[SAB_TILE_SAMPLES];
+    double cov[SAB_TILE_SAMPLES]; /* > 0: inside some near face */
+    for (int k = 0; k < SAB_TILE_SAMPLES; k++) {
         double rr = k == 0 ? 0 : k <= SAB_TILE_RING ? rho * 0.999 : 0.5 * rho;
         const double *cs = c->ring + 2 * (k % SAB_TILE_RING);
         double p[3];
         for (int i = 0; i < 3; i++) p[i] = x0[i] - d * n[i] + rr * (cs[0] * u[i] + cs[1] * w[i]);
-        /* neighbouring samples mostly fall in the same face: try the last hit first */
-        int in = 0;
-        for (int t = 0; t < nnear && !in; t++) {
-            int j = t == 0 ? last : t == last ? 0 : t;
-            /* the edge half-planes are normal to the face: testing p is testing its
-             * projection on the face's plane */
-            if ((in = sab_in_face(c, near[j], p))) last = j;
-        }
-        if (!in) return 0;
+        px[k] = p[0];
+        py[k] = p[1];
+        pz[k] = p[2];
+        cov[k] = 0;
     }
+    /* every sample against every near face, a vector loop over the samples per face (the
+     * test of sab_in_face: inside all four edge half-planes, which are normal to the face, so
+     * testing a sample is testing its projection on the face's plane) */
+    for (int j = 0; j < nnear; j++) {
+        const double *fe = c->fe + 16 * near[j];
+        const double a0 = fe[0], a1 = fe[1], a2 = fe[2], oa = fe[3], b0 = fe[4], b1 = fe[5],
+                     b2 = fe[6], ob = fe[7], c0 = fe[8], c1 = fe[9], c2 = fe[10], oc = fe[11],
+                     d0 = fe[12], d1 = fe[13], d2 = fe[14], od = fe[15];
+#pragma omp simd
+        for (int k = 0; k < SAB_TILE_SAMPLES; k++) {
+            double x = px[k], y = py[k], z = pz[k];
+            /* as 0/1 factors: GCC 12 vectorises these, not the same with & of int masks */
+            double ia = a0 * x + a1 * y + a2 * z >= oa, ib = b0 * x + b1 * y + b2 * z >= ob;
+            double ic = c0 * x + c1 * y + c2 * z >= oc, id = d0 * x + d1 * y + d2 * z >= od;
+            cov[k] += ia * ib * ic * id;
+        }
+    }
+    for (int k = 0; k < SAB_TILE_SAMPLES; k++)
+        if (!(cov[k] > 0)) return 0;
     return 1;
 }
 
