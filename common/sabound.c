@@ -561,9 +561,8 @@ typedef struct {
 static void sab_near_face_init(const sab_ctx *c, size_t f, const double *x0, sab_near_face *nf) {
     const double *v = c->fv + 12 * f, *n = c->fn + 3 * f;
     double R = c->k.R;
+    memset(nf, 0, sizeof *nf);
     nf->sd = (v[0] - x0[0]) * n[0] + (v[1] - x0[1]) * n[1] + (v[2] - x0[2]) * n[2];
-    nf->nact = 0;
-    for (int k = 0; k < 4; k++) nf->gsum[k] = 0;
     if (c->dim == 2) { /* a segment: its two ends, as edges along it */
         double ab[3] = {v[3] - v[0], v[4] - v[1], 0}, l = hypot(ab[0], ab[1]);
         double u = ((x0[0] - v[0]) * ab[0] + (x0[1] - v[1]) * ab[1]) / l;
@@ -596,10 +595,36 @@ static void sab_near_face_init(const sab_ctx *c, size_t f, const double *x0, sab
 
 #define SAB_RAY_BLOCK 64
 
+/* Face j's hits among the rays of a block: a vector loop, specialised (ne a constant after
+ * inlining) for the number of edges it must test, since most swept faces have one or two. */
+static inline __attribute__((always_inline)) void
+sab_face_hits(const int ne, const double *restrict ex, const double *restrict ey,
+              const double *restrict ez, int nb, const double *n, double sd,
+              const double m[4][3], const double o[4], int32_t j, double *restrict tmin,
+              int32_t *restrict jm) {
+    const double nx = n[0], ny = n[1], nz = n[2], asd = fabs(sd);
+    const double a0 = m[0][0], a1 = m[0][1], a2 = m[0][2], b0 = m[1][0], b1 = m[1][1],
+                 b2 = m[1][2], c0 = m[2][0], c1 = m[2][1], c2 = m[2][2], d0 = m[3][0],
+                 d1 = m[3][1], d2 = m[3][2], oa = o[0], ob = o[1], oc = o[2], od = o[3];
+#pragma omp simd
+    for (int r = 0; r < nb; r++) {
+        double x = ex[r], y = ey[r], z = ez[r];
+        double den = nx * x + ny * y + nz * z;
+        double tc = sd / den;
+        int in = (sd * den > 0) & (asd < tmin[r] * fabs(den));
+        if (ne > 0) in &= oa + tc * (a0 * x + a1 * y + a2 * z) >= 0;
+        if (ne > 1) in &= ob + tc * (b0 * x + b1 * y + b2 * z) >= 0;
+        if (ne > 2) in &= oc + tc * (c0 * x + c1 * y + c2 * z) >= 0;
+        if (ne > 3) in &= od + tc * (d0 * x + d1 * y + d2 * z) >= 0;
+        tmin[r] = in ? tc : tmin[r];
+        jm[r] = in ? j : jm[r];
+    }
+}
+
 /* The first hits of the rays r0 .. r0 + nb - 1, face by face (vector loops over the rays):
  * tmin[] the distance (R: none), jm[] the near face (-1: none). A ray hits face j where
  * 0 < t = sd / (n . e) < tmin (tested without the division) and the hit point is inside the
- * face's active edges (o + t (m . e) >= 0); edge slots beyond nact are padded to always pass. */
+ * face's active edges (o + t (m . e) >= 0). */
 static inline __attribute__((always_inline)) void
 sab_block_hits(const sab_ctx *c, const int32_t *near, const sab_near_face *nf, int nnear, int r0,
                int nb, double *restrict tmin, int32_t *restrict jm) {
@@ -609,29 +634,16 @@ sab_block_hits(const sab_ctx *c, const int32_t *near, const sab_near_face *nf, i
         jm[r] = -1;
     }
     for (int j = 0; j < nnear; j++) {
-        if (nf[j].nact < 0) continue;
-        const double *n = c->fn + 3 * near[j];
-        const double nx = n[0], ny = n[1], nz = n[2], sd = nf[j].sd, asd = fabs(sd);
-        double m[4][3] = {{0}}, o[4] = {1, 1, 1, 1};
-        for (int k = 0; k < nf[j].nact; k++) {
-            memcpy(m[k], nf[j].m[k], sizeof m[k]);
-            o[k] = nf[j].o[k];
-        }
-        const double a0 = m[0][0], a1 = m[0][1], a2 = m[0][2], b0 = m[1][0], b1 = m[1][1],
-                     b2 = m[1][2], c0 = m[2][0], c1 = m[2][1], c2 = m[2][2], d0 = m[3][0],
-                     d1 = m[3][1], d2 = m[3][2], oa = o[0], ob = o[1], oc = o[2], od = o[3];
-#pragma omp simd
-        for (int r = 0; r < nb; r++) {
-            double x = ex[r], y = ey[r], z = ez[r];
-            double den = nx * x + ny * y + nz * z;
-            double tc = sd / den;
-            int in = (sd * den > 0) & (asd < tmin[r] * fabs(den)) &
-                     (oa + tc * (a0 * x + a1 * y + a2 * z) >= 0) &
-                     (ob + tc * (b0 * x + b1 * y + b2 * z) >= 0) &
-                     (oc + tc * (c0 * x + c1 * y + c2 * z) >= 0) &
-                     (od + tc * (d0 * x + d1 * y + d2 * z) >= 0);
-            tmin[r] = in ? tc : tmin[r];
-            jm[r] = in ? j : jm[r];
+        const double *n = c->fn + 3 * near[j], sd = nf[j].sd;
+        const double(*m)[3] = nf[j].m;
+        const double *o = nf[j].o;
+        switch (nf[j].nact) {
+        case -1: break; /* the chord disc is wholly outside the face */
+        case 0: sab_face_hits(0, ex, ey, ez, nb, n, sd, m, o, j, tmin, jm); break;
+        case 1: sab_face_hits(1, ex, ey, ez, nb, n, sd, m, o, j, tmin, jm); break;
+        case 2: sab_face_hits(2, ex, ey, ez, nb, n, sd, m, o, j, tmin, jm); break;
+        case 3: sab_face_hits(3, ex, ey, ez, nb, n, sd, m, o, j, tmin, jm); break;
+        default: sab_face_hits(4, ex, ey, ez, nb, n, sd, m, o, j, tmin, jm); break;
         }
     }
 }
