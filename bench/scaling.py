@@ -7,6 +7,7 @@ report section scaling.md. Everything is measured; the targets quoted are issue 
 import argparse
 import glob
 import os
+import re
 
 import matplotlib
 
@@ -17,15 +18,20 @@ from benchlib import read_summary  # noqa: E402
 
 
 def load(runs):
+    """Every run directory's row; repeats (RUN_rK) of the same run are reduced to the fastest."""
     rows = []
     for d in sorted(glob.glob(os.path.join(runs, "*"))):
         name = os.path.basename(d)
-        for run in ("run", "run_1t"):
-            s = read_summary(os.path.join(d, run))
+        for path in sorted(glob.glob(os.path.join(d, "run*"))):
+            m = re.fullmatch(r"(run(?:_1t)?)(?:_r(\d+))?", os.path.basename(path))
+            if not m or not os.path.isdir(path):
+                continue
+            run = m.group(1)
+            s = read_summary(path)
             if not s:
                 continue
             rss = None
-            p = os.path.join(d, f"{run}.rss")
+            p = os.path.join(d, f"{os.path.basename(path)}.rss")
             if os.path.isfile(p):
                 with open(p) as f:
                     last = [ln for ln in f.read().split() if ln.isdigit()]
@@ -37,8 +43,19 @@ def load(runs):
                              loop_s=loop, ns_per_pstep=1e9 * loop / (steps * n),
                              psteps_per_s=steps * n / loop,
                              pairs_per_s=s["pair_interactions_per_s"] * s["wall_s"] / loop,
-                             rss=rss))
-    return rows
+                             rss=rss, repeats=1))
+    best = {}
+    for r in rows:
+        key = (r["case"], r["run"])
+        b = best.get(key)
+        if b is None:
+            best[key] = r
+            continue
+        keep = r if r["loop_s"] < b["loop_s"] else b
+        keep = dict(keep, repeats=b["repeats"] + 1,
+                    rss=max(x for x in (r["rss"], b["rss"], 0) if x is not None) or None)
+        best[key] = keep
+    return [best[k] for k in sorted(best)]
 
 
 def spread(vals):
@@ -62,8 +79,10 @@ def main():
           "The 3D SPHERIC Test 2 box (case 50's geometry) and the 2D dam break (case 10's) at "
           "several resolutions, each run from rest for a fixed number of steps with default "
           "physics (bench/cases/90_scaling.sh). Time per particle-step = (wall_s - output_wall_s) "
-          "/ (steps x particles): the time loop less its snapshot and checkpoint writes. Memory: "
-          "the run's peak resident set (/usr/bin/time).", "",
+          "/ (steps x particles): the time loop less its snapshot and checkpoint writes, the "
+          f"fastest of {max(r['repeats'] for r in rows)} back-to-back repeats (the 1-thread runs "
+          "alternate with their 2-thread twins; this machine's speed drifts within minutes). "
+          "Memory: the run's peak resident set (/usr/bin/time).", "",
           "| case | threads | particles | steps | loop (s) | ns per particle-step | "
           "particle-steps/s | pair interactions/s | peak RSS (MB) |",
           "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]

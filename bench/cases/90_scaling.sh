@@ -11,15 +11,30 @@ CASES_ALL+=(scaling)
 # snapshot and checkpoint writes. 1 thread against 2 at the 3D 1e5 and the 2D 1.3e4 sizes.
 # Memory: peak resident set of each run (/usr/bin/time), and its slope against the particle count
 # between the smallest and the largest 3D run (bytes per particle, fixed costs removed).
-# Measured cost (2 cores): ~4-5 min.
+# Every run is repeated SCALING_REPEAT times (default 3; the 1-thread runs alternate with their
+# 2-thread twins) and bench/scaling.py keeps the fastest of each: this machine's speed drifts by
+# 20-40 % within minutes, and the best of a few back-to-back runs is the least disturbed.
+# Measured cost (2 cores): ~1.5 min.
 SCALING_3D="25:400 36:150 53:50 78:16 114:6"
 SCALING_2D="80:1000 250:100 700:14"
+SCALING_REPEAT=${SCALING_REPEAT:-3}
 
 scaling_run() { # scaling_run DIR RUN THREADS STEPS
     local dir=$1 run=$2 threads=$3 steps=$4
     (cd "$dir" && /usr/bin/time -f "%M" -o "$run.rss" \
         "$SOLVE" --threads "$threads" --max-steps "$steps" --quiet --run "$run" case.ini) \
         >"$dir/$run.log" 2>&1
+}
+
+scaling_repeats() { # scaling_repeats DIR STEPS WITH_1T: run, run_r2, ... (and run_1t, ...)
+    local dir=$1 steps=$2 with1t=$3 k sfx ok=0
+    for k in $(seq "$SCALING_REPEAT"); do
+        sfx=""
+        [ "$k" -gt 1 ] && sfx="_r$k"
+        scaling_run "$dir" "run$sfx" 2 "$steps" || ok=1
+        [ -n "$with1t" ] && { scaling_run "$dir" "run_1t$sfx" 1 "$steps" || ok=1; }
+    done
+    return $ok
 }
 
 case_scaling() {
@@ -30,16 +45,14 @@ case_scaling() {
         mkdir -p "$dir"
         DB3D_OUT=1 db3d_case "$n" >"$dir/case.ini"
         (cd "$dir" && "$PARTICLES" case.ini) >"$dir/particles.log" 2>&1 || { ok=1; continue; }
-        scaling_run "$dir" run 2 "$steps" || ok=1
-        [ "$n" = 53 ] && { scaling_run "$dir" run_1t 1 "$steps" || ok=1; }
+        scaling_repeats "$dir" "$steps" "$([ "$n" = 53 ] && echo 1)" || ok=1
     done
     for item in $SCALING_2D; do
         n=${item%%:*} steps=${item##*:} dir=$base/2d_adx$n
         mkdir -p "$dir"
         DB2D_OUT=1 db2d_case "$n" 2 >"$dir/case.ini"
         (cd "$dir" && "$PARTICLES" case.ini) >"$dir/particles.log" 2>&1 || { ok=1; continue; }
-        scaling_run "$dir" run 2 "$steps" || ok=1
-        [ "$n" = 80 ] && { scaling_run "$dir" run_1t 1 "$steps" || ok=1; }
+        scaling_repeats "$dir" "$steps" "$([ "$n" = 80 ] && echo 1)" || ok=1
     done
     "$PY" bench/scaling.py --runs "$base" --out "$RES" || {
         say "FAILED analysis of scaling"
