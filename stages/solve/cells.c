@@ -199,13 +199,6 @@ static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
     g->act_n = n;
 }
 
-/* grid_axis_index's clamp without branches, so that the loop over the particles vectorises */
-static inline uint32_t grid_axis_index_clamped(double u, double nmax) {
-    u = u >= 0 ? u : 0; /* below the grid, or NaN */
-    u = u < nmax ? u : nmax - 1;
-    return (uint32_t)(int)u;
-}
-
 /* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 (one loop per dimension: no
  * branch in the loop) */
 static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, size_t i1) {
@@ -218,15 +211,15 @@ static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, s
     if (dim == 2) {
 #pragma omp simd
         for (size_t i = i0; i < i1; i++)
-            out[i] = grid_axis_index_clamped((x1[i] - l1) * s1, n1) * nx +
-                     grid_axis_index_clamped((x0[i] - l0) * s0, n0);
+            out[i] = (uint32_t)grid_index_clamp((x1[i] - l1) * s1, n1) * nx +
+                     (uint32_t)grid_index_clamp((x0[i] - l0) * s0, n0);
         return;
     }
 #pragma omp simd
     for (size_t i = i0; i < i1; i++)
-        out[i] = grid_axis_index_clamped((x2[i] - l2) * s2, n2) * nxy +
-                 grid_axis_index_clamped((x1[i] - l1) * s1, n1) * nx +
-                 grid_axis_index_clamped((x0[i] - l0) * s0, n0);
+        out[i] = (uint32_t)grid_index_clamp((x2[i] - l2) * s2, n2) * nxy +
+                 (uint32_t)grid_index_clamp((x1[i] - l1) * s1, n1) * nx +
+                 (uint32_t)grid_index_clamp((x0[i] - l0) * s0, n0);
 }
 
 /* Thread t's histogram: the cells of its particles i0 .. i1 - 1 (already in cell_of), counted

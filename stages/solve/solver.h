@@ -102,8 +102,9 @@ typedef struct {
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
-    /* spare buffers the sort gathers through (cells.c): one per element type */
-    double *alt_f64[SOL_SPARES]; /* the sort's spare state arrays (cells.c, grid_permute_all) */
+    /* spare buffers the sort gathers through (cells.c, grid_permute_all): SOL_SPARES for the
+     * double arrays, one each for ids and kinds */
+    double *alt_f64[SOL_SPARES];
     int32_t *alt_id;
     uint8_t *alt_kind;
     /* time */
@@ -129,13 +130,18 @@ typedef struct {
     int threads;
 } solver;
 
-/* cell of coordinate x along axis a (outside the grid, or NaN: its edge cell; no floor(), which
- * is a libm call on baseline x86-64) */
-static inline int grid_axis_index(const sol_grid *g, int a, double x) {
-    double u = (x - g->lo[a]) * g->inv_cs[a];
-    if (!(u >= 0)) return 0;
-    if (u >= g->n[a]) return g->n[a] - 1;
+/* The cell index of u = (x - lo) / cs on an axis of n cells: below the grid or NaN 0, above it
+ * n - 1. No floor() (a libm call on baseline x86-64) and no branch, so that the sort's loop
+ * over the particles vectorises. */
+static inline int grid_index_clamp(double u, double n) {
+    u = u >= 0 ? u : 0;
+    u = u < n ? u : n - 1;
     return (int)u;
+}
+
+/* cell of coordinate x along axis a (outside the grid, or NaN: its edge cell) */
+static inline int grid_axis_index(const sol_grid *g, int a, double x) {
+    return grid_index_clamp((x - g->lo[a]) * g->inv_cs[a], g->n[a]);
 }
 
 /* solver.c */
