@@ -296,12 +296,13 @@ int sol_check(solver *s) {
     return -1;
 }
 
-/* outside the domain box on a non-periodic axis (and finite) */
-static int sol_outside(const solver *s, size_t i) {
-    const sol_grid *g = &s->grid;
-    for (int a = 0; a < s->dim; a++) {
-        double x = s->ps.x[a][i];
-        if (!g->periodic[a] && isfinite(x) && (x < g->lo[a] || x > g->hi[a])) return 1;
+/* outside the domain box on a non-periodic axis, at a finite position (a NaN is left to
+ * sol_check): the check's box rule and limits (sol_axis_flags, sol_check_view) */
+static int sol_outside(const sol_limits *L, const double *const x[3], size_t i) {
+    for (int a = 0; a < 3; a++) {
+        double xa = x[a][i];
+        if (fabs(xa) <= DBL_MAX && (sol_axis_flags(xa, 0, L->lo[a], L->hi[a]) & SOL_BAD_BOX))
+            return 1;
     }
     return 0;
 }
@@ -310,8 +311,11 @@ void sol_outflow(solver *s) {
     if (!s->cs.outflow) return;
     part_set *ps = &s->ps;
     size_t n = ps->n, k = 0;
+    const double *x[3], *v[3];
+    sol_limits L;
+    sol_check_view(s, x, v, &L);
     for (size_t i = 0; i < n; i++) {
-        if (sol_outside(s, i)) {
+        if (sol_outside(&L, x, i)) {
             s->outflow_count++;
             s->outflow_volume += ps->mass[i] / s->rho0;
             continue;
