@@ -8,6 +8,7 @@
 #include "simd.h"
 
 #define SAB_STACK_FACES 256
+#define SAB_EDGE_NT 10 /* terms per node of the edge tables (sab_edge_lookup) */
 
 /* ---------------------------------------------------------------- small vector helpers */
 
@@ -116,6 +117,7 @@ static void sab_plane_integrals(const sab_ctx *c, double d, double out[6]) {
 
 static void sab_build_planes(sab_ctx *c) {
     double *tab[6] = {c->pg, c->pf, c->pma, c->pmb, c->pl, c->ppm};
+#pragma omp parallel for schedule(static)
     for (int i = 0; i <= c->nplane; i++) {
         double out[6];
         sab_plane_integrals(c, i * c->dplane, out);
@@ -187,6 +189,123 @@ static int sab_build_rays(sab_ctx *c, int hint) {
     return 0;
 }
 
+/* ---------------------------------------------------------------- edge tables */
+
+/* A face whose chord disc (the support's section by its plane, radius rho = sqrt(R^2 - d^2)
+ * about the foot of the particle) is cut by one edge line, at signed in-plane distance o from
+ * the foot (o > 0: the foot inside): its rays are those that reach the plane within R on the
+ * inner side of that line. In the frame of the face (n the normal towards the particle, m the
+ * edge's in-plane normal towards the inside, l = n x m) a ray at angle alpha from -n and at
+ * azimuth phi from m hits at in-plane distance r = d tan(alpha) and is inside where
+ * o + r cos(phi) >= 0, so the azimuthal integrals are closed forms and only alpha is
+ * integrated. The tables hold the ten terms of sab_edge_lookup on a grid of the edge line's
+ * distance from the particle, D = sqrt(d^2 + o^2) < R (the line cuts the disc where D < R), and
+ * its angle beta = atan2(o, d) in [-pi/2, pi/2]: in (d, o) the terms turn into a step across
+ * o = 0 as d goes to 0, in (D, beta) they stay smooth (at D = 0 they are the dihedral wedge's,
+ * a function of beta). By the mirror symmetry across the (n, m) plane, nothing points along l
+ * except mg's l l part. */
+#define SAB_EDGE_ND 128 /* intervals in D on [0, R] */
+#define SAB_EDGE_NU 128 /* intervals in beta on [-pi/2, pi/2] */
+#define SAB_EDGE_GL 24 /* Gauss-Legendre points per piece of the alpha integral */
+
+/* the azimuthal moments at alpha (3D: of the interval |phi| <= phi*; 2D: the two sides):
+ * mo[0] = int 1, mo[1] = int cos(phi), mo[2] = int cos^2, mo[3] = int sin^2 */
+static void sab_edge_moments(int dim, double o, double r, double mo[4]) {
+    if (dim == 2) {
+        double in_p = o + r >= 0, in_m = o - r >= 0; /* the sides phi = 0 and phi = pi */
+        mo[0] = in_p + in_m;
+        mo[1] = in_p - in_m;
+        mo[2] = mo[0];
+        mo[3] = 0;
+        return;
+    }
+    double ph = r <= fabs(o) ? (o >= 0 ? M_PI : 0) : acos(fmax(-1, fmin(1, -o / r)));
+    double sp = sin(ph), cp = cos(ph);
+    mo[0] = 2 * ph;
+    mo[1] = 2 * sp;
+    mo[2] = ph + sp * cp;
+    mo[3] = ph - sp * cp;
+}
+
+/* adds w times the integrand at alpha to out[10] (the order of sab_edge_lookup) */
+static void sab_edge_integrand(const sab_ctx *c, double d, double o, double alpha, double w,
+                               double out[SAB_EDGE_NT]) {
+    double ca = cos(alpha), sa = sin(alpha), t = d / ca, mo[4];
+    sab_edge_moments(c->dim, o, d * tan(alpha), mo);
+    w *= c->dim == 3 ? sa : 1; /* the solid angle's sin(alpha) */
+    double gw = sab_lookup(c->gw, c->dtab, c->ntab, t), gd = sab_lookup(c->gd, c->dtab, c->ntab, t);
+    double gm = sab_lookup(c->gm, c->dtab, c->ntab, t), gl = sab_lookup(c->gl, c->dtab, c->ntab, t);
+    double gp = sab_lookup(c->gp, c->dtab, c->ntab, t);
+    out[0] += w * gw * mo[0];
+    out[1] += w * gd * -ca * mo[0];
+    out[2] += w * gd * sa * mo[1];
+    out[3] += w * gp * -ca * mo[0];
+    out[4] += w * gp * sa * mo[1];
+    out[5] += w * gm * ca * ca * mo[0];
+    out[6] += w * gm * sa * sa * mo[2];
+    out[7] += w * gm * sa * sa * mo[3];
+    out[8] += w * gm * -ca * sa * mo[1];
+    out[9] += w * gl * mo[0];
+}
+
+/* the ten integrals at (d, o): alpha on [0, alpha_R] (cos alpha_R = d / R), split where the
+ * hit circle r = d tan(alpha) reaches the edge line (alpha_c); beyond it the azimuthal
+ * interval shrinks like a square root, taken out by alpha = alpha_c + (alpha_R - alpha_c) s^2 */
+static void sab_edge_integrals(const sab_ctx *c, double d, double o, const double *gx,
+                               const double *gwt, double out[SAB_EDGE_NT]) {
+    memset(out, 0, SAB_EDGE_NT * sizeof(double));
+    double R = c->k.R;
+    if (d >= R) return;
+    double aR = acos(d / R), ac = d > 0 ? atan(fabs(o) / d) : M_PI / 2;
+    if (ac > aR) ac = aR;
+    for (int g = 0; g < SAB_EDGE_GL; g++) {
+        double s = 0.5 * (gx[g] + 1), ws = 0.5 * gwt[g];
+        if (ac > 0) sab_edge_integrand(c, d, o, ac * s, ws * ac, out);
+        if (aR > ac) {
+            double span = aR - ac;
+            sab_edge_integrand(c, d, o, ac + span * s * s, ws * 2 * span * s, out);
+        }
+    }
+}
+
+static int sab_build_edges(sab_ctx *c) {
+    double gx[SAB_EDGE_GL], gwt[SAB_EDGE_GL], R = c->k.R;
+    size_t n = (size_t)(SAB_EDGE_ND + 1) * (SAB_EDGE_NU + 1) * SAB_EDGE_NT;
+    if (!(c->et = malloc(n * sizeof(double)))) return -1;
+    sab_gauss_legendre(SAB_EDGE_GL, gx, gwt);
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int i = 0; i <= SAB_EDGE_ND; i++) {
+        double D = R * (i > 0 ? (double)i / SAB_EDGE_ND : 1e-9); /* D -> 0: the wedge's limit */
+        for (int j = 0; j <= SAB_EDGE_NU; j++) {
+            double beta = M_PI * ((double)j / SAB_EDGE_NU - 0.5);
+            sab_edge_integrals(c, D * cos(beta), D * sin(beta), gx, gwt,
+                               c->et + ((size_t)i * (SAB_EDGE_NU + 1) + j) * SAB_EDGE_NT);
+        }
+    }
+    return 0;
+}
+
+/* The ten edge terms at plane distance d and edge offset o (|o| < rho), bilinear in
+ * (D, beta): gamma, gv.n, gv.m, pm.n, pm.m, mg n n, m m, l l, n m, lambda. */
+static void sab_edge_lookup(const sab_ctx *c, double d, double o, double v[SAB_EDGE_NT]) {
+    double x = sqrt(d * d + o * o) / c->k.R * SAB_EDGE_ND;
+    double y = (atan2(o, d) / M_PI + 0.5) * SAB_EDGE_NU;
+    x = x < 0 ? 0 : x;
+    y = y < 0 ? 0 : y > SAB_EDGE_NU ? SAB_EDGE_NU : y;
+    int i = (int)x, j = (int)y;
+    i = i > SAB_EDGE_ND - 1 ? SAB_EDGE_ND - 1 : i;
+    j = j > SAB_EDGE_NU - 1 ? SAB_EDGE_NU - 1 : j;
+    double fx = x - i, fy = y - j;
+    fx = fx > 1 ? 1 : fx;
+    const double *a = c->et + ((size_t)i * (SAB_EDGE_NU + 1) + j) * SAB_EDGE_NT;
+    const double *b = a + (SAB_EDGE_NU + 1) * SAB_EDGE_NT;
+    for (int k = 0; k < SAB_EDGE_NT; k++) {
+        double lo = a[k] + fy * (a[k + SAB_EDGE_NT] - a[k]);
+        double hi = b[k] + fy * (b[k + SAB_EDGE_NT] - b[k]);
+        v[k] = lo + fx * (hi - lo);
+    }
+}
+
 int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
     memset(c, 0, sizeof *c);
     c->dim = k->dim;
@@ -212,6 +331,7 @@ int sab_init(sab_ctx *c, const kern *k, int nray_hint) {
         c->g5[5 * i + 4] = c->gp[i];
     }
     sab_build_planes(c);
+    if (sab_build_edges(c)) return -1;
     for (int a = 0; a < 3; a++) { /* by component: the vector hit test's loads */
         if (!(c->rdir[a] = malloc((size_t)c->nray * sizeof(double)))) return -1;
         for (int r = 0; r < c->nray; r++) c->rdir[a][r] = c->dir[3 * r + a];
@@ -233,6 +353,7 @@ void sab_free(sab_ctx *c) {
     free(c->gl);
     free(c->gp);
     free(c->g5);
+    free(c->et);
     free(c->pg);
     free(c->pf);
     free(c->pma);
@@ -666,12 +787,10 @@ SPATE_HOT static void sab_sweep_rays(const sab_ctx *c, const int32_t *near, sab_
     *out = S;
 }
 
-/* Ray sweep over the near faces: each ray's first hit ends the fluid along it. */
-static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, int nnear,
+/* Ray sweep over the near faces (prepared by sab_near_face_init): each ray's first hit ends
+ * the fluid along it. */
+static void sab_sweep(const sab_ctx *c, const int32_t *near, sab_near_face *nf, int nnear,
                       sab_terms *t) {
-    sab_near_face stackbuf[SAB_STACK_NEAR], *nf = stackbuf;
-    if (nnear > SAB_STACK_NEAR && !(nf = malloc((size_t)nnear * sizeof *nf))) return;
-    for (int j = 0; j < nnear; j++) sab_near_face_init(c, (size_t)near[j], x0, nf + j);
     sab_ray_sums S;
     sab_sweep_rays(c, near, nf, nnear, &S);
     t->gamma += S.gamma;
@@ -689,7 +808,118 @@ static void sab_sweep(const sab_ctx *c, const double *x0, const int32_t *near, i
     t->mg[5] += S.myz;
     for (int j = 0; j < nnear; j++) /* a face no ray reaches adds zeros */
         sab_sweep_face(c, (size_t)near[j], nf[j].sd, nf[j].gsum, nf[j].gsum[3], t);
+}
+
+/* ---------------------------------------------------------------- faces apart */
+
+/* At most this many near faces are tested for the faces-apart path (the test is pairwise). */
+#define SAB_APART_MAX 8
+
+/* Is all of face j within the support on the particle's side of face k's plane (closed)?
+ * Either every vertex of j is, or the whole chord disc of j is. */
+static int sab_face_behind_free(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
+                                const sab_near_face *nk) {
+    const double *nrm = c->fn + 3 * k, *v = c->fv + 12 * j, *vk = c->fv + 12 * k;
+    double sg = nk->sd < 0 ? 1 : -1, tol = 1e-9 * c->k.R; /* sg n: towards the particle */
+    double base = sab_dot(nrm, vk);
+    int nv = c->dim == 2 ? 2 : c->fnv[j], all = 1;
+    for (int a = 0; a < nv && all; a++) all = sg * (sab_dot(nrm, v + 3 * a) - base) >= -tol;
+    if (all) return 1;
+    /* the disc: its foot's height over k's plane less its radius times the tilt */
+    const double *nj_n = c->fn + 3 * j;
+    double R = c->k.R, rho = sqrt(fmax(R * R - nj->sd * nj->sd, 0));
+    double cs = sab_dot(nj_n, nrm), tilt = sqrt(fmax(1 - cs * cs, 0));
+    double hk = -nk->sd + nj->sd * cs; /* (foot_j - v_k) . n_k, foot_j = x0 + sd_j n_j */
+    return sg * hk - rho * tilt >= -tol;
+}
+
+/* The faces-apart configuration: every near face's chord disc is inside it or cut by one of
+ * its edges (nact <= 1), no face is on the particle's plane, and no face reaches behind
+ * another's plane within the support (a box's inside at an edge, a channel narrower than the
+ * support). Then a ray that reaches a face inside it was not stopped before by another, and
+ * meets no other face inside it before R, so the sweep's sums are the faces' own integrals
+ * added up: the plane tables, or the edge tables for a face cut by an edge. */
+static int sab_faces_apart(const sab_ctx *c, const int32_t *near, const sab_near_face *nf,
+                           int nnear) {
+    if (nnear > SAB_APART_MAX) return 0;
+    for (int j = 0; j < nnear; j++)
+        if (nf[j].nact > 1 || fabs(nf[j].sd) < 1e-9 * c->k.R) return 0;
+    for (int j = 0; j < nnear; j++)
+        for (int k = 0; k < nnear; k++)
+            if (j != k && nf[j].nact >= 0 && nf[k].nact >= 0 &&
+                !sab_face_behind_free(c, (size_t)near[j], nf + j, (size_t)near[k], nf + k))
+                return 0;
+    return 1;
+}
+
+/* Adds face f's own integrals (plane tables, or edge tables where one edge cuts its disc). */
+static void sab_add_face_tables(const sab_ctx *c, size_t f, const sab_near_face *nf,
+                                sab_terms *t) {
+    const double *fn = c->fn + 3 * f;
+    double d = fabs(nf->sd), sg = nf->sd < 0 ? 1 : -1;
+    double n[3] = {sg * fn[0], sg * fn[1], sg * fn[2]}, m[3] = {0, 0, 0}, l[3] = {0, 0, 0};
+    double v[SAB_EDGE_NT];
+    if (nf->nact == 1) {
+        memcpy(m, nf->m[0], sizeof m);
+        if (c->dim == 3) sab_cross(n, m, l);
+        sab_edge_lookup(c, d, nf->o[0], v);
+    } else { /* the whole disc: the plane tables, tangential parts on any in-plane frame */
+        double ax[3] = {0, 0, 0};
+        ax[fabs(n[0]) < 0.9 ? 0 : 1] = 1; /* an axis not along n (in the plane xy in 2D) */
+        double un = sab_dot(ax, n);
+        for (int i = 0; i < 3; i++) m[i] = ax[i] - un * n[i];
+        double ml = sqrt(sab_dot(m, m));
+        for (int i = 0; i < 3; i++) m[i] /= ml;
+        if (c->dim == 3) sab_cross(n, m, l);
+        double mb = sab_lookup(c->pmb, c->dplane, c->nplane, d);
+        v[0] = sab_lookup(c->pg, c->dplane, c->nplane, d);
+        v[1] = sab_lookup(c->pf, c->dplane, c->nplane, d);
+        v[2] = 0;
+        v[3] = sab_lookup(c->ppm, c->dplane, c->nplane, d);
+        v[4] = 0;
+        v[5] = sab_lookup(c->pma, c->dplane, c->nplane, d);
+        v[6] = mb;
+        v[7] = c->dim == 3 ? mb : 0;
+        v[8] = 0;
+        v[9] = sab_lookup(c->pl, c->dplane, c->nplane, d);
+    }
+    double gk[3];
+    t->gamma += v[0];
+    for (int i = 0; i < 3; i++) {
+        gk[i] = v[1] * n[i] + v[2] * m[i];
+        t->gv[i] += gk[i];
+        t->pm[i] += v[3] * n[i] + v[4] * m[i];
+    }
+    sab_sym_add(t->mg, v[5], n);
+    sab_sym_add(t->mg, v[6], m);
+    sab_sym_add(t->mg, v[7], l);
+    /* the n m + m n part */
+    t->mg[0] += 2 * v[8] * n[0] * m[0];
+    t->mg[1] += 2 * v[8] * n[1] * m[1];
+    t->mg[2] += 2 * v[8] * n[2] * m[2];
+    t->mg[3] += v[8] * (n[0] * m[1] + m[0] * n[1]);
+    t->mg[4] += v[8] * (n[0] * m[2] + m[0] * n[2]);
+    t->mg[5] += v[8] * (n[1] * m[2] + m[1] * n[2]);
+    sab_sweep_face(c, f, nf->sd, gk, v[9], t);
+}
+
+/* The near faces as the sweep sees them; then their own tables where the faces are apart
+ * (allow_tables), else the sweep. Returns SAB_PLANE or SAB_SWEEP, -1 on allocation failure. */
+static int sab_tables_or_sweep(const sab_ctx *c, const double *x0, const int32_t *near,
+                               int nnear, sab_terms *t, int allow_tables) {
+    sab_near_face stackbuf[SAB_STACK_NEAR], *nf = stackbuf;
+    if (nnear > SAB_STACK_NEAR && !(nf = malloc((size_t)nnear * sizeof *nf))) return -1;
+    for (int j = 0; j < nnear; j++) sab_near_face_init(c, (size_t)near[j], x0, nf + j);
+    int kind = SAB_SWEEP;
+    if (allow_tables && sab_faces_apart(c, near, nf, nnear)) {
+        for (int j = 0; j < nnear; j++)
+            if (nf[j].nact >= 0) sab_add_face_tables(c, (size_t)near[j], nf + j, t);
+        kind = SAB_PLANE;
+    } else {
+        sab_sweep(c, near, nf, nnear, t);
+    }
     if (nf != stackbuf) free(nf);
+    return kind;
 }
 
 static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t *cand,
@@ -852,6 +1082,5 @@ static int sab_classify(const sab_ctx *c, const double x0[3], const int32_t *can
             return SAB_PLANE;
         }
     }
-    sab_sweep(c, x0, near, nnear, t);
-    return SAB_SWEEP;
+    return sab_tables_or_sweep(c, x0, near, nnear, t, allow_plane);
 }

@@ -7,10 +7,19 @@
  * G(t) = int_t^R f(s) s^(d-1) ds. A region behind two walls (a corner) is therefore counted once,
  * a bed tiled with many faces (rays through shared edges included) gives the same result as one
  * plane, and solids that touch (an obstacle standing on the bed) need no hole in the bed. What
- * lies behind a solid thinner than R is counted as solid too. Where a single face covers the whole chord of the support (most near-wall
- * particles), the integrals come from 1D tables in the wall distance d instead (same numbers,
- * cheaper). Every ray interval is attributed to the face through which the ray left the fluid,
- * oriented towards the particle; that face's slip condition and velocity apply to it.
+ * lies behind a solid thinner than R is counted as solid too. Every ray interval is attributed
+ * to the face through which the ray left the fluid, oriented towards the particle; that face's
+ * slip condition and velocity apply to it.
+ *
+ * The sweep is needed only where faces shadow one another. Where a single face covers the
+ * whole chord of the support (most near-wall particles), the integrals come from 1D tables in
+ * the wall distance d. Where the near faces are apart (none reaches behind another's plane
+ * within the support, and each face's chord disc is inside it or cut by one of its edges: a
+ * box's inside along an edge, a slot), each face's own integrals are added up: the plane
+ * tables, or 2D edge tables in the edge line's distance and angle from the particle. Those
+ * are exact integrals up to their interpolation (0.1 % of a term's scale), where the default
+ * sweep's quadrature is off by up to 4 % near an edge in 3D; tiled surfaces take the plane
+ * tables under the tolerance described at SAB_TILE_DEV.
  *
  * Terms (x0 the particle, r = x - x0, s = |r|, e = r/s, grad W = W'(s) e points towards x0):
  *   gamma = int W dV                       missing kernel mass (Shepard completion)
@@ -58,6 +67,7 @@ typedef struct {
     int nplane;             /* samples of the plane tables on [0, R] */
     double dplane;
     double *pg, *pf, *pma, *pmb, *pl, *ppm; /* plane: gamma, F, n.mg.n, t.mg.t, lambda, n.pm */
+    double *et;             /* edge tables: (d, u) grid x 10 terms (sab_edge_lookup) */
     /* faces in a ready-to-use form, filled by sab_set_faces */
     size_t nf;
     double *fv;             /* nf x 4 x 3 vertex coordinates (unused slots repeat) */
@@ -92,8 +102,9 @@ double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n
 enum { SAB_NONE = 0, SAB_PLANE = 1, SAB_SWEEP = 2 };
 
 /* Computes the terms for a particle at x0 seeing the candidate faces cand[0..ncand).
- * Returns SAB_NONE (no face within R, terms zeroed), SAB_PLANE (one face covering the chord:
- * plane tables, cheap) or SAB_SWEEP (ray sweep: worth caching while the particle moves little). */
+ * Returns SAB_NONE (no face within R, terms zeroed), SAB_PLANE (from the plane or edge tables:
+ * cheap), SAB_SWEEP (ray sweep: worth caching while the particle moves little), or -1 when out
+ * of memory. */
 int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                 sab_terms *t);
 

@@ -19,6 +19,9 @@ static int out_below(const double *x) { return x[1] < 0; }                /* bed
 static int out_corner(const double *x) { return x[1] < 0 || x[0] < 0; }   /* tank corner */
 static int out_below3(const double *x) { return x[2] < 0; }
 static int out_corner3(const double *x) { return x[2] < 0 || x[0] < 0 || x[1] < 0; }
+static int out_edge3(const double *x) { return x[2] < 0 || x[0] < 0; }    /* box edge */
+static int out_step3(const double *x) { return x[2] < 0 || x[0] > 0; }    /* obstacle foot */
+static int out_slot3(const double *x) { return x[1] < 0 || x[1] > 0.012; } /* R = 0.02 */
 
 /* brute force: gamma, gv, mg on a fine grid over the support of x0 */
 static void brute(const kern *k, const double *x0, outside_fn out, double *gamma, double gv[3],
@@ -341,13 +344,171 @@ static void test_segment_crossing(void **state) {
     bnd_free(&b);
 }
 
+/* ---------------------------------------------------------------- edge tables */
+
+/* Every term of a against b, each within tol of its scale: the plane terms at the wall (d = 0)
+ * for the integrals, times the wall speed for the wall-velocity sums. */
+static void check_terms(const sab_ctx *c, const sab_terms *a, const sab_terms *b, double uw,
+                        double tol, double *worst) {
+    double sg = 0.5, sv = fabs(c->pf[0]), sp = fabs(c->ppm[0]), sm = fabs(c->pma[0]);
+    double sl = fabs(c->pl[0]);
+    struct { const double *x, *y; int n; double scale; const char *name; } f[] = {
+        {&a->gamma, &b->gamma, 1, sg, "gamma"}, {a->gv, b->gv, 3, sv, "gv"},
+        {a->mg, b->mg, 6, sm, "mg"},            {a->pm, b->pm, 3, sp, "pm"},
+        {a->q, b->q, 3, sv, "q"},               {&a->qw, &b->qw, 1, sv * uw, "qw"},
+        {&a->lno, &b->lno, 1, sl, "lno"},       {a->lnow, b->lnow, 3, sl * uw, "lnow"},
+        {a->lfn, b->lfn, 6, sl, "lfn"},         {a->lfnw, b->lfnw, 3, sl * uw, "lfnw"},
+        {a->lan, b->lan, 6, sl, "lan"},         {a->lanw, b->lanw, 3, sl * uw, "lanw"},
+    };
+    for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
+        for (int j = 0; j < f[i].n; j++) {
+            double e = fabs(f[i].x[j] - f[i].y[j]) / f[i].scale;
+            *worst = fmax(*worst, e);
+            if (e > tol) {
+                print_error("%s[%d]: %.6g against %.6g (%.2g of its scale)\n", f[i].name, j,
+                            f[i].x[j], f[i].y[j], e);
+                fail();
+            }
+        }
+}
+
+/* A box's inside at an edge: bed z = 0 (x, y in [0, 1]) and a free-slip wall x = 0 moving
+ * along y at uw; 2D: bed y = 0 and wall x = 0. */
+static void build_box_edge(bnd_set *b, int dim, double uw) {
+    double vel0[3] = {0, 0, 0}, vel1[3] = {0, dim == 3 ? uw : 0, dim == 3 ? 0 : uw};
+    bnd_init(b, dim);
+    if (dim == 2) {
+        bnd_add_vertex(b, 1, 0, 0);
+        bnd_add_vertex(b, 0, 0, 0);
+        bnd_add_vertex(b, 0, 1, 0);
+        int32_t s1[2] = {0, 1}, s2[2] = {1, 2};
+        bnd_add_face(b, s1, 2, 0, vel0, 0);
+        bnd_add_face(b, s2, 2, 1, vel1, 1);
+        return;
+    }
+    double v[6][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
+    for (int i = 0; i < 6; i++) bnd_add_vertex(b, v[i][0], v[i][1], v[i][2]);
+    int32_t bed[4] = {0, 1, 2, 3}, wall[4] = {0, 3, 4, 5};
+    bnd_add_face(b, bed, 4, 0, vel0, 0);
+    bnd_add_face(b, wall, 4, 1, vel1, 1);
+}
+
+/* Near a box edge the faces are apart: each face's own integrals (plane tables, or the edge
+ * tables of its disc cut by the shared edge) replace the sweep. Against a sweep of 256 (3D) or
+ * 64 (2D) times the default rays, every term within 0.3 % of its scale (measured: 0.11 %; the
+ * default sweep's own error there reaches 4 % in 3D); against brute force within 1 %. */
+static void test_box_edge_tables(void **state) {
+    (void)state;
+    for (int dim = 2; dim <= 3; dim++)
+        for (int kt = 0; kt < 2; kt++) {
+            kern k;
+            kern_init(&k, kt, dim, 0.01);
+            sab_ctx c, fine;
+            assert_int_equal(sab_init(&c, &k, 0), 0);
+            assert_int_equal(sab_init(&fine, &k, dim == 3 ? 256 : 96 * 64), 0);
+            bnd_set b;
+            double uw = 0.3;
+            build_box_edge(&b, dim, uw);
+            assert_int_equal(sab_set_faces(&c, &b), 0);
+            assert_int_equal(sab_set_faces(&fine, &b), 0);
+            int32_t cand[2] = {0, 1};
+            double R = k.R, worst = 0;
+            int ntab = 0;
+            for (double a = 0.01; a < 1.1; a += 0.11)
+                for (double h = 0.01; h < 1.1; h += 0.11) {
+                    double x0[3] = {a * R, dim == 3 ? 0.5 : h * R, dim == 3 ? h * R : 0};
+                    sab_terms t, ref;
+                    int kind = sab_compute(&c, x0, cand, 2, &t);
+                    assert_int_equal(sab_compute_rays(&fine, x0, cand, 2, &ref), SAB_SWEEP);
+                    if (a < 1 && h < 1) assert_int_equal(kind, SAB_PLANE);
+                    ntab += kind == SAB_PLANE;
+                    check_terms(&c, &t, &ref, uw, 0.003, &worst);
+                }
+            double x1[3] = {0.3 * R, dim == 3 ? 0.5 : 0.4 * R, dim == 3 ? 0.4 * R : 0};
+            sab_terms t;
+            assert_int_equal(sab_compute(&c, x1, cand, 2, &t), SAB_PLANE);
+            compare(&k, &t, x1, dim == 3 ? out_edge3 : out_corner);
+            print_message("box edge, %dD, kernel %d: %d particles on the tables, every term "
+                          "within %.2g of its scale of a fine sweep\n", dim, kt, ntab, worst);
+            sab_free(&c);
+            sab_free(&fine);
+            bnd_free(&b);
+        }
+}
+
+/* Where a face reaches behind another's plane (a bed that runs on under an obstacle's wall) or a
+ * disc is cut by two edges (a box corner), the faces are not apart: the sweep. Two parallel
+ * walls closer than R are apart: the sum of the two planes. */
+static void test_faces_not_apart(void **state) {
+    (void)state;
+    kern k;
+    kern_init(&k, 0, 3, 0.01);
+    sab_ctx c;
+    assert_int_equal(sab_init(&c, &k, 0), 0);
+    bnd_set b;
+    double vel[3] = {0, 0, 0}, R = k.R;
+    bnd_init(&b, 3);
+    /* bed z = 0 over x in [-1, 1]; an obstacle's wall x = 0 standing on it (fluid at x < 0) */
+    double v[8][3] = {{-1, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 1, 0},
+                      {0, 0, 0},  {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
+    for (int i = 0; i < 8; i++) bnd_add_vertex(&b, v[i][0], v[i][1], v[i][2]);
+    int32_t bed[4] = {0, 1, 2, 3}, wall[4] = {4, 5, 6, 7};
+    bnd_add_face(&b, bed, 4, 0, vel, 0);
+    bnd_add_face(&b, wall, 4, 0, vel, 1);
+    assert_int_equal(sab_set_faces(&c, &b), 0);
+    int32_t cand[2] = {0, 1};
+    double x0[3] = {-0.3 * R, 0.5, 0.4 * R};
+    sab_terms t;
+    assert_int_equal(sab_compute(&c, x0, cand, 2, &t), SAB_SWEEP);
+    compare(&k, &t, x0, out_step3);
+    bnd_free(&b);
+    sab_free(&c);
+
+    /* a box corner: bed, walls x = 0 and y = 0 */
+    assert_int_equal(sab_init(&c, &k, 0), 0);
+    bnd_init(&b, 3);
+    double w[7][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}, {1, 0, 1}};
+    for (int i = 0; i < 7; i++) bnd_add_vertex(&b, w[i][0], w[i][1], w[i][2]);
+    int32_t f0[4] = {0, 1, 2, 3}, f1[4] = {0, 3, 4, 5}, f2[4] = {0, 1, 6, 5};
+    bnd_add_face(&b, f0, 4, 0, vel, 0);
+    bnd_add_face(&b, f1, 4, 0, vel, 1);
+    bnd_add_face(&b, f2, 4, 0, vel, 2);
+    assert_int_equal(sab_set_faces(&c, &b), 0);
+    int32_t cand3[3] = {0, 1, 2};
+    double x1[3] = {0.4 * R, 0.3 * R, 0.5 * R};
+    assert_int_equal(sab_compute(&c, x1, cand3, 3, &t), SAB_SWEEP);
+    compare(&k, &t, x1, out_corner3);
+    bnd_free(&b);
+    sab_free(&c);
+
+    /* a slot narrower than R: walls y = 0 and y = 0.6 R over a long span */
+    assert_int_equal(sab_init(&c, &k, 0), 0);
+    bnd_init(&b, 3);
+    double s[8][3] = {{-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1},
+                      {-1, 0.6 * R, -1}, {1, 0.6 * R, -1}, {1, 0.6 * R, 1}, {-1, 0.6 * R, 1}};
+    for (int i = 0; i < 8; i++) bnd_add_vertex(&b, s[i][0], s[i][1], s[i][2]);
+    int32_t g0[4] = {0, 1, 2, 3}, g1[4] = {4, 5, 6, 7};
+    bnd_add_face(&b, g0, 4, 0, vel, 0);
+    bnd_add_face(&b, g1, 4, 0, vel, 1);
+    assert_int_equal(sab_set_faces(&c, &b), 0);
+    double x2[3] = {0, 0.2 * R, 0};
+    assert_int_equal(sab_compute(&c, x2, cand, 2, &t), SAB_PLANE);
+    double d0 = 0.2 * R, d1 = 0.4 * R;
+    double want = c.pg[(int)lround(d0 / c.dplane)] + c.pg[(int)lround(d1 / c.dplane)];
+    assert_true(fabs(t.gamma - want) < 1e-3);
+    compare(&k, &t, x2, out_slot3);
+    bnd_free(&b);
+    sab_free(&c);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_gamma_half_on_wall), cmocka_unit_test(test_plane_2d),
         cmocka_unit_test(test_tiled_bed_2d),       cmocka_unit_test(test_many_faces_2d),       cmocka_unit_test(test_corner_2d),
         cmocka_unit_test(test_open_wall_top_2d),   cmocka_unit_test(test_tiled_bed_3d),
         cmocka_unit_test(test_corner_3d),          cmocka_unit_test(test_segment_crossing),
-        cmocka_unit_test(test_curved_terrain_3d),
+        cmocka_unit_test(test_curved_terrain_3d),  cmocka_unit_test(test_box_edge_tables),
+        cmocka_unit_test(test_faces_not_apart),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
