@@ -32,6 +32,16 @@ static inline void sab_sym_add(double *m, double w, const double *a) {
     m[5] += w * a[1] * a[2];
 }
 
+/* symmetric tensor += w (a (x) b + b (x) a) */
+static inline void sab_sym_add2(double *m, double w, const double *a, const double *b) {
+    m[0] += 2 * w * a[0] * b[0];
+    m[1] += 2 * w * a[1] * b[1];
+    m[2] += 2 * w * a[2] * b[2];
+    m[3] += w * (a[0] * b[1] + b[0] * a[1]);
+    m[4] += w * (a[0] * b[2] + b[0] * a[2]);
+    m[5] += w * (a[1] * b[2] + b[1] * a[2]);
+}
+
 /* ---------------------------------------------------------------- radial primitives */
 
 /* f(s) s^(d-1) for the five radial functions, evaluated at s */
@@ -567,26 +577,35 @@ int sab_segment_crosses(const sab_ctx *c, size_t f, const double a[3], const dou
 
 /* ---------------------------------------------------------------- the integrals */
 
-static void sab_terms_from_plane(const sab_ctx *c, double d, const double *n, const double *uw,
-                                 int noslip, sab_terms *t) {
+/* Adds one plane's integrals at distance d (n its unit normal towards the particle) to gamma,
+ * gv, pm and mg; *F and *lam get its gv . n and lambda for the face's own terms. */
+static void sab_add_plane_integrals(const sab_ctx *c, double d, const double *n, sab_terms *t,
+                                    double *F, double *lam) {
     double g = sab_lookup(c->pg, c->dplane, c->nplane, d);
-    double F = sab_lookup(c->pf, c->dplane, c->nplane, d);
     double ma = sab_lookup(c->pma, c->dplane, c->nplane, d);
     double mb = sab_lookup(c->pmb, c->dplane, c->nplane, d);
-    double lam = sab_lookup(c->pl, c->dplane, c->nplane, d);
     double pm = sab_lookup(c->ppm, c->dplane, c->nplane, d);
-    t->gamma = g;
-    double un = sab_dot(n, uw);
+    *F = sab_lookup(c->pf, c->dplane, c->nplane, d);
+    *lam = sab_lookup(c->pl, c->dplane, c->nplane, d);
+    t->gamma += g;
     for (int i = 0; i < 3; i++) {
-        t->gv[i] = F * n[i];
-        t->pm[i] = pm * n[i];
-        t->q[i] = F * n[i];
+        t->gv[i] += *F * n[i];
+        t->pm[i] += pm * n[i];
     }
-    t->qw = un * F;
     /* mg = ma n n + mb (I - n n) (the identity restricted to the dimension) */
     double id[6] = {1, 1, c->dim == 3 ? 1 : 0, 0, 0, 0};
-    for (int i = 0; i < 6; i++) t->mg[i] = mb * id[i];
+    for (int i = 0; i < 6; i++) t->mg[i] += mb * id[i];
     sab_sym_add(t->mg, ma - mb, n);
+}
+
+/* One plane's terms into t (zeroed by the caller): the particle's only wall. */
+static void sab_terms_from_plane(const sab_ctx *c, double d, const double *n, const double *uw,
+                                 int noslip, sab_terms *t) {
+    double F, lam;
+    sab_add_plane_integrals(c, d, n, t, &F, &lam);
+    double un = sab_dot(n, uw);
+    for (int i = 0; i < 3; i++) t->q[i] = F * n[i];
+    t->qw = un * F;
     sab_sym_add(t->lan, lam, n);
     for (int i = 0; i < 3; i++) t->lanw[i] = lam * n[i] * un;
     if (noslip) {
@@ -817,7 +836,7 @@ static void sab_sweep(const sab_ctx *c, const int32_t *near, sab_near_face *nf, 
 
 /* Is all of face j within the support on the particle's side of face k's plane (closed)?
  * Either every vertex of j is, or the whole chord disc of j is. */
-static int sab_face_behind_free(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
+static int sab_face_in_front(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
                                 const sab_near_face *nk) {
     const double *nrm = c->fn + 3 * k, *v = c->fv + 12 * j, *vk = c->fv + 12 * k;
     double sg = nk->sd < 0 ? 1 : -1, tol = 1e-9 * c->k.R; /* sg n: towards the particle */
@@ -847,43 +866,29 @@ static int sab_faces_apart(const sab_ctx *c, const int32_t *near, const sab_near
     for (int j = 0; j < nnear; j++)
         for (int k = 0; k < nnear; k++)
             if (j != k && nf[j].nact >= 0 && nf[k].nact >= 0 &&
-                !sab_face_behind_free(c, (size_t)near[j], nf + j, (size_t)near[k], nf + k))
+                !sab_face_in_front(c, (size_t)near[j], nf + j, (size_t)near[k], nf + k))
                 return 0;
     return 1;
 }
 
-/* Adds face f's own integrals (plane tables, or edge tables where one edge cuts its disc). */
+/* Adds face f's own integrals: the plane tables, or the edge tables where one edge cuts its
+ * disc (in the face's frame n, m, l = n x m; see the edge tables). */
 static void sab_add_face_tables(const sab_ctx *c, size_t f, const sab_near_face *nf,
                                 sab_terms *t) {
     const double *fn = c->fn + 3 * f;
     double d = fabs(nf->sd), sg = nf->sd < 0 ? 1 : -1;
-    double n[3] = {sg * fn[0], sg * fn[1], sg * fn[2]}, m[3] = {0, 0, 0}, l[3] = {0, 0, 0};
-    double v[SAB_EDGE_NT];
-    if (nf->nact == 1) {
-        memcpy(m, nf->m[0], sizeof m);
-        if (c->dim == 3) sab_cross(n, m, l);
-        sab_edge_lookup(c, d, nf->o[0], v);
-    } else { /* the whole disc: the plane tables, tangential parts on any in-plane frame */
-        double ax[3] = {0, 0, 0};
-        ax[fabs(n[0]) < 0.9 ? 0 : 1] = 1; /* an axis not along n (in the plane xy in 2D) */
-        double un = sab_dot(ax, n);
-        for (int i = 0; i < 3; i++) m[i] = ax[i] - un * n[i];
-        double ml = sqrt(sab_dot(m, m));
-        for (int i = 0; i < 3; i++) m[i] /= ml;
-        if (c->dim == 3) sab_cross(n, m, l);
-        double mb = sab_lookup(c->pmb, c->dplane, c->nplane, d);
-        v[0] = sab_lookup(c->pg, c->dplane, c->nplane, d);
-        v[1] = sab_lookup(c->pf, c->dplane, c->nplane, d);
-        v[2] = 0;
-        v[3] = sab_lookup(c->ppm, c->dplane, c->nplane, d);
-        v[4] = 0;
-        v[5] = sab_lookup(c->pma, c->dplane, c->nplane, d);
-        v[6] = mb;
-        v[7] = c->dim == 3 ? mb : 0;
-        v[8] = 0;
-        v[9] = sab_lookup(c->pl, c->dplane, c->nplane, d);
+    double n[3] = {sg * fn[0], sg * fn[1], sg * fn[2]}, gk[3];
+    if (nf->nact != 1) {
+        double F, lam;
+        sab_add_plane_integrals(c, d, n, t, &F, &lam);
+        for (int i = 0; i < 3; i++) gk[i] = F * n[i];
+        sab_sweep_face(c, f, nf->sd, gk, lam, t);
+        return;
     }
-    double gk[3];
+    const double *m = nf->m[0];
+    double l[3] = {0, 0, 0}, v[SAB_EDGE_NT];
+    if (c->dim == 3) sab_cross(n, m, l);
+    sab_edge_lookup(c, d, nf->o[0], v);
     t->gamma += v[0];
     for (int i = 0; i < 3; i++) {
         gk[i] = v[1] * n[i] + v[2] * m[i];
@@ -893,13 +898,7 @@ static void sab_add_face_tables(const sab_ctx *c, size_t f, const sab_near_face 
     sab_sym_add(t->mg, v[5], n);
     sab_sym_add(t->mg, v[6], m);
     sab_sym_add(t->mg, v[7], l);
-    /* the n m + m n part */
-    t->mg[0] += 2 * v[8] * n[0] * m[0];
-    t->mg[1] += 2 * v[8] * n[1] * m[1];
-    t->mg[2] += 2 * v[8] * n[2] * m[2];
-    t->mg[3] += v[8] * (n[0] * m[1] + m[0] * n[1]);
-    t->mg[4] += v[8] * (n[0] * m[2] + m[0] * n[2]);
-    t->mg[5] += v[8] * (n[1] * m[2] + m[1] * n[2]);
+    sab_sym_add2(t->mg, v[8], n, m);
     sab_sweep_face(c, f, nf->sd, gk, v[9], t);
 }
 
