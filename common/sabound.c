@@ -834,61 +834,139 @@ static void sab_sweep(const sab_ctx *c, const int32_t *near, sab_near_face *nf, 
 /* At most this many near faces are tested for the faces-apart path (the test is pairwise). */
 #define SAB_APART_MAX 8
 
-/* Is all of face j within the support on the particle's side of face k's plane (closed)?
- * Either every vertex of j is, or the whole chord disc of j is. */
-static int sab_face_in_front(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
-                                const sab_near_face *nk) {
-    const double *nrm = c->fn + 3 * k, *v = c->fv + 12 * j, *vk = c->fv + 12 * k;
+/* Where face j lies within the support relative to face k's plane: SAB_FRONT (all on the
+ * particle's side, closed), SAB_BEHIND (all on the other side, closed), both (in the plane) or
+ * neither (it crosses). Either every vertex of j is on that side, or all of its chord disc. */
+enum { SAB_FRONT = 1, SAB_BEHIND = 2 };
+static int sab_face_side(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
+                         const sab_near_face *nk) {
+    const double *nrm = c->fn + 3 * k, *v = c->fv + 12 * j;
     double sg = nk->sd < 0 ? 1 : -1, tol = 1e-9 * c->k.R; /* sg n: towards the particle */
-    double base = sab_dot(nrm, vk);
-    int nv = c->dim == 2 ? 2 : c->fnv[j], all = 1;
-    for (int a = 0; a < nv && all; a++) all = sg * (sab_dot(nrm, v + 3 * a) - base) >= -tol;
-    if (all) return 1;
-    /* the disc: its foot's height over k's plane less its radius times the tilt */
-    const double *nj_n = c->fn + 3 * j;
+    double base = sab_dot(nrm, c->fv + 12 * k), lo = INFINITY, hi = -INFINITY;
+    int nv = c->dim == 2 ? 2 : c->fnv[j];
+    for (int a = 0; a < nv; a++) {
+        double h = sg * (sab_dot(nrm, v + 3 * a) - base);
+        lo = fmin(lo, h);
+        hi = fmax(hi, h);
+    }
+    /* the disc: its foot's height over k's plane, give or take its radius times the tilt */
     double R = c->k.R, rho = sqrt(fmax(R * R - nj->sd * nj->sd, 0));
-    double cs = sab_dot(nj_n, nrm), tilt = sqrt(fmax(1 - cs * cs, 0));
-    double hk = -nk->sd + nj->sd * cs; /* (foot_j - v_k) . n_k, foot_j = x0 + sd_j n_j */
-    return sg * hk - rho * tilt >= -tol;
+    double cs = sab_dot(c->fn + 3 * j, nrm), tilt = sqrt(fmax(1 - cs * cs, 0));
+    double hf = sg * (-nk->sd + nj->sd * cs); /* foot_j = x0 + sd_j n_j */
+    return (lo >= -tol || hf - rho * tilt >= -tol ? SAB_FRONT : 0) |
+           (hi <= tol || hf + rho * tilt <= tol ? SAB_BEHIND : 0);
 }
 
-/* The faces-apart configuration: every near face's chord disc is inside it or cut by one of
- * its edges (nact <= 1), no face is on the particle's plane, and no face reaches behind
- * another's plane within the support (a box's inside at an edge, a channel narrower than the
- * support). Then a ray that reaches a face inside it was not stopped before by another, and
- * meets no other face inside it before R, so the sweep's sums are the faces' own integrals
- * added up: the plane tables, or the edge tables for a face cut by an edge. */
-static int sab_faces_apart(const sab_ctx *c, const int32_t *near, const sab_near_face *nf,
-                           int nnear) {
-    if (nnear > SAB_APART_MAX) return 0;
-    for (int j = 0; j < nnear; j++)
-        if (nf[j].nact > 1 || fabs(nf[j].sd) < 1e-9 * c->k.R) return 0;
-    for (int j = 0; j < nnear; j++)
-        for (int k = 0; k < nnear; k++)
-            if (j != k && nf[j].nact >= 0 && nf[k].nact >= 0 &&
-                !sab_face_in_front(c, (size_t)near[j], nf + j, (size_t)near[k], nf + k))
-                return 0;
+/* The line where face k's plane cuts face j's, as an edge of j: in j's plane, the unit normal
+ * m towards k's particle side and the foot's offset o from the line (o + s >= 0 on that side
+ * at a distance s along m). Returns 0 for parallel planes. */
+static int sab_plane_cut(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
+                         const sab_near_face *nk, double m[3], double *o) {
+    const double *fj = c->fn + 3 * j, *fk = c->fn + 3 * k;
+    double sg = nk->sd < 0 ? 1 : -1, cs = sab_dot(fj, fk);
+    for (int i = 0; i < 3; i++) m[i] = sg * (fk[i] - cs * fj[i]);
+    double tilt = sqrt(sab_dot(m, m));
+    if (!(tilt > 1e-9)) return 0;
+    for (int i = 0; i < 3; i++) m[i] /= tilt;
+    *o = sg * (-nk->sd + nj->sd * cs) / tilt;
     return 1;
 }
 
-/* Adds face f's own integrals: the plane tables, or the edge tables where one edge cuts its
- * disc (in the face's frame n, m, l = n x m; see the edge tables). */
-static void sab_add_face_tables(const sab_ctx *c, size_t f, const sab_near_face *nf,
+/* The cut of a face's chord disc, if any (the one line its counted part lies inside of). */
+typedef struct {
+    int has;
+    double m[3], o;
+} sab_cut;
+
+/* Adds line (m, o) to face j's cut; a second, different line is more than the tables hold. */
+static int sab_cut_add(sab_cut *cut, const double *m, double o, double R) {
+    if (!cut->has) {
+        cut->has = 1;
+        memcpy(cut->m, m, sizeof cut->m);
+        cut->o = o;
+        return 1;
+    }
+    return sab_dot(cut->m, m) > 1 - 1e-9 && fabs(cut->o - o) < 1e-7 * R;
+}
+
+/* Does face k cover its chord disc on j's particle side? Its disc is inside it, or cut only by
+ * its edge on j's plane (an obstacle's wall standing on the bed). */
+static int sab_covers_front(const sab_ctx *c, size_t k, const sab_near_face *nk, size_t j,
+                            const sab_near_face *nj) {
+    if (nk->nact == 0) return 1;
+    double m[3], o;
+    return nk->nact == 1 && sab_plane_cut(c, k, nk, j, nj, m, &o) &&
+           sab_dot(m, nk->m[0]) > 1 - 1e-9 && fabs(o - nk->o[0]) < 1e-7 * c->k.R;
+}
+
+/* The faces-apart configuration, where the sweep's sums are the near faces' own integrals
+ * added up, each face's counted part being its chord disc cut by at most one line (cut[]):
+ * - no face is on the particle's plane, and each face's disc is inside it or cut by one of its
+ *   edges (nact <= 1);
+ * - each pair of faces j, k lies either each in front of the other's plane (a box's inside at
+ *   an edge, a slot: a ray that reaches one inside it never crossed the other's plane and, past
+ *   it, cannot come back to the other), or each behind the other's plane (outside a convex
+ *   solid's edge: the ray crossed the other's plane before, off its face), or k is in front of
+ *   j's plane and covers its own disc there while j reaches behind k's plane (an obstacle's
+ *   wall on the bed): then the rays to j behind k's plane cross k first, and j's counted part
+ *   is cut by the line where k's plane meets it.
+ * Returns 0 where the sweep is needed (a corner: two lines on a face). */
+static int sab_faces_apart(const sab_ctx *c, const int32_t *near, const sab_near_face *nf,
+                           int nnear, sab_cut *cut) {
+    if (nnear > SAB_APART_MAX) return 0;
+    double R = c->k.R;
+    for (int j = 0; j < nnear; j++) {
+        if (nf[j].nact > 1 || fabs(nf[j].sd) < 1e-9 * R) return 0;
+        cut[j].has = nf[j].nact == 1;
+        if (cut[j].has) {
+            memcpy(cut[j].m, nf[j].m[0], sizeof cut[j].m);
+            cut[j].o = nf[j].o[0];
+        }
+    }
+    for (int j = 0; j < nnear; j++)
+        for (int k = j + 1; k < nnear; k++) {
+            if (nf[j].nact < 0 || nf[k].nact < 0) continue; /* no ray reaches it */
+            size_t fj = (size_t)near[j], fk = (size_t)near[k];
+            int sj = sab_face_side(c, fj, nf + j, fk, nf + k);
+            int sk = sab_face_side(c, fk, nf + k, fj, nf + j);
+            if ((sj & sk & SAB_FRONT) || (sj & sk & SAB_BEHIND)) continue;
+            double m[3], o;
+            if ((sk & SAB_FRONT) && sab_covers_front(c, fk, nf + k, fj, nf + j)) {
+                if (!sab_plane_cut(c, fj, nf + j, fk, nf + k, m, &o) ||
+                    !sab_cut_add(cut + j, m, o, R))
+                    return 0;
+            } else if ((sj & SAB_FRONT) && sab_covers_front(c, fj, nf + j, fk, nf + k)) {
+                if (!sab_plane_cut(c, fk, nf + k, fj, nf + j, m, &o) ||
+                    !sab_cut_add(cut + k, m, o, R))
+                    return 0;
+            } else {
+                return 0;
+            }
+        }
+    return 1;
+}
+
+/* Adds face f's own integrals over its chord disc (sd: its plane's signed distance), whole
+ * (cut NULL or without a line: the plane tables) or cut by one line (the edge tables, in the
+ * face's frame n, m, l = n x m). A disc wholly outside its line adds nothing. */
+static void sab_add_face_tables(const sab_ctx *c, size_t f, double sd, const sab_cut *cut,
                                 sab_terms *t) {
     const double *fn = c->fn + 3 * f;
-    double d = fabs(nf->sd), sg = nf->sd < 0 ? 1 : -1;
+    double d = fabs(sd), sg = sd < 0 ? 1 : -1, R = c->k.R;
     double n[3] = {sg * fn[0], sg * fn[1], sg * fn[2]}, gk[3];
-    if (nf->nact != 1) {
+    double rho = sqrt(fmax(R * R - d * d, 0));
+    if (!cut->has || cut->o >= rho) {
         double F, lam;
         sab_add_plane_integrals(c, d, n, t, &F, &lam);
         for (int i = 0; i < 3; i++) gk[i] = F * n[i];
-        sab_sweep_face(c, f, nf->sd, gk, lam, t);
+        sab_sweep_face(c, f, sd, gk, lam, t);
         return;
     }
-    const double *m = nf->m[0];
+    if (cut->o <= -rho) return;
+    const double *m = cut->m;
     double l[3] = {0, 0, 0}, v[SAB_EDGE_NT];
     if (c->dim == 3) sab_cross(n, m, l);
-    sab_edge_lookup(c, d, nf->o[0], v);
+    sab_edge_lookup(c, d, cut->o, v);
     t->gamma += v[0];
     for (int i = 0; i < 3; i++) {
         gk[i] = v[1] * n[i] + v[2] * m[i];
@@ -899,7 +977,7 @@ static void sab_add_face_tables(const sab_ctx *c, size_t f, const sab_near_face 
     sab_sym_add(t->mg, v[6], m);
     sab_sym_add(t->mg, v[7], l);
     sab_sym_add2(t->mg, v[8], n, m);
-    sab_sweep_face(c, f, nf->sd, gk, v[9], t);
+    sab_sweep_face(c, f, sd, gk, v[9], t);
 }
 
 /* The near faces as the sweep sees them; then their own tables where the faces are apart
@@ -910,9 +988,10 @@ static int sab_tables_or_sweep(const sab_ctx *c, const double *x0, const int32_t
     if (nnear > SAB_STACK_NEAR && !(nf = malloc((size_t)nnear * sizeof *nf))) return -1;
     for (int j = 0; j < nnear; j++) sab_near_face_init(c, (size_t)near[j], x0, nf + j);
     int kind = SAB_SWEEP;
-    if (allow_tables && sab_faces_apart(c, near, nf, nnear)) {
+    sab_cut cut[SAB_APART_MAX];
+    if (allow_tables && sab_faces_apart(c, near, nf, nnear, cut)) {
         for (int j = 0; j < nnear; j++)
-            if (nf[j].nact >= 0) sab_add_face_tables(c, (size_t)near[j], nf + j, t);
+            if (nf[j].nact >= 0) sab_add_face_tables(c, (size_t)near[j], nf[j].sd, cut + j, t);
         kind = SAB_PLANE;
     } else {
         sab_sweep(c, near, nf, nnear, t);

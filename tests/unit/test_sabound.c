@@ -20,7 +20,6 @@ static int out_corner(const double *x) { return x[1] < 0 || x[0] < 0; }   /* tan
 static int out_below3(const double *x) { return x[2] < 0; }
 static int out_corner3(const double *x) { return x[2] < 0 || x[0] < 0 || x[1] < 0; }
 static int out_edge3(const double *x) { return x[2] < 0 || x[0] < 0; }    /* box edge */
-static int out_step3(const double *x) { return x[2] < 0 || x[0] > 0; }    /* obstacle foot */
 static int out_slot3(const double *x) { return x[1] < 0 || x[1] > 0.012; } /* R = 0.02 */
 
 /* brute force: gamma, gv, mg on a fine grid over the support of x0 */
@@ -372,74 +371,137 @@ static void check_terms(const sab_ctx *c, const sab_terms *a, const sab_terms *b
         }
 }
 
-/* A box's inside at an edge: bed z = 0 (x, y in [0, 1]) and a free-slip wall x = 0 moving
- * along y at uw; 2D: bed y = 0 and wall x = 0. */
-static void build_box_edge(bnd_set *b, int dim, double uw) {
-    double vel0[3] = {0, 0, 0}, vel1[3] = {0, dim == 3 ? uw : 0, dim == 3 ? 0 : uw};
+/* Scenes for the faces-apart path (h = 0.01, R = 0.02), 3D or 2D (the section y = 0.5, with
+ * z as y): a box's inside at an edge (bed z = 0 and a wall x = 0 moving along y at uw, fluid
+ * at x, z > 0), an obstacle x in [0, 0.5], z in [0, 0.1] standing on the bed (x < 0 or z > 0.1
+ * fluid; its wall x = 0 and top, no bottom face), and a box's corner (bed, walls x = 0, y = 0). */
+enum { SCENE_EDGE, SCENE_OBSTACLE, SCENE_CORNER };
+
+static void scene_quad(bnd_set *b, const double q[4][3], int slip, const double *vel) {
+    int32_t idx[4];
+    for (int i = 0; i < 4; i++) idx[i] = bnd_add_vertex(b, q[i][0], q[i][1], q[i][2]);
+    bnd_add_face(b, idx, 4, slip, vel, 0);
+}
+
+static void scene_segment(bnd_set *b, double x0, double y0, double x1, double y1, int slip,
+                          const double *vel) {
+    int32_t idx[2] = {bnd_add_vertex(b, x0, y0, 0), bnd_add_vertex(b, x1, y1, 0)};
+    bnd_add_face(b, idx, 2, slip, vel, 0);
+}
+
+static void build_scene(bnd_set *b, int dim, int scene, double uw) {
+    double v0[3] = {0, 0, 0}, vw[3] = {0, dim == 3 ? uw : 0, dim == 3 ? 0 : uw};
     bnd_init(b, dim);
+    double lo = scene == SCENE_OBSTACLE ? -1 : 0;
     if (dim == 2) {
-        bnd_add_vertex(b, 1, 0, 0);
-        bnd_add_vertex(b, 0, 0, 0);
-        bnd_add_vertex(b, 0, 1, 0);
-        int32_t s1[2] = {0, 1}, s2[2] = {1, 2};
-        bnd_add_face(b, s1, 2, 0, vel0, 0);
-        bnd_add_face(b, s2, 2, 1, vel1, 1);
+        scene_segment(b, lo, 0, 1, 0, 0, v0);
+        if (scene == SCENE_EDGE) scene_segment(b, 0, 0, 0, 1, 1, vw);
+        if (scene == SCENE_OBSTACLE) {
+            scene_segment(b, 0, 0, 0, 0.1, 1, vw);
+            scene_segment(b, 0, 0.1, 0.5, 0.1, 0, v0);
+        }
         return;
     }
-    double v[6][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
-    for (int i = 0; i < 6; i++) bnd_add_vertex(b, v[i][0], v[i][1], v[i][2]);
-    int32_t bed[4] = {0, 1, 2, 3}, wall[4] = {0, 3, 4, 5};
-    bnd_add_face(b, bed, 4, 0, vel0, 0);
-    bnd_add_face(b, wall, 4, 1, vel1, 1);
+    const double bed[4][3] = {{lo, 0, 0}, {1, 0, 0}, {1, 1, 0}, {lo, 1, 0}};
+    scene_quad(b, bed, 0, v0);
+    if (scene == SCENE_OBSTACLE) {
+        const double side[4][3] = {{0, 0, 0}, {0, 1, 0}, {0, 1, 0.1}, {0, 0, 0.1}};
+        const double top[4][3] = {{0, 0, 0.1}, {0.5, 0, 0.1}, {0.5, 1, 0.1}, {0, 1, 0.1}};
+        scene_quad(b, side, 1, vw);
+        scene_quad(b, top, 0, v0);
+        return;
+    }
+    const double wall[4][3] = {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
+    scene_quad(b, wall, 1, vw);
+    if (scene == SCENE_CORNER) {
+        const double wall2[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}};
+        scene_quad(b, wall2, 0, v0);
+    }
 }
 
-/* Near a box edge the faces are apart: each face's own integrals (plane tables, or the edge
- * tables of its disc cut by the shared edge) replace the sweep. Against a sweep of 256 (3D) or
- * 64 (2D) times the default rays, every term within 0.3 % of its scale (measured: 0.11 %; the
- * default sweep's own error there reaches 4 % in 3D); against brute force within 1 %. */
-static void test_box_edge_tables(void **state) {
+static int out_obstacle(const double *x) { /* z as y in 2D */
+    double z = x[2] != 0 ? x[2] : x[1];
+    return z < 0 || (x[0] > 0 && x[0] < 0.5 && z < 0.1);
+}
+static int out_obstacle3(const double *x) { return x[2] < 0 || (x[0] > 0 && x[0] < 0.5 && x[2] < 0.1); }
+
+/* Particle positions about a scene's feature, on a 10 x 10 grid in units of R (3D: the corner
+ * diagonal for SCENE_CORNER). Returns 0 for a point inside the solid. */
+static int scene_point(int dim, int scene, int i, int j, double R, double x0[3]) {
+    double a = 0.01 + 0.11 * i, h = 0.01 + 0.11 * j;
+    double x = a * R, z = h * R, y = 0.5;
+    if (scene == SCENE_OBSTACLE) { /* about the wall's foot (i < 5) or the top edge (i >= 5) */
+        x = i < 5 ? -(0.02 + 0.2 * i) * R : (-1 + 0.22 * (i - 5)) * R;
+        z = i < 5 ? z : 0.1 + (-1 + 0.2 * j) * R;
+        if (x > 0 && z < 0.1) return 0;
+    }
+    if (scene == SCENE_CORNER) y = (0.05 + 0.1 * ((i + j) % 10)) * R;
+    x0[0] = x;
+    x0[1] = dim == 3 ? y : z;
+    x0[2] = dim == 3 ? z : 0;
+    return 1;
+}
+
+/* Where the near faces are apart, each face's own integrals (plane tables, or the edge tables
+ * of its disc cut by one line) replace the sweep: inside a box's edge, at an obstacle's foot
+ * and outside its top edge. Against a sweep of 256 (3D) or 64 (2D) times the default rays,
+ * every term within 0.3 % of its scale (measured: 0.11 %; the default sweep's own error there
+ * reaches 4 % in 3D), and against brute force within 1 %. A box's corner stays on the sweep. */
+static void test_face_tables(void **state) {
     (void)state;
     for (int dim = 2; dim <= 3; dim++)
-        for (int kt = 0; kt < 2; kt++) {
-            kern k;
-            kern_init(&k, kt, dim, 0.01);
-            sab_ctx c, fine;
-            assert_int_equal(sab_init(&c, &k, 0), 0);
-            assert_int_equal(sab_init(&fine, &k, dim == 3 ? 256 : 96 * 64), 0);
-            bnd_set b;
-            double uw = 0.3;
-            build_box_edge(&b, dim, uw);
-            assert_int_equal(sab_set_faces(&c, &b), 0);
-            assert_int_equal(sab_set_faces(&fine, &b), 0);
-            int32_t cand[2] = {0, 1};
-            double R = k.R, worst = 0;
-            int ntab = 0;
-            for (double a = 0.01; a < 1.1; a += 0.11)
-                for (double h = 0.01; h < 1.1; h += 0.11) {
-                    double x0[3] = {a * R, dim == 3 ? 0.5 : h * R, dim == 3 ? h * R : 0};
-                    sab_terms t, ref;
-                    int kind = sab_compute(&c, x0, cand, 2, &t);
-                    assert_int_equal(sab_compute_rays(&fine, x0, cand, 2, &ref), SAB_SWEEP);
-                    if (a < 1 && h < 1) assert_int_equal(kind, SAB_PLANE);
-                    ntab += kind == SAB_PLANE;
-                    check_terms(&c, &t, &ref, uw, 0.003, &worst);
+        for (int kt = 0; kt < 2; kt++)
+            for (int scene = SCENE_EDGE; scene <= SCENE_CORNER; scene++) {
+                if (dim == 2 && scene == SCENE_CORNER) continue; /* 2D: the edge is a corner */
+                kern k;
+                kern_init(&k, kt, dim, 0.01);
+                sab_ctx c, fine;
+                assert_int_equal(sab_init(&c, &k, 0), 0);
+                assert_int_equal(sab_init(&fine, &k, dim == 3 ? 256 : 96 * 64), 0);
+                bnd_set b;
+                double uw = 0.3, R = k.R, worst = 0;
+                build_scene(&b, dim, scene, uw);
+                assert_int_equal(sab_set_faces(&c, &b), 0);
+                assert_int_equal(sab_set_faces(&fine, &b), 0);
+                int32_t cand[4] = {0, 1, 2, 3};
+                int nc = (int)b.nf, ntab = 0, total = 0;
+                for (int i = 0; i < 10; i++)
+                    for (int j = 0; j < 10; j++) {
+                        double x0[3];
+                        if (!scene_point(dim, scene, i, j, R, x0)) continue;
+                        sab_terms t, ref;
+                        int kind = sab_compute(&c, x0, cand, nc, &t);
+                        if (sab_compute_rays(&fine, x0, cand, nc, &ref) == SAB_NONE) {
+                            assert_int_equal(kind, SAB_NONE);
+                            continue;
+                        }
+                        total++;
+                        if (kind != SAB_PLANE) continue;
+                        ntab++;
+                        check_terms(&c, &t, &ref, uw, 0.003, &worst);
+                    }
+                print_message("%dD, kernel %d, scene %d: %d of %d particles on the tables, every "
+                              "term within %.2g of its scale of a fine sweep\n",
+                              dim, kt, scene, ntab, total, worst);
+                if (scene == SCENE_CORNER) assert_true(ntab < total / 2);
+                else assert_true(ntab > total * 3 / 4);
+                double x1[3] = {(scene == SCENE_OBSTACLE ? -0.3 : 0.3) * R, 0.5, 0.4 * R};
+                if (dim == 2) x1[1] = 0.4 * R, x1[2] = 0;
+                sab_terms t;
+                if (scene != SCENE_CORNER) {
+                    assert_int_equal(sab_compute(&c, x1, cand, nc, &t), SAB_PLANE);
+                    compare(&k, &t, x1, scene == SCENE_EDGE ? (dim == 3 ? out_edge3 : out_corner)
+                                                            : (dim == 3 ? out_obstacle3 : out_obstacle));
                 }
-            double x1[3] = {0.3 * R, dim == 3 ? 0.5 : 0.4 * R, dim == 3 ? 0.4 * R : 0};
-            sab_terms t;
-            assert_int_equal(sab_compute(&c, x1, cand, 2, &t), SAB_PLANE);
-            compare(&k, &t, x1, dim == 3 ? out_edge3 : out_corner);
-            print_message("box edge, %dD, kernel %d: %d particles on the tables, every term "
-                          "within %.2g of its scale of a fine sweep\n", dim, kt, ntab, worst);
-            sab_free(&c);
-            sab_free(&fine);
-            bnd_free(&b);
-        }
+                sab_free(&c);
+                sab_free(&fine);
+                bnd_free(&b);
+            }
 }
 
-/* Where a face reaches behind another's plane (a bed that runs on under an obstacle's wall) or a
- * disc is cut by two edges (a box corner), the faces are not apart: the sweep. Two parallel
- * walls closer than R are apart: the sum of the two planes. */
-static void test_faces_not_apart(void **state) {
+/* A slot narrower than R (walls y = 0 and y = 0.6 R): the faces are apart, and the terms are
+ * the two planes'. */
+static void test_slot_tables(void **state) {
     (void)state;
     kern k;
     kern_init(&k, 0, 3, 0.01);
@@ -448,55 +510,18 @@ static void test_faces_not_apart(void **state) {
     bnd_set b;
     double vel[3] = {0, 0, 0}, R = k.R;
     bnd_init(&b, 3);
-    /* bed z = 0 over x in [-1, 1]; an obstacle's wall x = 0 standing on it (fluid at x < 0) */
-    double v[8][3] = {{-1, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 1, 0},
-                      {0, 0, 0},  {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
-    for (int i = 0; i < 8; i++) bnd_add_vertex(&b, v[i][0], v[i][1], v[i][2]);
-    int32_t bed[4] = {0, 1, 2, 3}, wall[4] = {4, 5, 6, 7};
-    bnd_add_face(&b, bed, 4, 0, vel, 0);
-    bnd_add_face(&b, wall, 4, 0, vel, 1);
+    const double w0[4][3] = {{-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1}};
+    const double w1[4][3] = {{-1, 0.6 * R, -1}, {1, 0.6 * R, -1}, {1, 0.6 * R, 1}, {-1, 0.6 * R, 1}};
+    scene_quad(&b, w0, 0, vel);
+    scene_quad(&b, w1, 0, vel);
     assert_int_equal(sab_set_faces(&c, &b), 0);
     int32_t cand[2] = {0, 1};
-    double x0[3] = {-0.3 * R, 0.5, 0.4 * R};
+    double x0[3] = {0, 0.2 * R, 0};
     sab_terms t;
-    assert_int_equal(sab_compute(&c, x0, cand, 2, &t), SAB_SWEEP);
-    compare(&k, &t, x0, out_step3);
-    bnd_free(&b);
-    sab_free(&c);
-
-    /* a box corner: bed, walls x = 0 and y = 0 */
-    assert_int_equal(sab_init(&c, &k, 0), 0);
-    bnd_init(&b, 3);
-    double w[7][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}, {1, 0, 1}};
-    for (int i = 0; i < 7; i++) bnd_add_vertex(&b, w[i][0], w[i][1], w[i][2]);
-    int32_t f0[4] = {0, 1, 2, 3}, f1[4] = {0, 3, 4, 5}, f2[4] = {0, 1, 6, 5};
-    bnd_add_face(&b, f0, 4, 0, vel, 0);
-    bnd_add_face(&b, f1, 4, 0, vel, 1);
-    bnd_add_face(&b, f2, 4, 0, vel, 2);
-    assert_int_equal(sab_set_faces(&c, &b), 0);
-    int32_t cand3[3] = {0, 1, 2};
-    double x1[3] = {0.4 * R, 0.3 * R, 0.5 * R};
-    assert_int_equal(sab_compute(&c, x1, cand3, 3, &t), SAB_SWEEP);
-    compare(&k, &t, x1, out_corner3);
-    bnd_free(&b);
-    sab_free(&c);
-
-    /* a slot narrower than R: walls y = 0 and y = 0.6 R over a long span */
-    assert_int_equal(sab_init(&c, &k, 0), 0);
-    bnd_init(&b, 3);
-    double s[8][3] = {{-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1},
-                      {-1, 0.6 * R, -1}, {1, 0.6 * R, -1}, {1, 0.6 * R, 1}, {-1, 0.6 * R, 1}};
-    for (int i = 0; i < 8; i++) bnd_add_vertex(&b, s[i][0], s[i][1], s[i][2]);
-    int32_t g0[4] = {0, 1, 2, 3}, g1[4] = {4, 5, 6, 7};
-    bnd_add_face(&b, g0, 4, 0, vel, 0);
-    bnd_add_face(&b, g1, 4, 0, vel, 1);
-    assert_int_equal(sab_set_faces(&c, &b), 0);
-    double x2[3] = {0, 0.2 * R, 0};
-    assert_int_equal(sab_compute(&c, x2, cand, 2, &t), SAB_PLANE);
-    double d0 = 0.2 * R, d1 = 0.4 * R;
-    double want = c.pg[(int)lround(d0 / c.dplane)] + c.pg[(int)lround(d1 / c.dplane)];
+    assert_int_equal(sab_compute(&c, x0, cand, 2, &t), SAB_PLANE);
+    double want = c.pg[(int)lround(0.2 * R / c.dplane)] + c.pg[(int)lround(0.4 * R / c.dplane)];
     assert_true(fabs(t.gamma - want) < 1e-3);
-    compare(&k, &t, x2, out_slot3);
+    compare(&k, &t, x0, out_slot3);
     bnd_free(&b);
     sab_free(&c);
 }
@@ -507,8 +532,8 @@ int main(void) {
         cmocka_unit_test(test_tiled_bed_2d),       cmocka_unit_test(test_many_faces_2d),       cmocka_unit_test(test_corner_2d),
         cmocka_unit_test(test_open_wall_top_2d),   cmocka_unit_test(test_tiled_bed_3d),
         cmocka_unit_test(test_corner_3d),          cmocka_unit_test(test_segment_crossing),
-        cmocka_unit_test(test_curved_terrain_3d),  cmocka_unit_test(test_box_edge_tables),
-        cmocka_unit_test(test_faces_not_apart),
+        cmocka_unit_test(test_curved_terrain_3d),  cmocka_unit_test(test_face_tables),
+        cmocka_unit_test(test_slot_tables),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
