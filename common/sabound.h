@@ -13,10 +13,11 @@
  *
  * The sweep is needed only where faces shadow one another. Where a single face covers the
  * whole chord of the support (most near-wall particles), the integrals come from 1D tables in
- * the wall distance d. Where the near faces are apart (none reaches behind another's plane
- * within the support, and each face's chord disc is inside it or cut by one of its edges: a
- * box's inside along an edge, a slot), each face's own integrals are added up: the plane
- * tables, or 2D edge tables in the edge line's distance and angle from the particle. Those
+ * the wall distance d. Where the near faces are apart (no face shadows another except along
+ * a common line, and each face's counted part is its chord disc cut by at most one line: a
+ * box's inside along an edge, an obstacle's foot or top edge, a slot), each face's own
+ * integrals are added up: the plane tables, or 2D edge tables in the line's distance and
+ * angle from the particle (sab_faces_apart in sabound.c states the rule). Those
  * are exact integrals up to their interpolation (0.1 % of a term's scale), where the default
  * sweep's quadrature is off by up to 4 % near an edge in 3D; tiled surfaces take the plane
  * tables under the tolerance described at SAB_TILE_DEV.
