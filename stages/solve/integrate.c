@@ -2,9 +2,11 @@
  * with dt from eq. 5.2, SPHERA's partial smoothing of pressure and velocity after the update,
  * and the move of the particles (with periodic wrap, and put back if a move crossed a face). */
 #include <math.h>
+#include <omp.h>
 #include <string.h>
 
 #include "log.h"
+#include "simd.h"
 #include "solver.h"
 
 /* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times */
@@ -26,7 +28,7 @@ double sol_dt(const solver *s) {
     return dt;
 }
 
-/* The pressure and smoothing factors of a step (integ_pressure_one). */
+/* The pressure and smoothing factors of a step (integ_pressure_block). */
 typedef struct {
     double dt, fp, fu;
     int dop, dou, add_drho;
@@ -40,22 +42,45 @@ static integ_update integ_update_of(const solver *s, double dt, int have_sums, i
     return u;
 }
 
-/* Particle i: rho += dt drho/dt first when add_drho (the leapfrog's density update); p from the
- * EOS, then the partial smoothing of pressure and velocity (Di Monaco et al. 2011):
- * p += theta_p (c dt/h) dp with dp = S/Gamma inside the fluid and S + (0 - p)(1 - Gamma) near
- * the free surface (Gamma < 0.95), rho back from the EOS; v += theta_u (c dt/h) S_u. */
-static inline void integ_pressure_one(solver *s, const integ_update *u, size_t i) {
-    if (u->add_drho) s->ps.rho[i] += u->dt * s->drho[i];
-    double p = sol_eos_p(s, s->ps.rho[i]);
-    if (u->dop) {
-        double gm = s->gam[i];
-        double dp = gm >= 0.95 ? s->sp[i] / gm : s->sp[i] - p * (1 - gm);
-        p += u->fp * dp;
-        s->ps.rho[i] = sol_eos_rho(s, p);
+/* Particles i0 .. i1 - 1: rho += dt drho/dt first when add_drho (the leapfrog's density
+ * update); p from the EOS, then the partial smoothing of pressure and velocity (Di Monaco et al.
+ * 2011): p += theta_p (c dt/h) dp with dp = S/Gamma inside the fluid and S + (0 - p)(1 - Gamma)
+ * near the free surface (Gamma < 0.95), rho back from the EOS; v += theta_u (c dt/h) S_u.
+ * A vector loop for a constant dimension and EOS (integ_pressure picks them): the choices are
+ * selects and every store is unconditional, so the loop has no branch. */
+static inline __attribute__((always_inline)) void
+integ_pressure_block(solver *s, const integ_update *u, size_t i0, size_t i1, const int dim,
+                     const int eos) {
+    double *rho = s->ps.rho, *p = s->ps.p;
+    double *v0 = s->ps.v[0], *v1 = s->ps.v[1], *v2 = s->ps.v[dim == 3 ? 2 : 1];
+    const float *gam = s->gam, *sp = s->sp;
+    const float *su0 = s->su[0], *su1 = s->su[1], *su2 = s->su[dim == 3 ? 2 : 1];
+    const double *drho = s->drho;
+    const double dt = u->dt, fp = u->fp, fu = u->fu;
+    const int add = u->add_drho, dop = u->dop, dou = u->dou;
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++) {
+        double r = add ? rho[i] + dt * drho[i] : rho[i];
+        double p0 = sol_eos_p_t(s, r, eos), gm = gam[i];
+        double dp = gm >= 0.95 ? sp[i] / gm : sp[i] - p0 * (1 - gm);
+        double ps = p0 + fp * dp;
+        rho[i] = dop ? sol_eos_rho_t(s, ps, eos) : r;
+        p[i] = dop ? ps : p0;
+        v0[i] = dou ? v0[i] + fu * su0[i] : v0[i];
+        v1[i] = dou ? v1[i] + fu * su1[i] : v1[i];
+        if (dim == 3) v2[i] = dou ? v2[i] + fu * su2[i] : v2[i];
     }
-    s->ps.p[i] = p;
-    if (u->dou)
-        for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += u->fu * s->su[a][i];
+}
+
+SPATE_HOT static void integ_pressure(solver *s, const integ_update *u, size_t i0, size_t i1) {
+    int tait = s->cs.eos == CASE_EOS_TAIT;
+    if (s->dim == 2) {
+        if (tait) integ_pressure_block(s, u, i0, i1, 2, CASE_EOS_TAIT);
+        else integ_pressure_block(s, u, i0, i1, 2, CASE_EOS_LINEAR);
+    } else {
+        if (tait) integ_pressure_block(s, u, i0, i1, 3, CASE_EOS_TAIT);
+        else integ_pressure_block(s, u, i0, i1, 3, CASE_EOS_LINEAR);
+    }
 }
 
 /* Particle i: x = xfrom + vel dt; a move that crossed a face is mirrored back across it (and
@@ -63,9 +88,9 @@ static inline void integ_pressure_one(solver *s, const integ_update *u, size_t i
  * particle. When the boundary terms were computed this step at xfrom (terms_at_start), a move
  * shorter than their dmin, the distance to the nearest face, cannot cross one, and its faces
  * are not tested. Returns the number of reflections. */
-static inline long integ_drift_one(solver *s, const double *const *xfrom,
-                                   const double *const *vel, double dt, int terms_at_start,
-                                   size_t i) {
+static inline __attribute__((always_inline)) long
+integ_drift_one(solver *s, const double *const *xfrom, const double *const *vel, double dt,
+                int terms_at_start, size_t i) {
     const sol_grid *g = &s->grid;
     long refl = 0;
     double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
@@ -112,20 +137,23 @@ static inline long integ_drift_one(solver *s, const double *const *xfrom,
     return refl;
 }
 
-/* The end of every integrator's step, one loop (one pass over memory, one parallel region):
- * per particle the pressure update and smoothing (integ_pressure_one), then the drift from
- * xfrom with the velocity vel (integ_drift_one). Each touches only its own particle, so the
- * order is that of two separate loops. */
+/* The end of every integrator's step, in one parallel region: each thread's block of
+ * particles gets the pressure update and smoothing (integ_pressure_block, a vector loop), then
+ * the drift from xfrom with the velocity vel (integ_drift_one). Each touches only its own
+ * particle, so no barrier is needed between the two. */
 static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
                                    const double *const *xfrom, const double *const *vel,
                                    int terms_at_start) {
     size_t n = s->ps.n;
     const integ_update u = integ_update_of(s, dt, have_sums, add_drho);
     long refl = 0;
-#pragma omp parallel for schedule(static) reduction(+ : refl)
-    for (size_t i = 0; i < n; i++) {
-        integ_pressure_one(s, &u, i);
-        refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
+#pragma omp parallel reduction(+ : refl)
+    {
+        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
+        size_t i0 = n * t / T, i1 = n * (t + 1) / T;
+        integ_pressure(s, &u, i0, i1);
+        for (size_t i = i0; i < i1; i++)
+            refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
     }
     s->reflections += refl;
 }

@@ -230,8 +230,10 @@ void monitor_free(solver *s);
 
 /* equation of state (eq. 2.8 or Tait): p of rho and rho of p; inline, as they run for every
  * particle every step */
-static inline double sol_eos_p(const solver *s, double rho) {
-    if (s->cs.eos == CASE_EOS_TAIT) {
+/* p(rho) and rho(p) for an EOS type (pass a constant for specialisation): Tait's
+ * B ((rho/rho0)^7 - 1) with B = c0^2 rho0 / 7, or the linear eq. 2.8 */
+static inline double sol_eos_p_t(const solver *s, double rho, int eos) {
+    if (eos == CASE_EOS_TAIT) {
         double B = s->c0 * s->c0 * s->rho0 / 7, r = rho / s->rho0;
         double r2 = r * r, r3 = r2 * r;
         return B * (r3 * r3 * r - 1);
@@ -239,12 +241,20 @@ static inline double sol_eos_p(const solver *s, double rho) {
     return s->c0 * s->c0 * (rho - s->rho0); /* eq. 2.8 */
 }
 
-static inline double sol_eos_rho(const solver *s, double p) {
-    if (s->cs.eos == CASE_EOS_TAIT) {
+static inline double sol_eos_rho_t(const solver *s, double p, int eos) {
+    if (eos == CASE_EOS_TAIT) {
         double B = s->c0 * s->c0 * s->rho0 / 7, x = 1 + p / B;
         return s->rho0 * (x > 0 ? pow(x, 1.0 / 7) : 0);
     }
     return s->rho0 + p / (s->c0 * s->c0);
+}
+
+static inline double sol_eos_p(const solver *s, double rho) {
+    return sol_eos_p_t(s, rho, s->cs.eos);
+}
+
+static inline double sol_eos_rho(const solver *s, double p) {
+    return sol_eos_rho_t(s, p, s->cs.eos);
 }
 
 #endif
