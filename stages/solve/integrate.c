@@ -137,9 +137,50 @@ integ_drift_one(solver *s, const double *const *xfrom, const double *const *vel,
     return refl;
 }
 
+/* Particles i0 .. i1 - 1 with no face within R (bt_of NULL): x = xfrom + vel dt with the
+ * periodic wrap, as integ_drift_one moves them, in a vector loop per axis (a constant
+ * dimension); the others keep x = xfrom here, for integ_drift_one. */
+static inline __attribute__((always_inline)) void
+integ_drift_free_block(solver *s, const double *const *xfrom, const double *const *vel,
+                       double dt, size_t i0, size_t i1, const int dim) {
+    const sol_grid *g = &s->grid;
+    const sab_terms *const *bt = s->bt_of;
+    for (int d = 0; d < dim; d++) {
+        const double *a = xfrom[d], *v = vel[d];
+        double *x = s->ps.x[d];
+        const int per = g->periodic[d];
+        const double lo = g->lo[d], hi = g->hi[d], L = hi - lo;
+#pragma omp simd
+        for (size_t i = i0; i < i1; i++) {
+            double b = a[i] + v[i] * dt;
+            double w = b < lo ? b + L : b >= hi ? b - L : b;
+            b = per ? w : b;
+            x[i] = bt[i] ? a[i] : b;
+        }
+    }
+}
+
+SPATE_HOT static void integ_drift_free(solver *s, const double *const *xfrom,
+                                       const double *const *vel, double dt, size_t i0,
+                                       size_t i1) {
+    if (s->dim == 2) integ_drift_free_block(s, xfrom, vel, dt, i0, i1, 2);
+    else integ_drift_free_block(s, xfrom, vel, dt, i0, i1, 3);
+}
+
+/* The drift of particles i0 .. i1 - 1: those far from the faces in the vector loop, then those
+ * near one (a few in most scenes) by integ_drift_one. Returns the number of reflections. */
+static long integ_drift_range(solver *s, const double *const *xfrom, const double *const *vel,
+                              double dt, int terms_at_start, size_t i0, size_t i1) {
+    long refl = 0;
+    integ_drift_free(s, xfrom, vel, dt, i0, i1);
+    for (size_t i = i0; i < i1; i++)
+        if (s->bt_of[i]) refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
+    return refl;
+}
+
 /* The end of every integrator's step, in one parallel region: each thread's block of
  * particles gets the pressure update and smoothing (integ_pressure_block, a vector loop), then
- * the drift from xfrom with the velocity vel (integ_drift_one). Each touches only its own
+ * the drift from xfrom with the velocity vel (integ_drift_range). Each touches only its own
  * particle, so no barrier is needed between the two. */
 static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
                                    const double *const *xfrom, const double *const *vel,
@@ -152,8 +193,7 @@ static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_
         size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
         size_t i0 = n * t / T, i1 = n * (t + 1) / T;
         integ_pressure(s, &u, i0, i1);
-        for (size_t i = i0; i < i1; i++)
-            refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
+        refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, i0, i1);
     }
     s->reflections += refl;
 }
@@ -163,8 +203,11 @@ static void integ_drift(solver *s, const double *const *xfrom, const double *con
                         double dt, int terms_at_start) {
     size_t n = s->ps.n;
     long refl = 0;
-#pragma omp parallel for schedule(static) reduction(+ : refl)
-    for (size_t i = 0; i < n; i++) refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
+#pragma omp parallel reduction(+ : refl)
+    {
+        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
+        refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, n * t / T, n * (t + 1) / T);
+    }
     s->reflections += refl;
 }
 
