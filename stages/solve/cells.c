@@ -275,7 +275,7 @@ int grid_sort(solver *s) {
             return -1;
         }
     }
-    int nt = omp_get_max_threads();
+    int nt = sol_threads();
     if (nt > g->nhist) {
         struct grid_hist *hs = realloc(g->hist, (size_t)nt * sizeof *hs);
         if (!hs) {
@@ -287,7 +287,7 @@ int grid_sort(solver *s) {
         g->nhist = nt;
     }
     int oom = 0, sorted = 1;
-#pragma omp parallel reduction(&& : sorted)
+#pragma omp parallel num_threads(nt) reduction(&& : sorted)
     {
         int t = omp_get_thread_num(), nth = omp_get_num_threads();
         size_t i0 = n * (size_t)t / (size_t)nth, i1 = n * (size_t)(t + 1) / (size_t)nth;
@@ -327,11 +327,17 @@ int grid_sort(solver *s) {
 #pragma omp barrier
         uint32_t off = 0;
         for (int u = 0; u < t; u++) off += (uint32_t)g->hist[u].sum;
+        /* only the histograms that overlap this chunk (the particles come in cell order, so
+         * mostly one): a cell costs one test, not one per thread */
+        int us[SOL_MAX_THREADS], nu = 0;
+        for (int u = 0; u < nth; u++)
+            if (g->hist[u].lo <= g->hist[u].hi && g->hist[u].lo < c1 && g->hist[u].hi >= c0)
+                us[nu++] = u;
         if (ok)
             for (size_t c = c0; c < c1; c++) {
                 g->start[c] = off;
-                for (int u = 0; u < nth; u++) {
-                    struct grid_hist *U = &g->hist[u];
+                for (int k = 0; k < nu; k++) {
+                    struct grid_hist *U = &g->hist[us[k]];
                     if (c < U->lo || c > U->hi) continue;
                     uint32_t v = U->h[c - U->lo];
                     U->h[c - U->lo] = off;
