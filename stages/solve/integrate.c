@@ -167,8 +167,9 @@ SPATE_HOT static void integ_drift_free(solver *s, const double *const *xfrom,
     else integ_drift_free_block(s, xfrom, vel, dt, i0, i1, 3);
 }
 
-/* The drift of particles i0 .. i1 - 1: those far from the faces in the vector loop, then those
- * near one (a few in most scenes) by integ_drift_one. Returns the number of reflections. */
+/* The drift of particles i0 .. i1 - 1: those with no face within R in the vector loop, then
+ * those with boundary terms (a face within R) by integ_drift_one.
+ * Returns the number of reflections. */
 static long integ_drift_range(solver *s, const double *const *xfrom, const double *const *vel,
                               double dt, int terms_at_start, size_t i0, size_t i1) {
     long refl = 0;
