@@ -298,9 +298,8 @@ static int sab_build_edges(sab_ctx *c) {
 /* The ten edge terms at plane distance d and edge offset o (|o| < rho), bilinear in
  * (D, beta): gamma, gv.n, gv.m, pm.n, pm.m, mg n n, m m, l l, n m, lambda. */
 static void sab_edge_lookup(const sab_ctx *c, double d, double o, double v[SAB_EDGE_NT]) {
-    double x = sqrt(d * d + o * o) / c->k.R * SAB_EDGE_ND;
+    double x = sqrt(d * d + o * o) / c->k.R * SAB_EDGE_ND; /* >= 0 */
     double y = (atan2(o, d) / M_PI + 0.5) * SAB_EDGE_NU;
-    x = x < 0 ? 0 : x;
     y = y < 0 ? 0 : y > SAB_EDGE_NU ? SAB_EDGE_NU : y;
     int i = (int)x, j = (int)y;
     i = i > SAB_EDGE_ND - 1 ? SAB_EDGE_ND - 1 : i;
@@ -838,6 +837,16 @@ static void sab_sweep(const sab_ctx *c, const int32_t *near, sab_near_face *nf, 
  * particle's side, closed), SAB_BEHIND (all on the other side, closed), both (in the plane) or
  * neither (it crosses). Either every vertex of j is on that side, or all of its chord disc. */
 enum { SAB_FRONT = 1, SAB_BEHIND = 2 };
+
+/* The height of face j's foot (x0 + sd_j n_j, the centre of its chord disc) over face k's
+ * plane, positive on the particle's side; *cs = n_j . n_k. */
+static double sab_foot_height(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
+                              const sab_near_face *nk, double *cs) {
+    double sg = nk->sd < 0 ? 1 : -1; /* sg n_k: towards the particle */
+    *cs = sab_dot(c->fn + 3 * j, c->fn + 3 * k);
+    return sg * (-nk->sd + nj->sd * *cs);
+}
+
 static int sab_face_side(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
                          const sab_near_face *nk) {
     const double *nrm = c->fn + 3 * k, *v = c->fv + 12 * j;
@@ -850,9 +859,8 @@ static int sab_face_side(const sab_ctx *c, size_t j, const sab_near_face *nj, si
         hi = fmax(hi, h);
     }
     /* the disc: its foot's height over k's plane, give or take its radius times the tilt */
-    double R = c->k.R, rho = sqrt(fmax(R * R - nj->sd * nj->sd, 0));
-    double cs = sab_dot(c->fn + 3 * j, nrm), tilt = sqrt(fmax(1 - cs * cs, 0));
-    double hf = sg * (-nk->sd + nj->sd * cs); /* foot_j = x0 + sd_j n_j */
+    double R = c->k.R, rho = sqrt(fmax(R * R - nj->sd * nj->sd, 0)), cs;
+    double hf = sab_foot_height(c, j, nj, k, nk, &cs), tilt = sqrt(fmax(1 - cs * cs, 0));
     return (lo >= -tol || hf - rho * tilt >= -tol ? SAB_FRONT : 0) |
            (hi <= tol || hf + rho * tilt <= tol ? SAB_BEHIND : 0);
 }
@@ -863,12 +871,12 @@ static int sab_face_side(const sab_ctx *c, size_t j, const sab_near_face *nj, si
 static int sab_plane_cut(const sab_ctx *c, size_t j, const sab_near_face *nj, size_t k,
                          const sab_near_face *nk, double m[3], double *o) {
     const double *fj = c->fn + 3 * j, *fk = c->fn + 3 * k;
-    double sg = nk->sd < 0 ? 1 : -1, cs = sab_dot(fj, fk);
+    double sg = nk->sd < 0 ? 1 : -1, cs, h = sab_foot_height(c, j, nj, k, nk, &cs);
     for (int i = 0; i < 3; i++) m[i] = sg * (fk[i] - cs * fj[i]);
     double tilt = sqrt(sab_dot(m, m));
     if (!(tilt > 1e-9)) return 0;
     for (int i = 0; i < 3; i++) m[i] /= tilt;
-    *o = sg * (-nk->sd + nj->sd * cs) / tilt;
+    *o = h / tilt;
     return 1;
 }
 
@@ -947,8 +955,8 @@ static int sab_faces_apart(const sab_ctx *c, const int32_t *near, const sab_near
 }
 
 /* Adds face f's own integrals over its chord disc (sd: its plane's signed distance), whole
- * (cut NULL or without a line: the plane tables) or cut by one line (the edge tables, in the
- * face's frame n, m, l = n x m). A disc wholly outside its line adds nothing. */
+ * (no line in cut, or one beyond the disc: the plane tables) or cut by one line (the edge
+ * tables, in the face's frame n, m, l = n x m). A disc wholly outside its line adds nothing. */
 static void sab_add_face_tables(const sab_ctx *c, size_t f, double sd, const sab_cut *cut,
                                 sab_terms *t) {
     const double *fn = c->fn + 3 * f;

@@ -228,10 +228,9 @@ int monitor_write(solver *s);
 int monitor_restart(solver *s);
 void monitor_free(solver *s);
 
-/* equation of state (eq. 2.8 or Tait): p of rho and rho of p; inline, as they run for every
- * particle every step */
-/* p(rho) and rho(p) for an EOS type (pass a constant for specialisation): Tait's
- * B ((rho/rho0)^7 - 1) with B = c0^2 rho0 / 7, or the linear eq. 2.8 */
+/* Equation of state: p(rho) and rho(p), linear (eq. 2.8) or Tait's B ((rho/rho0)^7 - 1) with
+ * B = c0^2 rho0 / 7. Inline, as they run for every particle every step; the _t forms take the
+ * EOS type as an argument (pass a constant for a specialised loop). */
 static inline double sol_eos_p_t(const solver *s, double rho, int eos) {
     if (eos == CASE_EOS_TAIT) {
         double B = s->c0 * s->c0 * s->rho0 / 7, r = rho / s->rho0;
