@@ -258,6 +258,50 @@ static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i
     return 0;
 }
 
+/* Cells c0 .. c1 - 1 of the sort, the first at slot off: each cell's start and, over the
+ * counts of every histogram that covers it (threads in order: the sort is stable), each
+ * thread's first slot in the cell. The chunk is cut into runs of cells covered by the same
+ * histograms: a run that no histogram covers is a fill, one covered by a single histogram (the
+ * particles come in cell order, so nearly every run) a plain running sum. */
+static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32_t off) {
+    for (size_t c = c0; c < c1;) {
+        struct grid_hist *cov[SOL_MAX_THREADS];
+        int ncov = 0;
+        size_t e = c1; /* the run ends where a histogram begins or ends */
+        for (int u = 0; u < nth; u++) {
+            struct grid_hist *U = &g->hist[u];
+            if (U->lo > U->hi || U->hi < c) continue;
+            if (U->lo > c) {
+                e = U->lo < e ? U->lo : e;
+                continue;
+            }
+            cov[ncov++] = U;
+            e = U->hi + 1 < e ? U->hi + 1 : e;
+        }
+        uint32_t *start = g->start;
+        if (ncov == 0) {
+            for (; c < e; c++) start[c] = off;
+        } else if (ncov == 1) {
+            uint32_t *h = cov[0]->h;
+            const size_t lo = cov[0]->lo;
+            for (; c < e; c++) {
+                uint32_t v = h[c - lo];
+                h[c - lo] = start[c] = off;
+                off += v;
+            }
+        } else {
+            for (; c < e; c++) {
+                start[c] = off;
+                for (int k = 0; k < ncov; k++) {
+                    uint32_t *h = cov[k]->h + (c - cov[k]->lo), v = *h;
+                    *h = off;
+                    off += v;
+                }
+            }
+        }
+    }
+}
+
 /* Stable parallel counting sort, in one parallel region: each thread finds the cells of its
  * block of particles and counts them; the cell range is then split among the threads, which
  * turn the counts into each thread's first slot per cell (threads in order, so the sort is
@@ -327,23 +371,7 @@ int grid_sort(solver *s) {
 #pragma omp barrier
         uint32_t off = 0;
         for (int u = 0; u < t; u++) off += (uint32_t)g->hist[u].sum;
-        /* only the histograms that overlap this chunk (the particles come in cell order, so
-         * mostly one): a cell costs one test, not one per thread */
-        int us[SOL_MAX_THREADS], nu = 0;
-        for (int u = 0; u < nth; u++)
-            if (g->hist[u].lo <= g->hist[u].hi && g->hist[u].lo < c1 && g->hist[u].hi >= c0)
-                us[nu++] = u;
-        if (ok)
-            for (size_t c = c0; c < c1; c++) {
-                g->start[c] = off;
-                for (int k = 0; k < nu; k++) {
-                    struct grid_hist *U = &g->hist[us[k]];
-                    if (c < U->lo || c > U->hi) continue;
-                    uint32_t v = U->h[c - U->lo];
-                    U->h[c - U->lo] = off;
-                    off += v;
-                }
-            }
+        if (ok) grid_starts_chunk(g, nth, c0, c1, off);
 #pragma omp barrier
         if (ok && H->lo <= H->hi) { /* a run of one cell fills consecutive slots */
             uint32_t c = g->cell_of[i0], dst = H->h[c - H->lo];
