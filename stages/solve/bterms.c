@@ -97,6 +97,7 @@ static int bterms_update_compact(solver *s) {
     /* the particles near walls come in runs (the bed rows sort first): cut by measured time */
     int nt = s->npool < sol_threads() ? s->npool : sol_threads();
     double *cut = sol_cuts(s, SOL_BAL_BTERMS, nt), tm[SOL_MAX_THREADS] = {0};
+    size_t done[SOL_MAX_THREADS] = {0};
     if (!cut) return -1;
 #pragma omp parallel num_threads(nt) reduction(+ : sweeps, err)
     {
@@ -131,8 +132,9 @@ static int bterms_update_compact(solver *s) {
             if (s->bt_of[j]) s->bt_of[j] = &s->pool[t][q++];
         for (size_t j = i; j < i1; j++) s->bt_of[j] = NULL; /* after running out of memory */
         tm[t] = omp_get_wtime() - w0;
+        done[t] = i1 - i0;
     }
-    sol_rebalance(cut, tm, nt);
+    sol_rebalance(cut, tm, done, n, nt);
     s->sweeps += sweeps;
     return err ? -1 : 0;
 }

@@ -401,64 +401,69 @@ static size_t first_cell_after(const sol_grid *g, size_t i) {
     return lo;
 }
 
-/* Particles i0 .. i1 - 1, cell by cell: the cell's candidates are copied once, then every
- * particle of the cell runs over them. Returns the pair interactions of a momentum pass
+/* Particles i0 .. i1 - 1, cell by cell: the cell's candidates are copied once into cand, then
+ * every particle of the cell runs over them. Returns the pair interactions of a momentum pass
  * (neighbours within R, self excluded), else 0; -1 when out of memory. */
 static inline __attribute__((always_inline)) double pass_block(solver *s, size_t i0, size_t i1,
-                                                               const int flags, const int dim,
-                                                               const int kt) {
+                                                               pair_cands *cand, const int flags,
+                                                               const int dim, const int kt) {
     const sol_grid *g = &s->grid;
     double np = 0;
     nb_range rg[27];
-    pair_cands cand = {0};
     for (size_t c = first_cell_after(g, i0); c < g->ncell && g->start[c] < i1; c++) {
         size_t a = g->start[c] > i0 ? g->start[c] : i0;
         size_t b = g->start[c + 1] < i1 ? g->start[c + 1] : i1;
         if (a >= b) continue;
         double xc[3];
         int nr = cell_ranges(g, dim, c, rg, xc);
-        if (cands_load(s, &cand, rg, nr, xc, flags, dim)) {
-            free(cand.block);
-            return -1;
-        }
+        if (cands_load(s, cand, rg, nr, xc, flags, dim)) return -1;
         for (size_t i = a; i < b; i++) {
             float xi[3] = {0, 0, 0};
             for (int d = 0; d < dim; d++) xi[d] = (float)(s->ps.x[d][i] - xc[d]);
             pair_sums sum;
-            pair_terms(s, i, xi, &cand, flags, dim, kt, &sum);
+            pair_terms(s, i, xi, cand, flags, dim, kt, &sum);
             particle_finish(s, i, flags, dim, &sum);
             if (flags & SOL_MOMENTUM) np += (double)(sum.pairs - 1);
         }
     }
-    free(cand.block);
     return np;
 }
 
 /* One function per (flags, dimension, kernel), cloned per instruction set. Threads take
  * contiguous blocks of particles, cut by measured time (sol_cuts: a near-wall particle adds its
  * SA terms and one at the free surface has fewer candidates, so equal counts are not equal
- * work, 10 % apart on the 2D dam break); a dynamic schedule moved particle data between the
- * cores' caches every pass and was measured no faster on 2 threads than on 1. */
+ * work, 10 % apart on the 2D dam break), and claim them in chunks, so that a thread done early
+ * takes over the end of another's block (sol_span_claim). A dynamic schedule over the whole
+ * range moved particle data between the cores' caches every pass and was measured no faster
+ * on 2 threads than on 1. */
 #define PAIR_PASS(NAME, FLAGS, DIM, KT)                                                        \
-    SPATE_HOT static double NAME##_block(solver *s, size_t i0, size_t i1) {                 \
-        return pass_block(s, i0, i1, (FLAGS), DIM, KT);                                        \
+    SPATE_HOT static double NAME##_block(solver *s, size_t i0, size_t i1, pair_cands *cand) {  \
+        return pass_block(s, i0, i1, cand, (FLAGS), DIM, KT);                                  \
     }                                                                                          \
     static double NAME(solver *s) {                                                            \
         double np = 0, tm[SOL_MAX_THREADS] = {0};                                              \
+        size_t done[SOL_MAX_THREADS] = {0};                                                    \
+        sol_span sp[SOL_MAX_THREADS];                                                          \
         int err = 0, nt = sol_threads();                                                       \
         double *cut = sol_cuts(s, PASS_KIND(FLAGS), nt);                                       \
         if (!cut) return -1;                                                                   \
         size_t n = s->ps.n;                                                                    \
+        sol_spans_start(sp, cut, nt, n);                                                       \
         _Pragma("omp parallel num_threads(nt) reduction(+ : np, err)") {                       \
-            size_t i0, i1;                                                                     \
-            sol_cut_range(cut, nt, n, &i0, &i1);                                               \
+            int t = omp_get_thread_num();                                                      \
             double w0 = omp_get_wtime();                                                       \
-            double k = NAME##_block(s, i0, i1);                                                \
-            tm[omp_get_thread_num()] = omp_get_wtime() - w0;                                   \
-            if (k < 0) err = 1;                                                                \
-            else np += k;                                                                      \
+            pair_cands cand = {0};                                                             \
+            size_t i0, i1;                                                                     \
+            while (!err && sol_span_claim(sp, nt, &i0, &i1)) {                                 \
+                double k = NAME##_block(s, i0, i1, &cand);                                     \
+                if (k < 0) err = 1;                                                            \
+                else np += k;                                                                  \
+                done[t] += i1 - i0;                                                            \
+            }                                                                                  \
+            free(cand.block);                                                                  \
+            tm[t] = omp_get_wtime() - w0;                                                      \
         }                                                                                      \
-        sol_rebalance(cut, tm, nt);                                                            \
+        sol_rebalance(cut, tm, done, n, nt);                                                   \
         return err ? -1 : np;                                                                  \
     }
 

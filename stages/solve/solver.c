@@ -182,12 +182,11 @@ double *sol_cuts(solver *s, int kind, int nt) {
     return b->cut[kind];
 }
 
-void sol_rebalance(double *cut, const double *tm, int nt) {
+void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, int nt) {
     double rate[SOL_MAX_THREADS], total = 0;
     for (int t = 0; t < nt; t++) {
-        double share = cut[t + 1] - cut[t];
         if (!(tm[t] > 0)) return;
-        rate[t] = share > 0 ? share / tm[t] : 0;
+        rate[t] = (double)done[t] / ((double)n * tm[t]);
         total += rate[t];
     }
     if (!(total > 0)) return;
@@ -196,6 +195,46 @@ void sol_rebalance(double *cut, const double *tm, int nt) {
         at += rate[t] / total; /* the cut that equalises the predicted times */
         cut[t + 1] = 0.5 * (cut[t + 1] + at);
     }
+}
+
+enum { SOL_SPAN_MIN = 128 }; /* the smallest claim, in particles */
+
+void sol_spans_start(sol_span *sp, const double *cut, int nt, size_t n) {
+    for (int t = 0; t < nt; t++) {
+        uint64_t f = t == 0 ? 0 : (uint64_t)(cut[t] * (double)n);
+        uint64_t b = t == nt - 1 ? n : (uint64_t)(cut[t + 1] * (double)n);
+        atomic_store_explicit(&sp[t].fb, f | b << 32, memory_order_relaxed);
+    }
+}
+
+/* Takes up to want particles from the front (own block) or the back (a stolen part) of span
+ * sp; returns 0 when it was empty. */
+static int sol_span_take(sol_span *sp, int from_back, size_t *i0, size_t *i1) {
+    uint64_t v = atomic_load_explicit(&sp->fb, memory_order_relaxed);
+    for (;;) {
+        uint64_t f = v & 0xffffffffu, b = v >> 32;
+        if (f >= b) return 0;
+        uint64_t rem = b - f;
+        /* own block: a quarter of what is left; stolen: half of it */
+        uint64_t k = from_back ? rem / 2 : rem / 4;
+        if (k < SOL_SPAN_MIN) k = rem < SOL_SPAN_MIN ? rem : SOL_SPAN_MIN;
+        uint64_t nv = from_back ? f | (b - k) << 32 : (f + k) | b << 32;
+        if (atomic_compare_exchange_weak_explicit(&sp->fb, &v, nv, memory_order_relaxed,
+                                                  memory_order_relaxed)) {
+            *i0 = from_back ? b - k : f;
+            *i1 = from_back ? b : f + k;
+            return 1;
+        }
+    }
+}
+
+int sol_span_claim(sol_span *sp, int nt, size_t *i0, size_t *i1) {
+    /* a region with fewer than nt threads leaves blocks without an owner: they are stolen */
+    int t = omp_get_thread_num();
+    if (sol_span_take(&sp[t], 0, i0, i1)) return 1;
+    for (int u = 1; u < nt; u++)
+        if (sol_span_take(&sp[(t + u) % nt], 1, i0, i1)) return 1;
+    return 0;
 }
 
 /* What makes particle i unstable, as bits (0: nothing), without branches so that the scan over

@@ -10,6 +10,7 @@
 
 #include <math.h>
 #include <omp.h>
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -163,11 +164,24 @@ static inline size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3]
 
 /* solver.c: measured load balance. sol_threads() is the thread count of balanced loops (at most
  * SOL_MAX_THREADS); sol_cuts() gives the cuts of one kind of loop (NULL when out of memory);
- * after the loop, sol_rebalance() moves them by the threads' measured times tm[0 .. nt) (left
- * as they are if a time is missing: tm[t] = 0). */
+ * after the loop, sol_rebalance() moves them by the threads' measured times tm[0 .. nt) and the
+ * particles each handled, done[0 .. nt) of n (left as they are if a time is missing: tm[t] =
+ * 0). */
 int sol_threads(void);
 double *sol_cuts(solver *s, int kind, int nt);
-void sol_rebalance(double *cut, const double *tm, int nt);
+void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, int nt);
+/* Cuts with stealing, for the pair passes: thread t claims its own block (sol_cut_range) from
+ * the front in shrinking chunks, and once all of it is claimed takes the back half of the
+ * unclaimed part of another thread's block, so that no thread idles at the end while another
+ * still works (the cuts follow the last steps' times, not this one's). sol_spans_start() sets
+ * the blocks before the parallel region; inside it, sol_span_claim() gives the calling thread
+ * its next particles i0 .. i1 - 1, or returns 0 when every block is claimed (n < 2^32, as in
+ * the sort). Which thread handles a particle never changes its result. */
+typedef struct {
+    _Alignas(64) _Atomic uint64_t fb; /* the unclaimed part: front | back << 32 */
+} sol_span;
+void sol_spans_start(sol_span *sp, const double *cut, int nt, size_t n);
+int sol_span_claim(sol_span *sp, int nt, size_t *i0, size_t *i1);
 /* inside the loop's parallel region: the calling thread's particles i0 .. i1 - 1 (an equal
  * share if the region got other than nt threads) */
 static inline void sol_cut_range(const double *cut, int nt, size_t n, size_t *i0, size_t *i1) {
