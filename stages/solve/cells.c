@@ -102,23 +102,19 @@ void grid_free(sol_grid *g) {
     free(g->perm);
     free(g->fstart);
     free(g->fidx);
-    for (int t = 0; t < g->nhist; t++) free(g->hist[t].h);
+    for (int t = 0; t < g->nhist; t++) {
+        free(g->hist[t].h);
+        free(g->hist[t].mv);
+    }
     free(g->hist);
     memset(g, 0, sizeof *g);
 }
 
-/* Gathers every per-particle state array into the sorted order, one array at a time into one
- * of SOL_SPARES spare buffers; the gathered array swaps with the spare, which then holds the
- * old order of that array and becomes the spare of a later field. The gathers of SOL_SPARES
- * fields in a row are independent, so they run without a barrier between them; a barrier
- * comes only before a spare is reused (after every SOL_SPARES fields: each thread must have
- * read the old array first). 8 bytes per particle per spare (and 5 for id and kind) of
- * scratch rather than a second copy of the whole state. All of it runs in one parallel region
- * with the same static partition as the other particle loops (each thread's particles land
- * in its own core's cache). */
-static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
+/* The per-particle double arrays the sort must carry along (the state, and Heun's stage
+ * copies while they hold one), into fld; returns their count. */
+enum { GRID_FIELDS_MAX = 24 };
+static int grid_fields(solver *s, double **fld[GRID_FIELDS_MAX]) {
     part_set *ps = &s->ps;
-    double **fld[24];
     int nf = 0;
     for (int a = 0; a < s->dim; a++) {
         fld[nf++] = &ps->x[a];
@@ -136,13 +132,89 @@ static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
         fld[nf++] = &s->rho0v;
         fld[nf++] = &s->drho0;
     }
-    /* the spares are as long as the arrays they swap with (ps->cap: the sort keeps it) */
-    size_t cap = ps->cap > n ? ps->cap : n;
+    return nf;
+}
+
+/* Room in H's list of moved slots for a block of m particles; 0 or -1. */
+static int grid_moved_cap(struct grid_hist *H, size_t m) {
+    if (m <= H->mvcap) return 0;
+    uint32_t *mv = realloc(H->mv, (m + m / 4 + 16) * sizeof(uint32_t));
+    if (!mv) return -1;
+    H->mv = mv;
+    H->mvcap = m + m / 4 + 16;
+    return 0;
+}
+
+/* The spare arrays, as long as the arrays they swap with (ps->cap: the sort keeps it); 0 or
+ * -1 when out of memory. */
+static int grid_spares(solver *s, size_t n) {
+    size_t cap = s->ps.cap > n ? s->ps.cap : n;
     for (int k = 0; k < SOL_SPARES; k++)
         if (!s->alt_f64[k] && !(s->alt_f64[k] = malloc((cap + 1) * sizeof(double)))) return -1;
     if ((!s->alt_id && !(s->alt_id = malloc((cap + 1) * sizeof(int32_t)))) ||
         (!s->alt_kind && !(s->alt_kind = malloc(cap + 1))))
         return -1;
+    return 0;
+}
+
+/* Where thread H (block i0 ..) keeps field f of its m moved particles: in its own block's part
+ * of the spares, SOL_SPARES fields side by side and the rest in rows after them, so it fits
+ * when m rows of ceil(nf / SOL_SPARES) fit in the block (grid_sort checks). */
+static inline double *grid_moved_slot(solver *s, size_t i0, size_t m, int f) {
+    return s->alt_f64[f % SOL_SPARES] + i0 + (size_t)(f / SOL_SPARES) * m;
+}
+
+/* The moved particles' state, gathered from their old slots perm[j] into the scratch; nothing
+ * is written in place, so every thread gathers before any puts back. */
+static void grid_moved_gather(solver *s, const struct grid_hist *H, size_t i0,
+                              double **const *fld, int nf) {
+    const uint32_t *perm = s->grid.perm, *mv = H->mv;
+    size_t m = H->nmv;
+    for (int f = 0; f < nf; f++) {
+        const double *S = *fld[f];
+        double *D = grid_moved_slot(s, i0, m, f);
+        for (size_t k = 0; k < m; k++) D[k] = S[perm[mv[k]]];
+    }
+    int32_t *vid = s->alt_id + i0;
+    uint8_t *vkind = s->alt_kind + i0;
+    for (size_t k = 0; k < m; k++) {
+        vid[k] = s->ps.id[perm[mv[k]]];
+        vkind[k] = s->ps.kind[perm[mv[k]]];
+    }
+}
+
+/* ... and written to their new slots (after every thread's gather) */
+static void grid_moved_put(solver *s, const struct grid_hist *H, size_t i0, double **const *fld,
+                           int nf) {
+    const uint32_t *mv = H->mv;
+    size_t m = H->nmv;
+    for (int f = 0; f < nf; f++) {
+        double *D = *fld[f];
+        const double *S = grid_moved_slot(s, i0, m, f);
+        for (size_t k = 0; k < m; k++) D[mv[k]] = S[k];
+    }
+    const int32_t *vid = s->alt_id + i0;
+    const uint8_t *vkind = s->alt_kind + i0;
+    for (size_t k = 0; k < m; k++) {
+        s->ps.id[mv[k]] = vid[k];
+        s->ps.kind[mv[k]] = vkind[k];
+    }
+}
+
+/* Gathers every per-particle state array into the sorted order, one array at a time into one
+ * of SOL_SPARES spare buffers; the gathered array swaps with the spare, which then holds the
+ * old order of that array and becomes the spare of a later field. The gathers of SOL_SPARES
+ * fields in a row are independent, so they run without a barrier between them; a barrier
+ * comes only before a spare is reused (after every SOL_SPARES fields: each thread must have
+ * read the old array first). 8 bytes per particle per spare (and 5 for id and kind) of
+ * scratch rather than a second copy of the whole state. All of it runs in one parallel region
+ * with the same static partition as the other particle loops (each thread's particles land
+ * in its own core's cache). */
+static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
+    part_set *ps = &s->ps;
+    double **fld[GRID_FIELDS_MAX];
+    int nf = grid_fields(s, fld);
+    if (grid_spares(s, n)) return -1;
     /* field f is gathered from src[f] into dst[f]; the array it leaves is the spare of field
      * f + SOL_SPARES */
     const double *src[24];
@@ -330,14 +402,20 @@ int grid_sort(solver *s) {
         g->hist = hs;
         g->nhist = nt;
     }
-    int oom = 0, sorted = 1;
+    double **fld[GRID_FIELDS_MAX];
+    int nf = grid_fields(s, fld);
+    if (grid_spares(s, n)) {
+        log_error("out of memory sorting %zu particles", n);
+        return -1;
+    }
+    int oom = 0, sorted = 1, whole = 0;
 #pragma omp parallel num_threads(nt) reduction(&& : sorted)
     {
         int t = omp_get_thread_num(), nth = omp_get_num_threads();
         size_t i0 = n * (size_t)t / (size_t)nth, i1 = n * (size_t)(t + 1) / (size_t)nth;
         grid_cells_of(g, s->dim, ps->x, i0, i1);
         struct grid_hist *H = &g->hist[t];
-        if (grid_hist_count(g, H, i0, i1)) {
+        if (grid_hist_count(g, H, i0, i1) || grid_moved_cap(H, i1 - i0)) {
 #pragma omp atomic write
             oom = 1;
         }
@@ -373,8 +451,10 @@ int grid_sort(solver *s) {
         for (int u = 0; u < t; u++) off += (uint32_t)g->hist[u].sum;
         if (ok) grid_starts_chunk(g, nth, c0, c1, off);
 #pragma omp barrier
+        H->nmv = 0;
         if (ok && H->lo <= H->hi) { /* a run of one cell fills consecutive slots */
-            uint32_t c = g->cell_of[i0], dst = H->h[c - H->lo];
+            uint32_t c = g->cell_of[i0], dst = H->h[c - H->lo], *mv = H->mv;
+            size_t k = 0;
             for (size_t i = i0; i < i1; i++) {
                 if (g->cell_of[i] != c) {
                     H->h[c - H->lo] = dst;
@@ -382,15 +462,32 @@ int grid_sort(solver *s) {
                     dst = H->h[c - H->lo];
                 }
                 g->perm[dst] = (uint32_t)i;
-                if (dst++ != i) sorted = 0;
+                mv[k] = dst; /* listed where the particle moves */
+                k += dst++ != i;
             }
+            H->nmv = k;
+        }
+        sorted = H->nmv == 0;
+        /* the moved particles in place, when every block's fit in its part of the spares */
+        if (!ok || H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) > i1 - i0) {
+#pragma omp atomic write
+            whole = 1;
+        }
+#pragma omp barrier
+        int w;
+#pragma omp atomic read
+        w = whole;
+        if (!w) {
+            grid_moved_gather(s, H, i0, fld, nf);
+#pragma omp barrier
+            grid_moved_put(s, H, i0, fld, nf);
         }
     }
     if (oom) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }
-    if (sorted) return 0;
+    if (sorted || !whole) return 0;
     if (grid_permute_all(s, g->perm, n)) {
         log_error("out of memory sorting %zu particles", n);
         return -1;

@@ -35,12 +35,14 @@ typedef struct {
     size_t act_lo, act_hi, act_n; /* the last sort's lowest and highest occupied cell, and n */
     uint32_t *cell_of;        /* per particle, during the sort (cells < 2^31: grid_setup) */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
-    /* the sort's per-thread histograms: thread t counts its own block of particles over the
-     * cells lo .. hi that block occupies (only its slice of the grid: the particles are still
-     * in the last step's cell order) */
+    /* the sort's per-thread state: thread t counts its own block of particles over the cells
+     * lo .. hi that block occupies (only its slice of the grid: the particles are still in the
+     * last step's cell order), and lists the slots its particles move to (grid_permute_moved) */
     struct grid_hist {
         uint32_t *h;
         size_t cap, lo, hi, sum; /* hi < lo: the block is empty; sum: the thread's cell chunk */
+        uint32_t *mv;            /* the new slots of the block's particles that move */
+        size_t mvcap, nmv;
     } *hist;
     int nhist;
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
@@ -103,8 +105,8 @@ typedef struct {
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
-    /* spare buffers the sort gathers through (cells.c, grid_permute_all): SOL_SPARES for the
-     * double arrays, one each for ids and kinds */
+    /* spare buffers the sort gathers through (cells.c, grid_permute_all, and the scratch of
+     * grid_moved_gather): SOL_SPARES for the double arrays, one each for ids and kinds */
     double *alt_f64[SOL_SPARES];
     int32_t *alt_id;
     uint8_t *alt_kind;
