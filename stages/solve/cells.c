@@ -294,9 +294,41 @@ static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, s
                  (uint32_t)grid_index_clamp((x0[i] - l0) * s0, n0);
 }
 
-/* Thread t's histogram: the cells of its particles i0 .. i1 - 1 (already in cell_of), counted
- * over the slice of cells they occupy. The particles are still in the last step's cell order,
- * so they come in runs of one cell, counted a run at a time. Returns 0 or -1 when out of
+/* Room in H's histogram for len cells; 0 or -1. */
+static int grid_hist_room(struct grid_hist *H, size_t len) {
+    if (len <= H->cap) return 0;
+    uint32_t *h = realloc(H->h, (len + len / 4 + 16) * sizeof(uint32_t));
+    if (!h) return -1;
+    H->h = h;
+    H->cap = len + len / 4 + 16;
+    return 0;
+}
+
+/* Counts the particles i0 .. i1 - 1 (cells in cell_of) whose cell is one of lo .. lo + len - 1
+ * into h[c - lo], a run of one cell at a time (the particles are still in the last step's cell
+ * order); returns how many it counted, and the lowest and highest of their cells in *clo, *chi
+ * (left as they are when none). */
+static size_t grid_count_runs(const sol_grid *g, uint32_t *h, size_t i0, size_t i1, size_t lo,
+                              size_t len, size_t *clo, size_t *chi) {
+    const uint32_t *cell = g->cell_of;
+    size_t cnt = 0;
+    for (size_t i = i0; i < i1;) {
+        uint32_t c = cell[i];
+        size_t j = i + 1;
+        while (j < i1 && cell[j] == c) j++;
+        if ((size_t)c - lo < len) {
+            h[c - lo] += (uint32_t)(j - i);
+            cnt += j - i;
+            *clo = c < *clo ? c : *clo;
+            *chi = c > *chi ? c : *chi;
+        }
+        i = j;
+    }
+    return cnt;
+}
+
+/* Thread t's histogram for the global sort: the cells of its particles i0 .. i1 - 1 (already
+ * in cell_of), counted over the slice of cells they occupy. Returns 0 or -1 when out of
  * memory. */
 static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i1) {
     const uint32_t *cell = g->cell_of;
@@ -309,28 +341,60 @@ static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i
     H->lo = i0 < i1 ? lo : g->ncell;
     H->hi = hi;
     if (i0 >= i1) return 0; /* hi < lo: empty */
-    size_t len = (size_t)hi - lo + 1;
-    if (len > H->cap) {
-        uint32_t *h = realloc(H->h, (len + len / 4) * sizeof(uint32_t));
-        if (!h) return -1;
-        H->h = h;
-        H->cap = len + len / 4;
-    }
+    size_t len = (size_t)hi - lo + 1, clo = lo, chi = hi;
+    if (grid_hist_room(H, len)) return -1;
     memset(H->h, 0, len * sizeof(uint32_t));
-    uint32_t run = 0, c = cell[i0];
-    for (size_t i = i0; i < i1; i++) {
-        if (cell[i] != c) {
-            H->h[c - lo] += run;
-            c = cell[i];
-            run = 0;
-        }
-        run++;
-    }
-    H->h[c - lo] += run;
+    grid_count_runs(g, H->h, i0, i1, lo, len, &clo, &chi);
     return 0;
 }
 
-/* Cells c0 .. c1 - 1 of the sort, the first at slot off: each cell's start and, over the
+/* Slots for the particles i0 .. i1 - 1 whose cell is one of lo .. lo + len - 1, from the
+ * cursors h[c - lo] (each cell's next slot), into perm, a run of one cell at a time; the slots
+ * whose particle changes are listed in H->mv (grid_move_in_place). */
+static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i0, size_t i1,
+                         size_t lo, size_t len) {
+    const uint32_t *cell = g->cell_of;
+    uint32_t *perm = g->perm, *mv = H->mv;
+    size_t k = 0;
+    for (size_t i = i0; i < i1;) {
+        uint32_t c = cell[i];
+        size_t j = i + 1;
+        while (j < i1 && cell[j] == c) j++;
+        if ((size_t)c - lo < len) {
+            uint32_t dst = h[c - lo];
+            for (; i < j; i++, dst++) {
+                perm[dst] = (uint32_t)i;
+                mv[k] = dst;
+                k += dst != i;
+            }
+            h[c - lo] = dst;
+        }
+        i = j;
+    }
+    H->nmv = k;
+}
+
+/* The end of both sorts, inside their parallel region, for the thread of H: when every
+ * thread's moved particles fit in its part of the spares (slots base .. base + len - 1, ok
+ * set), they are gathered there and, after every thread's gather, put in their new slots;
+ * otherwise *whole is set and the caller gathers whole arrays after the region. */
+static void grid_move_in_place(solver *s, const struct grid_hist *H, size_t base, size_t len,
+                               int ok, double **const *fld, int nf, int *whole) {
+    if (!ok || H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) > len) {
+#pragma omp atomic write
+        *whole = 1;
+    }
+#pragma omp barrier
+    int w;
+#pragma omp atomic read
+    w = *whole;
+    if (w) return;
+    grid_moved_gather(s, H, base, fld, nf);
+#pragma omp barrier
+    grid_moved_put(s, H, base, fld, nf);
+}
+
+/* Cells c0 .. c1 - 1 of the global sort, the first at slot off: each cell's start and, over the
  * counts of every histogram that covers it (threads in order: the sort is stable), each
  * thread's first slot in the cell. The chunk is cut into runs of cells covered by the same
  * histograms: a run that no histogram covers is a fill, one covered by a single histogram (the
@@ -374,46 +438,22 @@ static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32
     }
 }
 
-/* Stable parallel counting sort, in one parallel region: each thread finds the cells of its
- * block of particles and counts them; the cell range is then split among the threads, which
- * turn the counts into each thread's first slot per cell (threads in order, so the sort is
- * stable and the same for any thread count) and the cell starts; each thread finally scatters
- * its own block. */
-int grid_sort(solver *s) {
+/* Stable parallel counting sort over all the cells the particles occupy, in one parallel
+ * region: each thread finds the cells of its block of particles and counts them; the cell range
+ * is then split among the threads, which turn the counts into each thread's first slot per cell
+ * (threads in order, so the sort is stable and the same for any thread count) and the cell
+ * starts; each thread finally scatters its own block and moves its moved particles. For any
+ * order of the particles (the first sort, after the outflow removed some). Returns 0 or -1 when
+ * out of memory; *whole as in grid_move_in_place. */
+static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int *whole) {
     sol_grid *g = &s->grid;
-    part_set *ps = &s->ps;
-    size_t n = ps->n;
-    if (!g->cell_of || !g->perm) {
-        g->cell_of = realloc(g->cell_of, (ps->cap + 1) * sizeof(uint32_t));
-        g->perm = realloc(g->perm, (ps->cap + 1) * sizeof(uint32_t));
-        if (!g->cell_of || !g->perm) {
-            log_error("out of memory sorting %zu particles", n);
-            return -1;
-        }
-    }
-    int nt = sol_threads();
-    if (nt > g->nhist) {
-        struct grid_hist *hs = realloc(g->hist, (size_t)nt * sizeof *hs);
-        if (!hs) {
-            log_error("out of memory sorting %zu particles", n);
-            return -1;
-        }
-        memset(hs + g->nhist, 0, (size_t)(nt - g->nhist) * sizeof *hs);
-        g->hist = hs;
-        g->nhist = nt;
-    }
-    double **fld[GRID_FIELDS_MAX];
-    int nf = grid_fields(s, fld);
-    if (grid_spares(s, n)) {
-        log_error("out of memory sorting %zu particles", n);
-        return -1;
-    }
-    int oom = 0, sorted = 1, whole = 0;
-#pragma omp parallel num_threads(nt) reduction(&& : sorted)
+    size_t n = s->ps.n;
+    int oom = 0;
+#pragma omp parallel num_threads(nt)
     {
         int t = omp_get_thread_num(), nth = omp_get_num_threads();
         size_t i0 = n * (size_t)t / (size_t)nth, i1 = n * (size_t)(t + 1) / (size_t)nth;
-        grid_cells_of(g, s->dim, ps->x, i0, i1);
+        grid_cells_of(g, s->dim, s->ps.x, i0, i1);
         struct grid_hist *H = &g->hist[t];
         if (grid_hist_count(g, H, i0, i1) || grid_moved_cap(H, i1 - i0)) {
 #pragma omp atomic write
@@ -452,43 +492,153 @@ int grid_sort(solver *s) {
         if (ok) grid_starts_chunk(g, nth, c0, c1, off);
 #pragma omp barrier
         H->nmv = 0;
-        if (ok && H->lo <= H->hi) { /* a run of one cell fills consecutive slots */
-            uint32_t c = g->cell_of[i0], dst = H->h[c - H->lo], *mv = H->mv;
-            size_t k = 0;
-            for (size_t i = i0; i < i1; i++) {
-                if (g->cell_of[i] != c) {
-                    H->h[c - H->lo] = dst;
-                    c = g->cell_of[i];
-                    dst = H->h[c - H->lo];
-                }
-                g->perm[dst] = (uint32_t)i;
-                mv[k] = dst; /* listed where the particle moves */
-                k += dst++ != i;
-            }
-            H->nmv = k;
-        }
-        sorted = H->nmv == 0;
-        /* the moved particles in place, when every block's fit in its part of the spares */
-        if (!ok || H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) > i1 - i0) {
+        if (ok && H->lo <= H->hi) grid_scatter(g, H, H->h, i0, i1, H->lo, H->hi - H->lo + 1);
+        grid_move_in_place(s, H, i0, i1 - i0, ok, fld, nf, whole);
+    }
+    return oom ? -1 : 0;
+}
+
+/* the cell of particle i in the last sort (the first c with start[c + 1] > i) */
+static size_t grid_old_cell(const sol_grid *g, size_t i) {
+    size_t lo = 0, hi = g->ncell;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (g->start[mid + 1] > i) hi = mid;
+        else lo = mid + 1;
+    }
+    return lo;
+}
+
+/* The sort of a state still in the last sort's order (the same n), with no data shared between
+ * the threads but one count each: thread t owns the cells C[t] .. C[t + 1] - 1 that held its
+ * share of the particles last step. A particle moves less than a cell per step (CFL), so its
+ * cell index changes by at most M = 1 + nx (+ nx ny in 3D); thread t scans the particles of its
+ * cells and of M cells either side, and counts, places and moves those now in its own cells,
+ * in its own histogram, cell starts and slots. The slots are those of the global sort. Returns
+ * 1 when done, 0 when the counts do not add up to n (a particle moved further, or wrapped a
+ * periodic y or z edge: the global sort must run), -1 when out of memory; *whole as in
+ * grid_move_in_place. */
+static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *whole) {
+    sol_grid *g = &s->grid;
+    size_t n = s->ps.n, nc = g->ncell;
+    size_t M = 1 + (size_t)g->n[0] + (s->dim == 3 ? (size_t)g->n[0] * (size_t)g->n[1] : 0);
+    size_t C[SOL_MAX_THREADS + 1];
+    C[0] = 0;
+    C[nt] = nc;
+    for (int t = 1; t < nt; t++) C[t] = grid_old_cell(g, n * (size_t)t / (size_t)nt);
+    /* every cell a particle can reach: the last active range and M either side */
+    size_t wlo = g->act_lo > M ? g->act_lo - M : 0;
+    size_t whi = g->act_hi + M + 1 < nc ? g->act_hi + M + 1 : nc;
+    int oom = 0, split = 1;
+    size_t counted = 0;
+#pragma omp parallel num_threads(nt)
+    {
+        int t = omp_get_thread_num();
+        struct grid_hist *H = &g->hist[t];
+        if (omp_get_num_threads() != nt) { /* the cells were split for nt threads */
 #pragma omp atomic write
-            whole = 1;
-        }
+            split = 0;
+        } else {
+            size_t L = C[t] > wlo ? C[t] : wlo, U = C[t + 1] < whi ? C[t + 1] : whi;
+            U = U > L ? U : L;
+            /* the old starts are read before any thread writes new ones (first barrier) */
+            size_t s0 = g->start[C[t] > M ? C[t] - M : 0];
+            size_t s1 = g->start[C[t + 1] + M < nc ? C[t + 1] + M : nc];
+            grid_cells_of(g, s->dim, s->ps.x, g->start[C[t]], g->start[C[t + 1]]);
+            if (grid_hist_room(H, U - L) || grid_moved_cap(H, s1 - s0)) {
+#pragma omp atomic write
+                oom = 1;
+            }
 #pragma omp barrier
-        int w;
+            int ok;
 #pragma omp atomic read
-        w = whole;
-        if (!w) {
-            grid_moved_gather(s, H, i0, fld, nf);
+            ok = oom;
+            ok = !ok;
+            size_t cnt = 0, clo = nc, chi = 0;
+            if (ok) {
+                memset(H->h, 0, (U - L) * sizeof(uint32_t));
+                cnt = grid_count_runs(g, H->h, s0, s1, L, U - L, &clo, &chi);
+            }
+            H->sum = cnt;
+            H->lo = clo;
+            H->hi = chi;
+#pragma omp atomic
+            counted += cnt;
 #pragma omp barrier
-            grid_moved_put(s, H, i0, fld, nf);
+            size_t all;
+#pragma omp atomic read
+            all = counted;
+            if (ok && all == n) { /* the same for every thread */
+                size_t off = 0, lo = nc, hi = 0;
+                for (int u = 0; u < nt; u++) {
+                    const struct grid_hist *V = &g->hist[u];
+                    if (u < t) off += V->sum;
+                    if (V->lo <= V->hi) {
+                        lo = V->lo < lo ? V->lo : lo;
+                        hi = V->hi > hi ? V->hi : hi;
+                    }
+                }
+#pragma omp single nowait
+                grid_fill_outside(g, lo, hi, n);
+                /* the starts of this thread's cells in the active range, over the counts */
+                size_t a = L > lo ? L : lo, b = U < hi + 1 ? U : hi + 1;
+                uint32_t at = (uint32_t)off, *h = H->h;
+                for (size_t c = a; c < b; c++) {
+                    uint32_t v = h[c - L];
+                    h[c - L] = g->start[c] = at;
+                    at += v;
+                }
+                H->nmv = 0;
+                grid_scatter(g, H, H->h, s0, s1, L, U - L);
+                grid_move_in_place(s, H, off, cnt, 1, fld, nf, whole);
+            }
         }
     }
-    if (oom) {
+    if (oom) return -1;
+    return split && counted == n;
+}
+
+/* Sorts the particles by cell (stable: within a cell they keep their order), fills the cell
+ * starts and moves every per-particle array along: the local sort when the particles are in
+ * the last sort's order, else (or when it fails) the global one. Returns 0 or -1 when out of
+ * memory (after log_error). */
+int grid_sort(solver *s) {
+    sol_grid *g = &s->grid;
+    part_set *ps = &s->ps;
+    size_t n = ps->n;
+    if (!g->cell_of || !g->perm) {
+        g->cell_of = realloc(g->cell_of, (ps->cap + 1) * sizeof(uint32_t));
+        g->perm = realloc(g->perm, (ps->cap + 1) * sizeof(uint32_t));
+        if (!g->cell_of || !g->perm) {
+            log_error("out of memory sorting %zu particles", n);
+            return -1;
+        }
+    }
+    int nt = sol_threads();
+    if (nt > g->nhist) {
+        struct grid_hist *hs = realloc(g->hist, (size_t)nt * sizeof *hs);
+        if (!hs) {
+            log_error("out of memory sorting %zu particles", n);
+            return -1;
+        }
+        memset(hs + g->nhist, 0, (size_t)(nt - g->nhist) * sizeof *hs);
+        g->hist = hs;
+        g->nhist = nt;
+    }
+    double **fld[GRID_FIELDS_MAX];
+    int nf = grid_fields(s, fld);
+    if (grid_spares(s, n)) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }
-    if (sorted || !whole) return 0;
-    if (grid_permute_all(s, g->perm, n)) {
+    int whole = 0, rc = n > 0 && g->act_n == n ? grid_sort_local(s, nt, fld, nf, &whole) : 0;
+    if (rc == 0) {
+        whole = 0;
+        g->global_sorts++;
+        rc = grid_sort_global(s, nt, fld, nf, &whole);
+    }
+    if (rc >= 0 && whole) rc = grid_permute_all(s, g->perm, n);
+    if (rc < 0) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }

@@ -33,6 +33,7 @@ typedef struct {
     size_t ncell;
     uint32_t *start;          /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
     size_t act_lo, act_hi, act_n; /* the last sort's lowest and highest occupied cell, and n */
+    long global_sorts;        /* sorts that took the global path (grid_sort; statistics) */
     uint32_t *cell_of;        /* per particle, during the sort (cells < 2^31: grid_setup) */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
     /* the sort's per-thread state: thread t counts its own block of particles over the cells

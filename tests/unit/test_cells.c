@@ -1,0 +1,262 @@
+/* Unit tests of the solver's cell sort (stages/solve/cells.c). After every sort, each cell's
+ * particles are the ones in it, in their previous order (the sort is stable), and every
+ * per-particle array has moved with its particle. Sorts follow small moves (the local sort),
+ * a jump across the domain and a wrap over a periodic y edge (the local sort gives up and the
+ * global one runs), a change of the particle count, a first sort of particles in no order; on
+ * 1, 2 and 3 threads, in 2D and 3D, with and without Heun's stage copies. */
+#include "../../stages/solve/cells.c"
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+/* solver.c's thread count, without the rest of the solver */
+int sol_threads(void) {
+    int nt = omp_get_max_threads();
+    return nt < SOL_MAX_THREADS ? nt : SOL_MAX_THREADS;
+}
+
+static solver s; /* big */
+static uint64_t rng = 12345;
+
+static double cells_uniform(void) { /* 0 <= u < 1 */
+    rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+/* A box 24 x 12 (x 8) with cells of 1 and n particles at random (in no cell order): the state
+ * arrays hold values that identify the particle; stage: Heun's stage copies too. */
+static void cells_scene(int dim, size_t n, int periodic_y, int stage) {
+    memset(&s, 0, sizeof s);
+    log_init("test");
+    log_set_quiet(1);
+    s.dim = dim;
+    s.vert = dim - 1;
+    s.R = 1;
+    s.case_path = "test.ini";
+    s.cs.has_box = 1;
+    double hi[3] = {24, 12, 8};
+    for (int a = 0; a < dim; a++) {
+        s.cs.box_lo[a] = 0;
+        s.cs.box_hi[a] = hi[a];
+    }
+    if (periodic_y) {
+        s.cs.periodic[1] = 1;
+        s.cs.periodic_lo[1] = 0;
+        s.cs.periodic_hi[1] = hi[1];
+    }
+    assert_int_equal(part_alloc(&s.ps, dim, n), 0);
+    s.ps.n = n;
+    for (size_t i = 0; i < n; i++) {
+        for (int a = 0; a < dim; a++) {
+            s.ps.x[a][i] = hi[a] * cells_uniform();
+            s.ps.v[a][i] = (double)i + 0.1 * a;
+        }
+        s.ps.rho[i] = 1000 + (double)i;
+        s.ps.p[i] = 2.0 * (double)i;
+        s.ps.mass[i] = 1 + (double)i;
+        s.ps.id[i] = (int32_t)i;
+        s.ps.kind[i] = (uint8_t)(i % 3);
+    }
+    if (stage) {
+        s.stage_live = 1;
+        for (int a = 0; a < dim; a++) {
+            s.x0[a] = malloc((n + 1) * sizeof(double));
+            s.v0[a] = malloc((n + 1) * sizeof(double));
+            s.a0[a] = malloc((n + 1) * sizeof(double));
+            for (size_t i = 0; i < n; i++) {
+                s.x0[a][i] = -(double)i - a;
+                s.v0[a][i] = 3.0 * (double)i + a;
+                s.a0[a][i] = 5.0 * (double)i + a;
+            }
+        }
+        s.rho0v = malloc((n + 1) * sizeof(double));
+        s.drho0 = malloc((n + 1) * sizeof(double));
+        for (size_t i = 0; i < n; i++) {
+            s.rho0v[i] = 7.0 * (double)i;
+            s.drho0[i] = 11.0 * (double)i;
+        }
+    }
+    assert_int_equal(grid_setup(&s), 0);
+}
+
+static void cells_free(void) {
+    for (int a = 0; a < 3; a++) {
+        free(s.x0[a]);
+        free(s.v0[a]);
+        free(s.a0[a]);
+    }
+    free(s.rho0v);
+    free(s.drho0);
+    for (int k = 0; k < SOL_SPARES; k++) free(s.alt_f64[k]);
+    free(s.alt_id);
+    free(s.alt_kind);
+    grid_free(&s.grid);
+    part_free(&s.ps);
+}
+
+/* the reference order: by cell, then by index (qsort on packed keys) */
+static int cells_cmp(const void *a, const void *b) {
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Sorts, and checks the order against the reference and every array against its particle's
+ * values before the sort (found by id). */
+static void cells_sort_and_check(void) {
+    size_t n = s.ps.n, nid = 0;
+    int dim = s.dim;
+    for (size_t i = 0; i < n; i++) nid = (size_t)s.ps.id[i] + 1 > nid ? (size_t)s.ps.id[i] + 1 : nid;
+    uint64_t *key = malloc((n + 1) * sizeof *key);
+    int nf = 0;
+    double **fld[GRID_FIELDS_MAX];
+    nf = grid_fields(&s, fld);
+    double *byid = malloc(((size_t)nf * nid + 1) * sizeof(double));
+    uint8_t *kind = malloc(nid + 1);
+    for (size_t i = 0; i < n; i++) {
+        key[i] = (uint64_t)grid_cell_of(&s.grid, dim, s.ps.x, i) << 32 | i;
+        size_t id = (size_t)s.ps.id[i];
+        for (int f = 0; f < nf; f++) byid[(size_t)f * nid + id] = (*fld[f])[i];
+        kind[id] = s.ps.kind[i];
+    }
+    int32_t *want = malloc((n + 1) * sizeof(int32_t));
+    qsort(key, n, sizeof *key, cells_cmp);
+    for (size_t k = 0; k < n; k++) want[k] = s.ps.id[key[k] & 0xffffffffu];
+    assert_int_equal(grid_sort(&s), 0);
+    nf = grid_fields(&s, fld); /* the arrays may have swapped with spares */
+    for (size_t k = 0; k < n; k++) {
+        assert_int_equal(s.ps.id[k], want[k]);
+        size_t id = (size_t)s.ps.id[k];
+        for (int f = 0; f < nf; f++) assert_true((*fld[f])[k] == byid[(size_t)f * nid + id]);
+        assert_int_equal(s.ps.kind[k], kind[id]);
+    }
+    const sol_grid *g = &s.grid;
+    assert_int_equal(g->start[g->ncell], n);
+    for (size_t c = 0; c < g->ncell; c++) {
+        assert_true(g->start[c] <= g->start[c + 1]);
+        for (size_t i = g->start[c]; i < g->start[c + 1]; i++)
+            assert_int_equal(grid_cell_of(g, dim, s.ps.x, i), c);
+    }
+    free(key);
+    free(byid);
+    free(kind);
+    free(want);
+}
+
+/* every particle moves by up to amp cells along each axis, kept in the box (none wraps a
+ * periodic axis) */
+static void cells_move(double amp) {
+    for (size_t i = 0; i < s.ps.n; i++)
+        for (int a = 0; a < s.dim; a++) {
+            double L = s.cs.box_hi[a], x = s.ps.x[a][i] + amp * (2 * cells_uniform() - 1);
+            s.ps.x[a][i] = fmin(fmax(x, 0), L * (1 - 1e-12));
+        }
+}
+
+/* rounds of small moves and sorts: after the first sort, the local sort every time */
+static void cells_rounds(int dim, size_t n, int stage, int threads) {
+    omp_set_num_threads(threads);
+    cells_scene(dim, n, 0, stage);
+    cells_sort_and_check(); /* in no order: the global sort */
+    assert_int_equal(s.grid.global_sorts, 1);
+    for (int r = 0; r < 12; r++) {
+        cells_move(0.4);
+        cells_sort_and_check();
+    }
+    assert_int_equal(s.grid.global_sorts, 1);
+    cells_free();
+}
+
+static void test_local_sort_2d(void **state) {
+    (void)state;
+    for (int t = 1; t <= 3; t++) cells_rounds(2, 3000, 0, t);
+}
+
+static void test_local_sort_3d(void **state) {
+    (void)state;
+    for (int t = 1; t <= 3; t++) cells_rounds(3, 6000, 0, t);
+}
+
+static void test_local_sort_stage_copies(void **state) {
+    (void)state;
+    cells_rounds(2, 2000, 1, 2);
+    cells_rounds(3, 3000, 1, 3);
+}
+
+/* A particle that jumps across the domain, then one that wraps over the periodic y edge: on
+ * more than one thread, the local sort cannot place them (their old slots are far from the
+ * cells they reach) and the global sort runs instead; on one, the local sort scans every
+ * particle and places them itself. */
+static void test_far_moves_fall_back(void **state) {
+    (void)state;
+    for (int t = 1; t <= 3; t++) {
+        omp_set_num_threads(t);
+        cells_scene(2, 2500, 1, 0);
+        cells_sort_and_check();
+        cells_move(0.3);
+        cells_sort_and_check();
+        assert_int_equal(s.grid.global_sorts, 1);
+        size_t i = s.ps.n / 3;
+        s.ps.x[0][i] = 23.5 - s.ps.x[0][i] * 0.5;
+        s.ps.x[1][i] = 11.5 - s.ps.x[1][i] * 0.5;
+        cells_sort_and_check();
+        assert_int_equal(s.grid.global_sorts, t > 1 ? 2 : 1);
+        for (size_t k = 0; k < s.ps.n; k++) /* the first particle in the top row, to the bottom */
+            if (s.ps.x[1][k] >= 11.05) {
+                s.ps.x[1][k] -= 11.1;
+                break;
+            }
+        cells_sort_and_check();
+        assert_int_equal(s.grid.global_sorts, t > 1 ? 3 : 1);
+        cells_move(0.3);
+        cells_sort_and_check();
+        assert_int_equal(s.grid.global_sorts, t > 1 ? 3 : 1);
+        cells_free();
+    }
+}
+
+/* Particles removed (as the outflow does, keeping the order): the count changed, so the global
+ * sort runs, and the local one again after it. */
+static void test_count_change(void **state) {
+    (void)state;
+    omp_set_num_threads(2);
+    cells_scene(2, 3000, 0, 0);
+    cells_sort_and_check();
+    cells_move(0.3);
+    cells_sort_and_check();
+    size_t k = 0;
+    part_set *ps = &s.ps;
+    for (size_t i = 0; i < ps->n; i++) {
+        if (i % 7 == 3) continue;
+        for (int a = 0; a < 2; a++) {
+            ps->x[a][k] = ps->x[a][i];
+            ps->v[a][k] = ps->v[a][i];
+        }
+        ps->rho[k] = ps->rho[i];
+        ps->p[k] = ps->p[i];
+        ps->mass[k] = ps->mass[i];
+        ps->id[k] = ps->id[i];
+        ps->kind[k] = ps->kind[i];
+        k++;
+    }
+    ps->n = k;
+    cells_sort_and_check();
+    assert_int_equal(s.grid.global_sorts, 2);
+    cells_move(0.3);
+    cells_sort_and_check();
+    assert_int_equal(s.grid.global_sorts, 2);
+    cells_free();
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_local_sort_2d),
+        cmocka_unit_test(test_local_sort_3d),
+        cmocka_unit_test(test_local_sort_stage_copies),
+        cmocka_unit_test(test_far_moves_fall_back),
+        cmocka_unit_test(test_count_change),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
