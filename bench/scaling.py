@@ -23,7 +23,7 @@ def load(runs):
     for d in sorted(glob.glob(os.path.join(runs, "*"))):
         name = os.path.basename(d)
         for path in sorted(glob.glob(os.path.join(d, "run*"))):
-            m = re.fullmatch(r"(run(?:_1t)?)(?:_r(\d+))?", os.path.basename(path))
+            m = re.fullmatch(r"(run(?:_1t|_cpu\d+)?)(?:_r(\d+))?", os.path.basename(path))
             if not m or not os.path.isdir(path):
                 continue
             run = m.group(1)
@@ -108,11 +108,22 @@ def main():
         md.append("")
     for r1 in (r for r in rows if r["run"] == "run_1t"):
         r2 = next((r for r in rows if r["case"] == r1["case"] and r["run"] == "run"), None)
-        if r2:
-            md.append(f"Threads, {r1['case']} ({r1['particles']:,} particles): 1 thread "
-                      f"{r1['psteps_per_s'] / 1e6:.2f} M particle-steps/s, 2 threads "
-                      f"{r2['psteps_per_s'] / 1e6:.2f} M: speed-up "
-                      f"{r1['loop_s'] / r2['loop_s']:.2f} (issue 6: at least 1.8).")
+        if not r2:
+            continue
+        md.append(f"Threads, {r1['case']} ({r1['particles']:,} particles): 1 thread "
+                  f"{r1['psteps_per_s'] / 1e6:.2f} M particle-steps/s, 2 threads "
+                  f"{r2['psteps_per_s'] / 1e6:.2f} M: speed-up "
+                  f"{r1['loop_s'] / r2['loop_s']:.2f} (issue 6: at least 1.8).")
+        pins = sorted((r for r in rows if r["case"] == r1["case"] and r["run"].startswith("run_cpu")),
+                      key=lambda r: r["run"])
+        if len(pins) >= 2:
+            # both CPUs busy all the time with perfect balance: the rates add up
+            bound = r1["loop_s"] * sum(1 / r["loop_s"] for r in pins)
+            md.append("  1 thread pinned to each CPU: " + ", ".join(
+                f"CPU {r['run'][7:]} {r['loop_s']:.2f} s" for r in pins) +
+                f"; the slower runs at {100 * min(r['loop_s'] for r in pins) / max(r['loop_s'] for r in pins):.0f} % "
+                f"of the faster's speed, so 2 threads can be at most {bound:.2f} times faster than "
+                f"the unpinned 1-thread run (the two CPUs' rates added).")
     md.append("")
     fig, ax = plt.subplots(figsize=(6.4, 4))
     for dim, mk in ((3, "o-"), (2, "s-")):

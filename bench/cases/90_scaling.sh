@@ -8,31 +8,43 @@ CASES_ALL+=(scaling)
 # a/dx = 80, 250 and 700 (1.3e4, 1.25e5, 9.8e5 particles), each for a fixed number of steps from
 # rest (--max-steps, about 10-20 s of solver time each on 2 cores). Time per particle-step =
 # (wall_s - output_wall_s) / (steps x particles), from summary.txt: the loop's wall time less the
-# snapshot and checkpoint writes. 1 thread against 2 at the 3D 1e5 and the 2D 1.3e4 sizes.
+# snapshot and checkpoint writes. 1 thread against 2 at the 3D 1e5 and the 2D 1.3e4 sizes, and
+# there 1 thread pinned to each CPU in turn (taskset): on this VM the two vCPUs often run at
+# different speeds, which bounds what 2 threads can gain (bench/scaling.py reports the bound).
 # Memory: peak resident set of each run (/usr/bin/time), and its slope against the particle count
 # between the smallest and the largest 3D run (bytes per particle, fixed costs removed).
 # Every run is repeated SCALING_REPEAT times (default 3; the 1-thread runs alternate with their
 # 2-thread twins) and bench/scaling.py keeps the fastest of each: this machine's speed drifts by
 # 20-40 % within minutes, and the best of a few back-to-back runs is the least disturbed.
-# Measured cost (2 cores): ~1.5 min.
+# Measured cost (2 cores): ~2 min.
 SCALING_3D="25:400 36:150 53:50 78:16 114:6"
 SCALING_2D="80:1000 250:100 700:14"
 SCALING_REPEAT=${SCALING_REPEAT:-3}
 
-scaling_run() { # scaling_run DIR RUN THREADS STEPS
-    local dir=$1 run=$2 threads=$3 steps=$4
-    (cd "$dir" && /usr/bin/time -f "%M" -o "$run.rss" \
+scaling_run() { # scaling_run DIR RUN THREADS STEPS [CPU]: CPU pins the run to that CPU
+    local dir=$1 run=$2 threads=$3 steps=$4 pin=()
+    [ -n "${5:-}" ] && pin=(taskset -c "$5")
+    (cd "$dir" && /usr/bin/time -f "%M" -o "$run.rss" "${pin[@]}" \
         "$SOLVE" --threads "$threads" --max-steps "$steps" --quiet --run "$run" case.ini) \
         >"$dir/$run.log" 2>&1
 }
 
-scaling_repeats() { # scaling_repeats DIR STEPS WITH_1T: run, run_r2, ... (and run_1t, ...)
-    local dir=$1 steps=$2 with1t=$3 k sfx ok=0
+# the CPUs a pinned run can use: the first two, when there are two and taskset is here
+scaling_cpus() {
+    command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ] && echo "0 1"
+}
+
+scaling_repeats() { # scaling_repeats DIR STEPS WITH_1T: run, run_r2, ... (and run_1t, run_cpuN)
+    local dir=$1 steps=$2 with1t=$3 k sfx cpu ok=0
     for k in $(seq "$SCALING_REPEAT"); do
         sfx=""
         [ "$k" -gt 1 ] && sfx="_r$k"
         scaling_run "$dir" "run$sfx" 2 "$steps" || ok=1
-        [ -n "$with1t" ] && { scaling_run "$dir" "run_1t$sfx" 1 "$steps" || ok=1; }
+        [ -n "$with1t" ] || continue
+        scaling_run "$dir" "run_1t$sfx" 1 "$steps" || ok=1
+        for cpu in $(scaling_cpus); do
+            scaling_run "$dir" "run_cpu$cpu$sfx" 1 "$steps" "$cpu" || ok=1
+        done
     done
     return $ok
 }
