@@ -9,15 +9,28 @@
 #include "simd.h"
 #include "solver.h"
 
-/* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times */
-double sol_dt(const solver *s) {
+/* the largest |v|^2 of the particles i0 .. i1 - 1 (a NaN is left to the check) */
+static double integ_vmax2(const solver *s, size_t i0, size_t i1) {
     double vmax2 = 0;
-    size_t n = s->ps.n;
-#pragma omp parallel for reduction(max : vmax2)
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         double v2 = 0;
         for (int a = 0; a < s->dim; a++) v2 += s->ps.v[a][i] * s->ps.v[a][i];
         if (v2 > vmax2) vmax2 = v2;
+    }
+    return vmax2;
+}
+
+/* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times; |u|max
+ * from the last update's scan while it holds (s->scan_valid) */
+double sol_dt(const solver *s) {
+    double vmax2 = s->scan_valid ? s->scan_vmax2 : 0;
+    size_t n = s->ps.n;
+    if (!s->scan_valid) {
+#pragma omp parallel reduction(max : vmax2)
+        {
+            size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
+            vmax2 = integ_vmax2(s, n * t / T, n * (t + 1) / T);
+        }
     }
     double dt = s->cs.cfl * 2 * s->h / (s->c0 + sqrt(vmax2));
     if (s->nu > 0) dt = fmin(dt, s->cs.cv * 2 * s->h * s->h / s->nu);
@@ -183,20 +196,36 @@ static long integ_drift_range(solver *s, const double *const *xfrom, const doubl
  * particles gets the pressure update and smoothing (integ_pressure_block, a vector loop), then
  * the drift from xfrom with the velocity vel (integ_drift_range). Each touches only its own
  * particle, so no barrier is needed between the two. */
+/* The last loop of a step: the pressure update, the drift, and the scan of the new state that
+ * the check and the next step's dt read (sol_check, sol_dt: s->scan_*), in chunks of
+ * INTEG_CHUNK particles, so that each chunk's arrays are still in the core's cache for the
+ * next part (at 1e6 particles, the state does not fit in any cache). */
+enum { INTEG_CHUNK = 2048 };
 static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
                                    const double *const *xfrom, const double *const *vel,
                                    int terms_at_start) {
     size_t n = s->ps.n;
     const integ_update u = integ_update_of(s, dt, have_sums, add_drho);
     long refl = 0;
-#pragma omp parallel reduction(+ : refl)
+    uint64_t flags = 0;
+    double vmax2 = 0;
+#pragma omp parallel reduction(+ : refl) reduction(| : flags) reduction(max : vmax2)
     {
         size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
         size_t i0 = n * t / T, i1 = n * (t + 1) / T;
-        integ_pressure(s, &u, i0, i1);
-        refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, i0, i1);
+        for (size_t a = i0; a < i1; a += INTEG_CHUNK) {
+            size_t b = i1 - a > INTEG_CHUNK ? a + INTEG_CHUNK : i1;
+            integ_pressure(s, &u, a, b);
+            refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, a, b);
+            flags |= sol_flags_range(s, a, b);
+            double m = integ_vmax2(s, a, b);
+            vmax2 = m > vmax2 ? m : vmax2;
+        }
     }
     s->reflections += refl;
+    s->scan_flags = flags;
+    s->scan_vmax2 = vmax2;
+    s->scan_valid = 1;
 }
 
 /* the drift alone (Heun's predictor) */

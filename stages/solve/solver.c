@@ -292,9 +292,18 @@ static void sol_check_view(const solver *s, const double *x[3], const double *v[
     L->rho_hi = s->cs.rho_max * s->rho0;
 }
 
+uint64_t sol_flags_range(const solver *s, size_t i0, size_t i1) {
+    const double *x[3], *v[3];
+    sol_limits L;
+    sol_check_view(s, x, v, &L);
+    return sol_flags_any(&L, x, v, s->ps.rho, i0, i1);
+}
+
 /* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
  * the domain box, dt below its floor. Names step, time, particle (the lowest id among the bad
- * ones, whatever the thread count) and cause. */
+ * ones, whatever the thread count) and cause. The scan is the last update's (s->scan_flags)
+ * while it holds: nothing changes the state between the two but the outflow, which only
+ * removes particles, and only those outside the box. */
 int sol_check(solver *s) {
     const part_set *ps = &s->ps;
     const sol_grid *g = &s->grid;
@@ -307,11 +316,14 @@ int sol_check(solver *s) {
     const double *x[3], *v[3];
     sol_limits L;
     sol_check_view(s, x, v, &L);
-    uint64_t any = 0;
+    uint64_t any = s->scan_flags;
+    if (!s->scan_valid) {
+        any = 0;
 #pragma omp parallel reduction(| : any)
-    {
-        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
-        any |= sol_flags_any(&L, x, v, ps->rho, n * t / T, n * (t + 1) / T);
+        {
+            size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
+            any |= sol_flags_any(&L, x, v, ps->rho, n * t / T, n * (t + 1) / T);
+        }
     }
     if (any == 0) return 0;
     long bad = -1;
@@ -372,6 +384,7 @@ void sol_outflow(solver *s) {
         }
         k++;
     }
+    if (k != n) s->scan_valid = 0; /* the scan saw the particles that left */
     ps->n = k;
 }
 

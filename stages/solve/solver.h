@@ -115,6 +115,11 @@ typedef struct {
     double t, dt, dt_prev;
     long step;
     int first_step;           /* leapfrog: v holds v^0, not v^(-1/2) */
+    /* the scan of the state as the last update left it (integrate.c): the check's flags of
+     * all particles and the largest |v|^2; valid until the outflow removes a particle */
+    uint64_t scan_flags;
+    double scan_vmax2;
+    int scan_valid;
     double next_out, next_ckpt;
     int snap_count;
     double *snap_times;
@@ -154,6 +159,9 @@ int sol_run(solver *s);
 void sol_free(solver *s);
 double sol_dt(const solver *s);
 int sol_check(solver *s);
+/* the check's flags of the particles i0 .. i1 - 1, as bits (0: all sound; sol_check names
+ * them) */
+uint64_t sol_flags_range(const solver *s, size_t i0, size_t i1);
 /* With [domain] outflow = yes: removes the particles outside the domain box on a non-periodic
  * axis (finite positions; NaN is left to sol_check), counting them and their volume m/rho0. */
 void sol_outflow(solver *s);
