@@ -88,7 +88,8 @@ def main():
           "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         rss = f"{r['rss'] / 2**20:.0f}" if r["rss"] else ""
-        md.append(f"| {r['case']} | {r['threads']} | {r['particles']:,} | {r['steps']:,} | "
+        th = f"{r['threads']} (CPU {r['run'][7:]})" if r["run"].startswith("run_cpu") else r["threads"]
+        md.append(f"| {r['case']} | {th} | {r['particles']:,} | {r['steps']:,} | "
                   f"{r['loop_s']:.2f} | {r['ns_per_pstep']:.0f} | {r['psteps_per_s'] / 1e6:.2f} M | "
                   f"{r['pairs_per_s'] / 1e6:.1f} M | {rss} |")
     md.append("")
