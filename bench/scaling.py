@@ -80,8 +80,9 @@ def main():
           "several resolutions, each run from rest for a fixed number of steps with default "
           "physics (bench/cases/90_scaling.sh). Time per particle-step = (wall_s - output_wall_s) "
           "/ (steps x particles): the time loop less its snapshot and checkpoint writes, the "
-          f"fastest of {max(r['repeats'] for r in rows)} back-to-back repeats (the 1-thread runs "
-          "alternate with their 2-thread twins; this machine's speed drifts within minutes). "
+          f"fastest of {max(r['repeats'] for r in rows)} repeats (each repeat goes round all the "
+          "sizes, and the 1-thread runs follow their 2-thread twins; this machine's speed drifts "
+          "within minutes). "
           "Memory: the run's peak resident set (/usr/bin/time).", "",
           "| case | threads | particles | steps | loop (s) | ns per particle-step | "
           "particle-steps/s | pair interactions/s | peak RSS (MB) |",

@@ -13,13 +13,13 @@ CASES_ALL+=(scaling)
 # different speeds, which bounds what 2 threads can gain (bench/scaling.py reports the bound).
 # Memory: peak resident set of each run (/usr/bin/time), and its slope against the particle count
 # between the smallest and the largest 3D run (bytes per particle, fixed costs removed).
-# Every run is repeated SCALING_REPEAT times (default 3; the 1-thread runs alternate with their
-# 2-thread twins) and bench/scaling.py keeps the fastest of each: this machine's speed drifts by
-# 20-40 % within minutes, and the best of a few back-to-back runs is the least disturbed.
-# Measured cost (2 cores): ~2 min.
+# Every run is repeated SCALING_REPEAT times (default 5; each repeat goes round all the sizes,
+# and the 1-thread runs follow their 2-thread twins) and bench/scaling.py keeps the fastest of
+# each: this machine's speed drifts by 20-40 % within minutes, and the best of a few runs spread
+# over the case's time is the least disturbed. Measured cost (2 cores): ~3 min.
 SCALING_3D="25:400 36:150 53:50 78:16 114:6"
 SCALING_2D="80:1000 250:100 700:14"
-SCALING_REPEAT=${SCALING_REPEAT:-3}
+SCALING_REPEAT=${SCALING_REPEAT:-5}
 
 scaling_run() { # scaling_run DIR RUN THREADS STEPS [CPU]: CPU pins the run to that CPU
     local dir=$1 run=$2 threads=$3 steps=$4 pin=()
@@ -34,37 +34,45 @@ scaling_cpus() {
     command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ] && echo "0 1"
 }
 
-scaling_repeats() { # scaling_repeats DIR STEPS WITH_1T: run, run_r2, ... (and run_1t, run_cpuN)
-    local dir=$1 steps=$2 with1t=$3 k sfx cpu ok=0
-    for k in $(seq "$SCALING_REPEAT"); do
-        sfx=""
-        [ "$k" -gt 1 ] && sfx="_r$k"
-        scaling_run "$dir" "run$sfx" 2 "$steps" || ok=1
-        [ -n "$with1t" ] || continue
+scaling_one() { # scaling_one DIR STEPS WITH_1T SFX: one repeat of one size (run$SFX ...)
+    local dir=$1 steps=$2 with1t=$3 sfx=$4 cpu ok=0
+    scaling_run "$dir" "run$sfx" 2 "$steps" || ok=1
+    if [ -n "$with1t" ]; then
         scaling_run "$dir" "run_1t$sfx" 1 "$steps" || ok=1
         for cpu in $(scaling_cpus); do
             scaling_run "$dir" "run_cpu$cpu$sfx" 1 "$steps" "$cpu" || ok=1
         done
-    done
+    fi
     return $ok
 }
 
 case_scaling() {
-    local base=$RUNS/scaling ok=0 item n steps dir
+    local base=$RUNS/scaling ok=0 item n steps dir k sfx size sizes=()
     mkdir -p "$base"
+    # every size's case and particles first; then each repeat goes round all the sizes, so
+    # that every size is sampled across the case's whole time and no size gets only a slow
+    # spell of the machine
     for item in $SCALING_3D; do
         n=${item%%:*} steps=${item##*:} dir=$base/3d_wdx$n
         mkdir -p "$dir"
         DB3D_OUT=1 db3d_case "$n" >"$dir/case.ini"
         (cd "$dir" && "$PARTICLES" case.ini) >"$dir/particles.log" 2>&1 || { ok=1; continue; }
-        scaling_repeats "$dir" "$steps" "$([ "$n" = 53 ] && echo 1)" || ok=1
+        sizes+=("$dir|$steps|$([ "$n" = 53 ] && echo 1)")
     done
     for item in $SCALING_2D; do
         n=${item%%:*} steps=${item##*:} dir=$base/2d_adx$n
         mkdir -p "$dir"
         DB2D_OUT=1 db2d_case "$n" 2 >"$dir/case.ini"
         (cd "$dir" && "$PARTICLES" case.ini) >"$dir/particles.log" 2>&1 || { ok=1; continue; }
-        scaling_repeats "$dir" "$steps" "$([ "$n" = 80 ] && echo 1)" || ok=1
+        sizes+=("$dir|$steps|$([ "$n" = 80 ] && echo 1)")
+    done
+    for k in $(seq "$SCALING_REPEAT"); do
+        sfx=""
+        [ "$k" -gt 1 ] && sfx="_r$k"
+        for size in "${sizes[@]}"; do
+            IFS='|' read -r dir steps n <<<"$size"
+            scaling_one "$dir" "$steps" "$n" "$sfx" || ok=1
+        done
     done
     "$PY" bench/scaling.py --runs "$base" --out "$RES" || {
         say "FAILED analysis of scaling"
