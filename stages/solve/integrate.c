@@ -193,13 +193,11 @@ static long integ_drift_range(solver *s, const double *const *xfrom, const doubl
 }
 
 /* The end of every integrator's step, in one parallel region: each thread's block of
- * particles gets the pressure update and smoothing (integ_pressure_block, a vector loop), then
- * the drift from xfrom with the velocity vel (integ_drift_range). Each touches only its own
- * particle, so no barrier is needed between the two. */
-/* The last loop of a step: the pressure update, the drift, and the scan of the new state that
- * the check and the next step's dt read (sol_check, sol_dt: s->scan_*), in chunks of
- * INTEG_CHUNK particles, so that each chunk's arrays are still in the core's cache for the
- * next part (at 1e6 particles, the state does not fit in any cache). */
+ * particles gets the pressure update and smoothing (integ_pressure_block, a vector loop), the
+ * drift from xfrom with the velocity vel (integ_drift_range), and the scan of the new state
+ * that the check and the next step's dt read (sol_check, sol_dt: s->scan_*). Each touches only
+ * its own particle, so no barrier is needed between them; they go in chunks of INTEG_CHUNK
+ * particles, so that a chunk's arrays are still in the core's cache for the next part. */
 enum { INTEG_CHUNK = 2048 };
 static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
                                    const double *const *xfrom, const double *const *vel,

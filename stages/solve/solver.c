@@ -207,8 +207,9 @@ void sol_spans_start(sol_span *sp, const double *cut, int nt, size_t n) {
     }
 }
 
-/* Takes up to want particles from the front (own block) or the back (a stolen part) of span
- * sp; returns 0 when it was empty. */
+/* Claims the next particles of span sp: from the front, a quarter of the unclaimed part (a
+ * thread's own block), or from the back, half of it (stealing); at least SOL_SPAN_MIN, or all
+ * that is left. Returns 0 when nothing was left. */
 static int sol_span_take(sol_span *sp, int from_back, size_t *i0, size_t *i1) {
     uint64_t v = atomic_load_explicit(&sp->fb, memory_order_relaxed);
     for (;;) {

@@ -36,12 +36,12 @@ typedef struct {
     long global_sorts;        /* sorts that took the global path (grid_sort; statistics) */
     uint32_t *cell_of;        /* per particle, during the sort (cells < 2^31: grid_setup) */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
-    /* the sort's per-thread state: thread t counts its own block of particles over the cells
-     * lo .. hi that block occupies (only its slice of the grid: the particles are still in the
-     * last step's cell order), and lists the slots its particles move to (grid_permute_moved) */
+    /* the sort's per-thread state (cells.c): thread t's histogram h over the cells lo .. hi
+     * of its particles (the global sort: those of its block; the local sort: those now in the
+     * cells it owns), and the slots its particles move to (grid_move_in_place) */
     struct grid_hist {
         uint32_t *h;
-        size_t cap, lo, hi, sum; /* hi < lo: the block is empty; sum: the thread's cell chunk */
+        size_t cap, lo, hi, sum; /* hi < lo: none; sum: the particles of its cells */
         uint32_t *mv;            /* the new slots of the block's particles that move */
         size_t mvcap, nmv;
     } *hist;
