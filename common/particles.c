@@ -87,6 +87,15 @@ int part_reserve(part_set *ps, size_t cap) {
     return 0;
 }
 
+void part_move(part_set *ps, size_t to, size_t from) {
+    for (int f = 0; f < F_COUNT; f++) {
+        if (!field_used(ps->dim, f)) continue;
+        char *p = *field_ptr(ps, f);
+        size_t es = field_size(f);
+        memcpy(p + to * es, p + from * es, es);
+    }
+}
+
 void part_free(part_set *ps) {
     for (int f = 0; f < F_COUNT; f++) free(*field_ptr(ps, f));
     memset(ps, 0, sizeof *ps);

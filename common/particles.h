@@ -36,6 +36,9 @@ int part_alloc(part_set *ps, int dim, size_t cap);
 /* Grows capacity to at least cap, keeping contents. */
 int part_reserve(part_set *ps, size_t cap);
 void part_free(part_set *ps);
+/* Copies particle `from`'s entries of every array over particle `to`'s (to compact a set in
+ * place, keeping the order). */
+void part_move(part_set *ps, size_t to, size_t from);
 
 /* Writes /particles into an open writer (any kind), and reads it back from an open file.
  * part_read allocates ps. Errors name file and dataset; a dataset whose length differs from

@@ -135,15 +135,19 @@ static int grid_fields(solver *s, double **fld[GRID_FIELDS_MAX]) {
     return nf;
 }
 
-/* Room in H's list of moved slots for a block of m particles; 0 or -1. */
-static int grid_moved_cap(struct grid_hist *H, size_t m) {
-    if (m <= H->mvcap) return 0;
-    uint32_t *mv = realloc(H->mv, (m + m / 4 + 16) * sizeof(uint32_t));
-    if (!mv) return -1;
-    H->mv = mv;
-    H->mvcap = m + m / 4 + 16;
+/* Room for need entries in the buffer *buf of *cap (grown by a quarter and kept: the sort's
+ * per-thread sizes drift slowly); 0 or -1 when out of memory. */
+static int grid_u32_room(uint32_t **buf, size_t *cap, size_t need) {
+    if (need <= *cap) return 0;
+    uint32_t *b = realloc(*buf, (need + need / 4 + 16) * sizeof(uint32_t));
+    if (!b) return -1;
+    *buf = b;
+    *cap = need + need / 4 + 16;
     return 0;
 }
+
+/* Room in H's list of moved slots for a block of m particles; 0 or -1. */
+static int grid_moved_cap(struct grid_hist *H, size_t m) { return grid_u32_room(&H->mv, &H->mvcap, m); }
 
 /* The spare arrays, as long as the arrays they swap with (ps->cap: the sort keeps it); 0 or
  * -1 when out of memory. */
@@ -207,18 +211,17 @@ static void grid_moved_put(solver *s, const struct grid_hist *H, size_t i0, doub
  * fields in a row are independent, so they run without a barrier between them; a barrier
  * comes only before a spare is reused (after every SOL_SPARES fields: each thread must have
  * read the old array first). 8 bytes per particle per spare (and 5 for id and kind) of
- * scratch rather than a second copy of the whole state. All of it runs in one parallel region
+ * scratch rather than a second copy of the whole state (grid_sort has made sure of the spares
+ * and listed the fields fld[0 .. nf)). All of it runs in one parallel region
  * with the same static partition as the other particle loops (each thread's particles land
  * in its own core's cache). */
-static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
+static void grid_permute_all(solver *s, const uint32_t *perm, size_t n, double **const *fld,
+                             int nf) {
     part_set *ps = &s->ps;
-    double **fld[GRID_FIELDS_MAX];
-    int nf = grid_fields(s, fld);
-    if (grid_spares(s, n)) return -1;
     /* field f is gathered from src[f] into dst[f]; the array it leaves is the spare of field
      * f + SOL_SPARES */
-    const double *src[24];
-    double *dst[24];
+    const double *src[GRID_FIELDS_MAX];
+    double *dst[GRID_FIELDS_MAX];
     for (int f = 0; f < nf; f++) {
         src[f] = *fld[f];
         dst[f] = f < SOL_SPARES ? s->alt_f64[f] : *fld[f - SOL_SPARES];
@@ -229,8 +232,8 @@ static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
     uint8_t *dkind = s->alt_kind;
 #pragma omp parallel
     {
-        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
-        size_t i0 = n * t / T, i1 = n * (t + 1) / T;
+        size_t i0, i1;
+        sol_static_range(n, &i0, &i1);
         for (int f = 0; f < nf; f++) {
             if (f > 0 && f % SOL_SPARES == 0) {
 #pragma omp barrier
@@ -251,7 +254,6 @@ static int grid_permute_all(solver *s, const uint32_t *perm, size_t n) {
     ps->id = did;
     s->alt_kind = ps->kind;
     ps->kind = dkind;
-    return 0;
 }
 
 /* Cells below the particles' lowest cell start at 0 and those above their highest at n, so only
@@ -295,14 +297,7 @@ static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, s
 }
 
 /* Room in H's histogram for len cells; 0 or -1. */
-static int grid_hist_room(struct grid_hist *H, size_t len) {
-    if (len <= H->cap) return 0;
-    uint32_t *h = realloc(H->h, (len + len / 4 + 16) * sizeof(uint32_t));
-    if (!h) return -1;
-    H->h = h;
-    H->cap = len + len / 4 + 16;
-    return 0;
-}
+static int grid_hist_room(struct grid_hist *H, size_t len) { return grid_u32_room(&H->h, &H->cap, len); }
 
 /* Counts the particles i0 .. i1 - 1 (cells in cell_of) whose cell is one of lo .. lo + len - 1
  * into h[c - lo], a run of one cell at a time (the particles are still in the last step's cell
@@ -394,6 +389,18 @@ static void grid_move_in_place(solver *s, const struct grid_hist *H, size_t base
     grid_moved_put(s, H, base, fld, nf);
 }
 
+/* Cells c0 .. c1 - 1 counted in one histogram h (of cells lo ..), the first at slot off: each
+ * cell's start, and its count turned into its first slot; returns the slot after them. */
+static uint32_t grid_starts_run(uint32_t *start, uint32_t *h, size_t lo, size_t c0, size_t c1,
+                                uint32_t off) {
+    for (size_t c = c0; c < c1; c++) {
+        uint32_t v = h[c - lo];
+        h[c - lo] = start[c] = off;
+        off += v;
+    }
+    return off;
+}
+
 /* Cells c0 .. c1 - 1 of the global sort, the first at slot off: each cell's start and, over the
  * counts of every histogram that covers it (threads in order: the sort is stable), each
  * thread's first slot in the cell. The chunk is cut into runs of cells covered by the same
@@ -418,13 +425,8 @@ static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32
         if (ncov == 0) {
             for (; c < e; c++) start[c] = off;
         } else if (ncov == 1) {
-            uint32_t *h = cov[0]->h;
-            const size_t lo = cov[0]->lo;
-            for (; c < e; c++) {
-                uint32_t v = h[c - lo];
-                h[c - lo] = start[c] = off;
-                off += v;
-            }
+            off = grid_starts_run(start, cov[0]->h, cov[0]->lo, c, e, off);
+            c = e;
         } else {
             for (; c < e; c++) {
                 start[c] = off;
@@ -452,7 +454,8 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
 #pragma omp parallel num_threads(nt)
     {
         int t = omp_get_thread_num(), nth = omp_get_num_threads();
-        size_t i0 = n * (size_t)t / (size_t)nth, i1 = n * (size_t)(t + 1) / (size_t)nth;
+        size_t i0, i1;
+        sol_static_range(n, &i0, &i1);
         grid_cells_of(g, s->dim, s->ps.x, i0, i1);
         struct grid_hist *H = &g->hist[t];
         if (grid_hist_count(g, H, i0, i1) || grid_moved_cap(H, i1 - i0)) {
@@ -582,12 +585,7 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
                 grid_fill_outside(g, lo, hi, n);
                 /* the starts of this thread's cells in the active range, over the counts */
                 size_t a = L > lo ? L : lo, b = U < hi + 1 ? U : hi + 1;
-                uint32_t at = (uint32_t)off, *h = H->h;
-                for (size_t c = a; c < b; c++) {
-                    uint32_t v = h[c - L];
-                    h[c - L] = g->start[c] = at;
-                    at += v;
-                }
+                grid_starts_run(g->start, H->h, L, a, b, (uint32_t)off);
                 H->nmv = 0;
                 grid_scatter(g, H, H->h, s0, s1, L, U - L);
                 grid_move_in_place(s, H, off, cnt, 1, fld, nf, whole);
@@ -637,11 +635,11 @@ int grid_sort(solver *s) {
         g->global_sorts++;
         rc = grid_sort_global(s, nt, fld, nf, &whole);
     }
-    if (rc >= 0 && whole) rc = grid_permute_all(s, g->perm, n);
     if (rc < 0) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }
+    if (whole) grid_permute_all(s, g->perm, n, fld, nf);
     return 0;
 }
 

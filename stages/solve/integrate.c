@@ -28,8 +28,9 @@ double sol_dt(const solver *s) {
     if (!s->scan_valid) {
 #pragma omp parallel reduction(max : vmax2)
         {
-            size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
-            vmax2 = integ_vmax2(s, n * t / T, n * (t + 1) / T);
+            size_t i0, i1;
+            sol_static_range(n, &i0, &i1);
+            vmax2 = integ_vmax2(s, i0, i1);
         }
     }
     double dt = s->cs.cfl * 2 * s->h / (s->c0 + sqrt(vmax2));
@@ -209,8 +210,8 @@ static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_
     double vmax2 = 0;
 #pragma omp parallel reduction(+ : refl) reduction(| : flags) reduction(max : vmax2)
     {
-        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
-        size_t i0 = n * t / T, i1 = n * (t + 1) / T;
+        size_t i0, i1;
+        sol_static_range(n, &i0, &i1);
         for (size_t a = i0; a < i1; a += INTEG_CHUNK) {
             size_t b = i1 - a > INTEG_CHUNK ? a + INTEG_CHUNK : i1;
             integ_pressure(s, &u, a, b);
@@ -233,8 +234,9 @@ static void integ_drift(solver *s, const double *const *xfrom, const double *con
     long refl = 0;
 #pragma omp parallel reduction(+ : refl)
     {
-        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
-        refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, n * t / T, n * (t + 1) / T);
+        size_t i0, i1;
+        sol_static_range(n, &i0, &i1);
+        refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, i0, i1);
     }
     s->reflections += refl;
 }

@@ -201,8 +201,7 @@ enum { SOL_SPAN_MIN = 128 }; /* the smallest claim, in particles */
 
 void sol_spans_start(sol_span *sp, const double *cut, int nt, size_t n) {
     for (int t = 0; t < nt; t++) {
-        uint64_t f = t == 0 ? 0 : (uint64_t)(cut[t] * (double)n);
-        uint64_t b = t == nt - 1 ? n : (uint64_t)(cut[t + 1] * (double)n);
+        uint64_t f = sol_cut_bound(cut, nt, n, t), b = sol_cut_bound(cut, nt, n, t + 1);
         atomic_store_explicit(&sp[t].fb, f | b << 32, memory_order_relaxed);
     }
 }
@@ -322,8 +321,9 @@ int sol_check(solver *s) {
         any = 0;
 #pragma omp parallel reduction(| : any)
         {
-            size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
-            any |= sol_flags_any(&L, x, v, ps->rho, n * t / T, n * (t + 1) / T);
+            size_t i0, i1;
+            sol_static_range(n, &i0, &i1);
+            any |= sol_flags_any(&L, x, v, ps->rho, i0, i1);
         }
     }
     if (any == 0) return 0;
@@ -372,17 +372,7 @@ void sol_outflow(solver *s) {
             s->outflow_volume += ps->mass[i] / s->rho0;
             continue;
         }
-        if (k != i) { /* compact the state arrays in place, keeping the order */
-            for (int a = 0; a < s->dim; a++) {
-                ps->x[a][k] = ps->x[a][i];
-                ps->v[a][k] = ps->v[a][i];
-            }
-            ps->rho[k] = ps->rho[i];
-            ps->p[k] = ps->p[i];
-            ps->mass[k] = ps->mass[i];
-            ps->id[k] = ps->id[i];
-            ps->kind[k] = ps->kind[i];
-        }
+        if (k != i) part_move(ps, k, i); /* compact in place, keeping the order */
         k++;
     }
     if (k != n) s->scan_valid = 0; /* the scan saw the particles that left */

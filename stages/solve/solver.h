@@ -193,17 +193,27 @@ typedef struct {
 } sol_span;
 void sol_spans_start(sol_span *sp, const double *cut, int nt, size_t n);
 int sol_span_claim(sol_span *sp, int nt, size_t *i0, size_t *i1);
+/* inside a parallel region: the calling thread's equal share i0 .. i1 - 1 of n particles, the
+ * static partition of the step's streaming loops */
+static inline void sol_static_range(size_t n, size_t *i0, size_t *i1) {
+    size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
+    *i0 = n * t / T;
+    *i1 = n * (t + 1) / T;
+}
+/* the first particle of thread t's block of n (t = nt: n) */
+static inline size_t sol_cut_bound(const double *cut, int nt, size_t n, int t) {
+    return t == 0 ? 0 : t == nt ? n : (size_t)(cut[t] * (double)n);
+}
 /* inside the loop's parallel region: the calling thread's particles i0 .. i1 - 1 (an equal
  * share if the region got other than nt threads) */
 static inline void sol_cut_range(const double *cut, int nt, size_t n, size_t *i0, size_t *i1) {
-    int t = omp_get_thread_num(), T = omp_get_num_threads();
-    if (T != nt) {
-        *i0 = n * (size_t)t / (size_t)T;
-        *i1 = n * (size_t)(t + 1) / (size_t)T;
+    int t = omp_get_thread_num();
+    if (omp_get_num_threads() != nt) {
+        sol_static_range(n, i0, i1);
         return;
     }
-    *i0 = t == 0 ? 0 : (size_t)(cut[t] * (double)n);
-    *i1 = t == nt - 1 ? n : (size_t)(cut[t + 1] * (double)n);
+    *i0 = sol_cut_bound(cut, nt, n, t);
+    *i1 = sol_cut_bound(cut, nt, n, t + 1);
 }
 
 /* cells.c */

@@ -228,19 +228,8 @@ static void test_count_change(void **state) {
     cells_sort_and_check();
     size_t k = 0;
     part_set *ps = &s.ps;
-    for (size_t i = 0; i < ps->n; i++) {
-        if (i % 7 == 3) continue;
-        for (int a = 0; a < 2; a++) {
-            ps->x[a][k] = ps->x[a][i];
-            ps->v[a][k] = ps->v[a][i];
-        }
-        ps->rho[k] = ps->rho[i];
-        ps->p[k] = ps->p[i];
-        ps->mass[k] = ps->mass[i];
-        ps->id[k] = ps->id[i];
-        ps->kind[k] = ps->kind[i];
-        k++;
-    }
+    for (size_t i = 0; i < ps->n; i++)
+        if (i % 7 != 3) part_move(ps, k++, i);
     ps->n = k;
     cells_sort_and_check();
     assert_int_equal(s.grid.global_sorts, 2);
