@@ -18,7 +18,8 @@ from benchlib import read_summary  # noqa: E402
 
 
 def load(runs):
-    """Every run directory's row; repeats (RUN_rK) of the same run are reduced to the fastest."""
+    """Every run directory's row; repeats (RUN_rK) of the same run are reduced to the fastest
+    (the fastest loop, with the fastest steady cost of the repeats beside it)."""
     rows = []
     for d in sorted(glob.glob(os.path.join(runs, "*"))):
         name = os.path.basename(d)
@@ -38,9 +39,14 @@ def load(runs):
                     rss = int(last[-1]) * 1024 if last else None
             n, steps = int(s["particles"]), int(s["steps"])
             loop = s["wall_s"] - s.get("output_wall_s", 0.0)
+            # the steady cost: steps 2 .. steps (the first step carries the one-off first touch
+            # of the work arrays and the full sort from the generator's order)
+            first = s.get("first_step_wall_s", 0.0) if steps > 1 else 0.0
+            steady = 1e9 * (loop - first) / ((steps - (1 if first else 0)) * n)
             rows.append(dict(case=name, dim=3 if name.startswith("3d") else 2, run=run,
                              threads=int(s["threads"]), particles=n, steps=steps,
-                             loop_s=loop, ns_per_pstep=1e9 * loop / (steps * n),
+                             loop_s=loop, first_step_s=first,
+                             ns_per_pstep=1e9 * loop / (steps * n), ns_steady=steady,
                              psteps_per_s=steps * n / loop,
                              pairs_per_s=s["pair_interactions_per_s"] * s["wall_s"] / loop,
                              rss=rss, repeats=1))
@@ -52,7 +58,8 @@ def load(runs):
             best[key] = r
             continue
         keep = r if r["loop_s"] < b["loop_s"] else b
-        keep = dict(keep, repeats=b["repeats"] + 1,
+        # the fastest whole loop, and the fastest steady cost (not always the same repeat)
+        keep = dict(keep, repeats=b["repeats"] + 1, ns_steady=min(r["ns_steady"], b["ns_steady"]),
                     rss=max(x for x in (r["rss"], b["rss"], 0) if x is not None) or None)
         best[key] = keep
     return [best[k] for k in sorted(best)]
@@ -78,20 +85,26 @@ def main():
     md = ["## Scaling: cost per particle-step, threads and memory (issue 6)", "",
           "The 3D SPHERIC Test 2 box (case 50's geometry) and the 2D dam break (case 10's) at "
           "several resolutions, each run from rest for a fixed number of steps with default "
-          "physics (bench/cases/90_scaling.sh). Time per particle-step = (wall_s - output_wall_s) "
-          "/ (steps x particles): the time loop less its snapshot and checkpoint writes, the "
+          "physics (bench/cases/90_scaling.sh). Loop = wall_s - output_wall_s: the time loop "
+          "less its snapshot and checkpoint writes. Time per particle-step, whole loop = loop / "
+          "(steps x particles); steady = (loop - first_step_wall_s) / ((steps - 1) x particles), "
+          "without the first step, which carries the one-off first touch of the work arrays and "
+          "the full sort from the generator's order (2-3 steady steps' worth; at 10^6 particles "
+          "the runs are only 8-14 steps long, so it would weigh 15-25 % there and 1 % at 10^4). "
+          "Each figure is the "
           f"fastest of {max(r['repeats'] for r in rows)} repeats (each repeat goes round all the "
           "sizes, and the 1-thread runs follow their 2-thread twins; this machine's speed drifts "
           "within minutes). "
           "Memory: the run's peak resident set (/usr/bin/time).", "",
-          "| case | threads | particles | steps | loop (s) | ns per particle-step | "
-          "particle-steps/s | pair interactions/s | peak RSS (MB) |",
-          "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+          "| case | threads | particles | steps | loop (s) | first step (s) | ns per particle-step, "
+          "whole loop | steady | particle-steps/s | pair interactions/s | peak RSS (MB) |",
+          "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         rss = f"{r['rss'] / 2**20:.0f}" if r["rss"] else ""
         th = f"{r['threads']} (CPU {r['run'][7:]})" if r["run"].startswith("run_cpu") else r["threads"]
         md.append(f"| {r['case']} | {th} | {r['particles']:,} | {r['steps']:,} | "
-                  f"{r['loop_s']:.2f} | {r['ns_per_pstep']:.0f} | {r['psteps_per_s'] / 1e6:.2f} M | "
+                  f"{r['loop_s']:.2f} | {r['first_step_s']:.3f} | {r['ns_per_pstep']:.0f} | "
+                  f"{r['ns_steady']:.0f} | {r['psteps_per_s'] / 1e6:.2f} M | "
                   f"{r['pairs_per_s'] / 1e6:.1f} M | {rss} |")
     md.append("")
     for dim in (3, 2):
@@ -99,10 +112,13 @@ def main():
                      key=lambda r: r["particles"])
         if len(two) < 2:
             continue
-        ns = [r["ns_per_pstep"] for r in two]
+        ns = [r["ns_steady"] for r in two]
+        whole = [r["ns_per_pstep"] for r in two]
         md.append(f"{dim}D, 2 threads, {two[0]['particles']:,} to {two[-1]['particles']:,} "
-                  f"particles: time per particle-step from {min(ns):.0f} to {max(ns):.0f} ns, a "
-                  f"spread of {spread(ns):.0f} % (issue 6: within 20 %).")
+                  f"particles: steady time per particle-step from {min(ns):.0f} to {max(ns):.0f} "
+                  f"ns, a spread of {spread(ns):.0f} % (issue 6: within 20 %); over the whole "
+                  f"loops, first step included, {min(whole):.0f} to {max(whole):.0f} ns "
+                  f"({spread(whole):.0f} %).")
         if all(r["rss"] for r in (two[0], two[-1])):
             slope = (two[-1]["rss"] - two[0]["rss"]) / (two[-1]["particles"] - two[0]["particles"])
             md.append(f"{dim}D memory: {slope:.0f} bytes per particle (peak RSS slope between the "
@@ -132,8 +148,11 @@ def main():
         two = sorted((r for r in rows if r["dim"] == dim and r["run"] == "run"),
                      key=lambda r: r["particles"])
         if two:
-            ax.plot([r["particles"] for r in two], [r["ns_per_pstep"] for r in two], mk,
-                    label=f"{dim}D, 2 threads")
+            ax.plot([r["particles"] for r in two], [r["ns_steady"] for r in two], mk,
+                    label=f"{dim}D, 2 threads, steady")
+            ax.plot([r["particles"] for r in two], [r["ns_per_pstep"] for r in two], mk[0] + ":",
+                    color=ax.lines[-1].get_color(), alpha=0.6,
+                    label=f"{dim}D, whole loop (first step included)")
     ax.set_xscale("log")
     ax.set_ylim(bottom=0)
     ax.set_xlabel("particles")

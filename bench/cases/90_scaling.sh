@@ -6,9 +6,12 @@ CASES_ALL+=(scaling)
 # The 3D SPHERIC Test 2 box of case 50 (db3d_case) at W/dx = 25, 36, 53, 78, 114 (about 1.0e4,
 # 3.1e4, 1.0e5, 3.2e5 and 1.0e6 particles) and the 2D dam break of case 10 (db2d_case) at
 # a/dx = 80, 250 and 700 (1.3e4, 1.25e5, 9.8e5 particles), each for a fixed number of steps from
-# rest (--max-steps, about 10-20 s of solver time each on 2 cores). Time per particle-step =
-# (wall_s - output_wall_s) / (steps x particles), from summary.txt: the loop's wall time less the
-# snapshot and checkpoint writes. 1 thread against 2 at the 3D 1e5 and the 2D 1.3e4 sizes, and
+# rest (--max-steps, about 1-2.5 s of solver time each on 2 cores). Time per particle-step, from
+# summary.txt: steady = (wall_s - output_wall_s - first_step_wall_s) / ((steps - 1) x particles),
+# the loop's wall time less the snapshot and checkpoint writes and less the first step, which
+# carries the one-off first touch of the work arrays and the full sort from the generator's order
+# (2-3 steady steps' worth); bench/scaling.py reports the whole loop's beside it. 1 thread against
+# 2 (whole loops) at the 3D 1e5 and the 2D 1.3e4 sizes, and
 # there 1 thread pinned to each CPU in turn (taskset): on this VM the two vCPUs often run at
 # different speeds, which bounds what 2 threads can gain (bench/scaling.py reports the bound).
 # Memory: peak resident set of each run (/usr/bin/time), and its slope against the particle count
@@ -17,7 +20,7 @@ CASES_ALL+=(scaling)
 # and the 1-thread runs follow their 2-thread twins) and bench/scaling.py keeps the fastest of
 # each: this machine's speed drifts by 20-40 % within minutes, and the best of a few runs spread
 # over the case's time is the least disturbed. Measured cost (2 cores): ~3 min.
-SCALING_3D="25:400 36:150 53:50 78:16 114:6"
+SCALING_3D="25:400 36:150 53:50 78:16 114:8"
 SCALING_2D="80:1000 250:100 700:14"
 SCALING_REPEAT=${SCALING_REPEAT:-5}
 

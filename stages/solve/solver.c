@@ -395,9 +395,10 @@ static void sol_summary(solver *s, double wall, double psteps) {
     if (!f) return;
     fprintf(f, "steps = %ld\nparticles = %zu\nt = %.9g\nwall_s = %.6f\nparticle_steps_per_s = %.6g\n"
                "pair_interactions_per_s = %.6g\nthreads = %d\nreflections = %ld\n"
-               "outflow_particles = %ld\noutflow_volume_m3 = %.9g\noutput_wall_s = %.6f\n",
+               "outflow_particles = %ld\noutflow_volume_m3 = %.9g\noutput_wall_s = %.6f\n"
+               "first_step_wall_s = %.6f\n",
             s->step, s->ps.n, s->t, wall, rate, prate, s->threads, s->reflections,
-            s->outflow_count, s->outflow_volume, s->output_wall);
+            s->outflow_count, s->outflow_volume, s->output_wall, s->first_step_wall);
     fclose(f);
 }
 
@@ -431,6 +432,7 @@ int sol_run(solver *s) {
     log_progress pr;
     log_progress_start(&pr, s->t, t_end);
     double w0 = log_wall(), ps0 = s->pstep_total;
+    s->output_wall = 0; /* the loop's outputs only: not the snapshot of the state at rest above */
     long steps_run = 0;
     while (s->t < t_end - eps) {
         if (integrate_step(s)) {
@@ -462,6 +464,7 @@ int sol_run(solver *s) {
                       stat(ck, &st) == 0 ? " and checkpoint" : "", s->run_dir);
             return -1;
         }
+        if (steps_run == 1) s->first_step_wall = log_wall() - w0;
         if (s->t >= s->next_out - eps) {
             while (s->next_out <= s->t + eps) s->next_out += c->output_interval;
             if (sol_snapshot(s)) return -1;

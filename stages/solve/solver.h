@@ -133,6 +133,7 @@ typedef struct {
     double outflow_volume;    /* their volume m/rho0 (m3, per unit depth in 2D) */
     double wall_start;
     double output_wall;       /* wall time spent writing snapshots and checkpoints in the loop */
+    double first_step_wall;   /* wall time of this run's first step (page faults, first sort) */
     long max_steps;           /* stop after this many steps (0 = no limit), for tests */
     struct flood_state *flood; /* terrain studies: the flood grids (flood.c), else NULL */
     struct monitor_state *monitor; /* sections and monitor points (monitors.c), else NULL */

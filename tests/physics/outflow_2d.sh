@@ -42,9 +42,14 @@ nl=$(awk -F' = ' '$1 == "particles" {print $2}' "$d/run/summary.txt")
 grep -q "NumberOfElements=\"$n0\"" "$d/run/particles.xdmf" && grep -q "NumberOfElements=\"$nl\"" "$d/run/particles.xdmf" ||
     { echo "FAIL: particles.xdmf does not list the counts $n0 (t = 0) and $nl (end)"; exit 1; }
 # summary.txt's output_wall_s: the part of the loop's wall time spent writing snapshots and the
-# checkpoint (this run writes several), so 0 < output_wall_s <= wall_s
+# checkpoint (this run writes several), so 0 < output_wall_s <= wall_s; first_step_wall_s: the
+# part the first step took, which is not an output, so 0 < first + output <= wall_s
 awk -F' = ' '$1 == "wall_s" {w = $2} $1 == "output_wall_s" {o = $2; seen = 1}
+    $1 == "first_step_wall_s" {f = $2; seenf = 1}
     END { if (!seen || !(o > 0) || !(o <= w)) {
-              printf "FAIL: output_wall_s = %s not in (0, wall_s = %s]\n", o, w; exit 1 } }' \
+              printf "FAIL: output_wall_s = %s not in (0, wall_s = %s]\n", o, w; exit 1 }
+          if (!seenf || !(f > 0) || !(f + o <= w)) {
+              printf "FAIL: first_step_wall_s = %s: not > 0, or with output_wall_s = %s over wall_s = %s\n", f, o, w
+              exit 1 } }' \
     "$d/run/summary.txt" || exit 1
 echo "PASS: $nout particles left through the outflow; $n0 -> $nl particles"
