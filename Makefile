@@ -60,10 +60,15 @@ DEMO ?= pipelines/demo
 demo: all
 	@$(MAKE) --no-print-directory -C $(DEMO)
 
-bench: all
+# the bench's core-to-core latency probe (bench/pingpong.c, the scaling case)
+build/bench/pingpong: bench/pingpong.c
+	@mkdir -p build/bench
+	$(CC) -O2 -Wall -Wextra -std=c11 -pthread -o $@ $<
+
+bench: all build/bench/pingpong
 	@bench/run.sh full
 
-bench-quick: all
+bench-quick: all build/bench/pingpong
 	@bench/run.sh quick
 
 clean:

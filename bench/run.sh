@@ -178,6 +178,10 @@ for b in "$PARTICLES" "$SOLVE"; do
 done
 PARTICLES=$ROOT/$RES/bin/spate-particles
 SOLVE=$ROOT/$RES/bin/spate-solve
+# the core-to-core latency probe of the scaling case (make bench builds it; without it the case
+# runs without the probe)
+PINGPONG=$ROOT/build/bench/pingpong
+[ -x "$PINGPONG" ] || PINGPONG=""
 start=$(date +%s)
 say "mode $MODE, cases: ${CASES[*]}, $THREADS thread(s) for the timed runs"
 status=0

@@ -27,7 +27,7 @@ def load(runs):
             m = re.fullmatch(r"(run(?:_1t|_cpu\d+)?)(?:_r(\d+))?", os.path.basename(path))
             if not m or not os.path.isdir(path):
                 continue
-            run = m.group(1)
+            run, rep = m.group(1), int(m.group(2) or 1)
             s = read_summary(path)
             if not s:
                 continue
@@ -49,7 +49,8 @@ def load(runs):
                              ns_per_pstep=1e9 * loop / (steps * n), ns_steady=steady,
                              psteps_per_s=steps * n / loop,
                              pairs_per_s=s["pair_interactions_per_s"] * s["wall_s"] / loop,
-                             rss=rss, repeats=1))
+                             rss=rss, repeats=1, repeat=rep,
+                             latency_ns=read_latency(os.path.join(d, f"{os.path.basename(path)}.pp"))))
     best = {}
     for r in rows:
         key = (r["case"], r["run"])
@@ -62,7 +63,37 @@ def load(runs):
         keep = dict(keep, repeats=b["repeats"] + 1, ns_steady=min(r["ns_steady"], b["ns_steady"]),
                     rss=max(x for x in (r["rss"], b["rss"], 0) if x is not None) or None)
         best[key] = keep
-    return [best[k] for k in sorted(best)]
+    return [best[k] for k in sorted(best)], rows
+
+
+def read_latency(path):
+    """The core-to-core latencies (ns) bench/pingpong.c wrote around a 2-thread run, [] when
+    none were probed"""
+    if not os.path.isfile(path):
+        return []
+    with open(path) as f:
+        return [float(ln.split("=")[1]) for ln in f if ln.startswith("one_way_ns")]
+
+
+def latency_table(raw, case):
+    """Markdown lines: each repeat of a thread-comparison size, its 2-thread and 1-thread loops
+    and the core-to-core latency around the 2-thread run"""
+    reps = sorted({r["repeat"] for r in raw if r["case"] == case})
+    lines = []
+    for k in reps:
+        two = next((r for r in raw if r["case"] == case and r["run"] == "run" and r["repeat"] == k), None)
+        one = next((r for r in raw if r["case"] == case and r["run"] == "run_1t" and r["repeat"] == k), None)
+        if not two or not one or not two["latency_ns"]:
+            continue
+        lat = " / ".join(f"{x:.0f}" for x in two["latency_ns"])
+        lines.append(f"| {k} | {lat} | {two['loop_s']:.3f} | {one['loop_s']:.3f} | "
+                     f"{one['loop_s'] / two['loop_s']:.2f} |")
+    if not lines:
+        return []
+    return ["", f"  Each repeat of {case}: the core-to-core latency just before / after the "
+            "2-thread run (bench/pingpong.c), and the speed-up of that repeat's own pair of runs:",
+            "", "| repeat | latency (ns) | 2 threads (s) | 1 thread (s) | speed-up |",
+            "|---:|---|---:|---:|---:|"] + lines + [""]
 
 
 def spread(vals):
@@ -74,14 +105,15 @@ def main():
     ap.add_argument("--runs", required=True)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    rows = load(a.runs)
+    rows, raw = load(a.runs)
     if not rows:
         raise SystemExit("scaling: no runs with a summary.txt")
     with open(os.path.join(a.out, "scaling.csv"), "w") as f:
         keys = list(rows[0].keys())
         f.write(",".join(keys) + "\n")
         for r in rows:
-            f.write(",".join(str(r[k]) for k in keys) + "\n")
+            f.write(",".join("/".join(f"{x:.0f}" for x in r[k]) if isinstance(r[k], list)
+                             else str(r[k]) for k in keys) + "\n")
     md = ["## Scaling: cost per particle-step, threads and memory (issue 6)", "",
           "The 3D SPHERIC Test 2 box (case 50's geometry) and the 2D dam break (case 10's) at "
           "several resolutions, each run from rest for a fixed number of steps with default "
@@ -137,11 +169,18 @@ def main():
         if len(pins) >= 2:
             # both CPUs busy all the time with perfect balance: the rates add up
             bound = r1["loop_s"] * sum(1 / r["loop_s"] for r in pins)
+            fast = min(r["loop_s"] for r in pins + [r1])
+            ideal = 1 / sum(1 / r["loop_s"] for r in pins)
             md.append("  1 thread pinned to each CPU: " + ", ".join(
                 f"CPU {r['run'][7:]} {r['loop_s']:.2f} s" for r in pins) +
                 f"; the slower runs at {100 * min(r['loop_s'] for r in pins) / max(r['loop_s'] for r in pins):.0f} % "
                 f"of the faster's speed, so 2 threads can be at most {bound:.2f} times faster than "
-                f"the unpinned 1-thread run (the two CPUs' rates added).")
+                f"the unpinned 1-thread run (the two CPUs' rates added). Against the fastest "
+                f"1-thread run ({fast:.2f} s) the speed-up is {fast / r2['loop_s']:.2f}; the "
+                f"2-thread run takes {r2['loop_s']:.2f} s where the two CPUs' rates added would "
+                f"take {ideal:.2f} s, a parallel efficiency of {100 * ideal / r2['loop_s']:.0f} % "
+                f"(1.8 on two equal cores is 90 %).")
+        md += latency_table(raw, r1["case"])
     md.append("")
     fig, ax = plt.subplots(figsize=(6.4, 4))
     for dim, mk in ((3, "o-"), (2, "s-")):

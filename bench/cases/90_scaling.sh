@@ -13,7 +13,10 @@ CASES_ALL+=(scaling)
 # (2-3 steady steps' worth); bench/scaling.py reports the whole loop's beside it. 1 thread against
 # 2 (whole loops) at the 3D 1e5 and the 2D 1.3e4 sizes, and
 # there 1 thread pinned to each CPU in turn (taskset): on this VM the two vCPUs often run at
-# different speeds, which bounds what 2 threads can gain (bench/scaling.py reports the bound).
+# different speeds, which bounds what 2 threads can gain (bench/scaling.py reports the bound),
+# and the core-to-core latency just before and after each 2-thread run (bench/pingpong.c): the
+# hypervisor places the two vCPUs near (70-90 ns) or far apart (230-250 ns), minute by minute,
+# and every barrier and hand-over of data between the threads pays it.
 # Memory: peak resident set of each run (/usr/bin/time), and its slope against the particle count
 # between the smallest and the largest 3D run (bytes per particle, fixed costs removed).
 # Every run is repeated SCALING_REPEAT times (default 5; each repeat goes round all the sizes,
@@ -37,9 +40,20 @@ scaling_cpus() {
     command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ] && echo "0 1"
 }
 
+# the core-to-core latency now (bench/pingpong.c) appended to FILE, when the probe is here and
+# there are two CPUs to probe
+scaling_latency() {
+    [ -n "${PINGPONG:-}" ] && [ -n "$(scaling_cpus)" ] && "$PINGPONG" 0 1 >>"$1" 2>/dev/null
+    return 0
+}
+
 scaling_one() { # scaling_one DIR STEPS WITH_1T SFX: one repeat of one size (run$SFX ...)
     local dir=$1 steps=$2 with1t=$3 sfx=$4 cpu ok=0
+    # the sizes that compare threads: the latency just before and just after the 2-thread run
+    # (run$SFX.pp), which it depends on (docs/speed.md)
+    [ -n "$with1t" ] && { rm -f "$dir/run$sfx.pp"; scaling_latency "$dir/run$sfx.pp"; }
     scaling_run "$dir" "run$sfx" 2 "$steps" || ok=1
+    [ -n "$with1t" ] && scaling_latency "$dir/run$sfx.pp"
     if [ -n "$with1t" ]; then
         scaling_run "$dir" "run_1t$sfx" 1 "$steps" || ok=1
         for cpu in $(scaling_cpus); do
