@@ -299,6 +299,14 @@ static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, s
 /* Room in H's histogram for len cells; 0 or -1. */
 static int grid_hist_room(struct grid_hist *H, size_t len) { return grid_u32_room(&H->h, &H->cap, len); }
 
+/* The end of the run of particles from i (before i1) that share cell[i]: the particles are still
+ * in the last step's cell order, so both sorts' passes go one run of one cell at a time. */
+static inline size_t grid_run_end(const uint32_t *cell, size_t i, size_t i1) {
+    size_t j = i + 1;
+    while (j < i1 && cell[j] == cell[i]) j++;
+    return j;
+}
+
 /* Counts the particles i0 .. i1 - 1 (cells in cell_of) whose cell is one of lo .. lo + len - 1
  * into h[c - lo], a run of one cell at a time (the particles are still in the last step's cell
  * order); returns how many it counted, and the lowest and highest of their cells in *clo, *chi
@@ -309,8 +317,7 @@ static size_t grid_count_runs(const sol_grid *g, uint32_t *h, size_t i0, size_t 
     size_t cnt = 0;
     for (size_t i = i0; i < i1;) {
         uint32_t c = cell[i];
-        size_t j = i + 1;
-        while (j < i1 && cell[j] == c) j++;
+        size_t j = grid_run_end(cell, i, i1);
         if ((size_t)c - lo < len) {
             h[c - lo] += (uint32_t)(j - i);
             cnt += j - i;
@@ -353,8 +360,7 @@ static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i
     size_t k = 0;
     for (size_t i = i0; i < i1;) {
         uint32_t c = cell[i];
-        size_t j = i + 1;
-        while (j < i1 && cell[j] == c) j++;
+        size_t j = grid_run_end(cell, i, i1);
         if ((size_t)c - lo < len) {
             uint32_t dst = h[c - lo];
             for (; i < j; i++, dst++) {
