@@ -378,9 +378,10 @@ static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i
 /* The end of both sorts, inside their parallel region, for the thread of H: when every
  * thread's moved particles fit in its part of the spares (slots base .. base + len - 1, ok
  * set), they are gathered there and, after every thread's gather, put in their new slots;
- * otherwise *whole is set and the caller gathers whole arrays after the region. */
+ * otherwise *whole is set and the caller gathers whole arrays after the region. The time spent
+ * gathering and putting (not waiting) is added to *busy. */
 static void grid_move_in_place(solver *s, const struct grid_hist *H, size_t base, size_t len,
-                               int ok, double **const *fld, int nf, int *whole) {
+                               int ok, double **const *fld, int nf, int *whole, double *busy) {
     if (!ok || H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) > len) {
 #pragma omp atomic write
         *whole = 1;
@@ -390,9 +391,13 @@ static void grid_move_in_place(solver *s, const struct grid_hist *H, size_t base
 #pragma omp atomic read
     w = *whole;
     if (w) return;
+    double w0 = omp_get_wtime();
     grid_moved_gather(s, H, base, fld, nf);
+    *busy += omp_get_wtime() - w0;
 #pragma omp barrier
+    w0 = omp_get_wtime();
     grid_moved_put(s, H, base, fld, nf);
+    *busy += omp_get_wtime() - w0;
 }
 
 /* Cells c0 .. c1 - 1 counted in one histogram h (of cells lo ..), the first at slot off: each
@@ -502,7 +507,8 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
 #pragma omp barrier
         H->nmv = 0;
         if (ok && H->lo <= H->hi) grid_scatter(g, H, H->h, i0, i1, H->lo, H->hi - H->lo + 1);
-        grid_move_in_place(s, H, i0, i1 - i0, ok, fld, nf, whole);
+        double busy = 0; /* not measured: the global sort is rare */
+        grid_move_in_place(s, H, i0, i1 - i0, ok, fld, nf, whole, &busy);
     }
     return oom ? -1 : 0;
 }
@@ -520,7 +526,7 @@ static size_t grid_old_cell(const sol_grid *g, size_t i) {
 
 /* The sort of a state still in the last sort's order (the same n), with no data shared between
  * the threads but one count each: thread t owns the cells C[t] .. C[t + 1] - 1 that held its
- * share of the particles last step. A particle moves less than a cell per step (CFL), so its
+ * share of the particles last step (its block of the streaming loops' cut, sol_stream_cut). A particle moves less than a cell per step (CFL), so its
  * cell index changes by at most M = 1 + nx (+ nx ny in 3D); thread t scans the particles of its
  * cells and of M cells either side, and counts, places and moves those now in its own cells,
  * in its own histogram, cell starts and slots. The slots are those of the global sort. Returns
@@ -531,10 +537,12 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
     sol_grid *g = &s->grid;
     size_t n = s->ps.n, nc = g->ncell;
     size_t M = 1 + (size_t)g->n[0] + (s->dim == 3 ? (size_t)g->n[0] * (size_t)g->n[1] : 0);
+    const double *cut = sol_stream_cut(s, nt);
+    if (!cut) return -1;
     size_t C[SOL_MAX_THREADS + 1];
     C[0] = 0;
     C[nt] = nc;
-    for (int t = 1; t < nt; t++) C[t] = grid_old_cell(g, n * (size_t)t / (size_t)nt);
+    for (int t = 1; t < nt; t++) C[t] = grid_old_cell(g, sol_cut_bound(cut, nt, n, t));
     /* every cell a particle can reach: the last active range and M either side */
     size_t wlo = g->act_lo > M ? g->act_lo - M : 0;
     size_t whi = g->act_hi + M + 1 < nc ? g->act_hi + M + 1 : nc;
@@ -553,21 +561,25 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
             /* the old starts are read before any thread writes new ones (first barrier) */
             size_t s0 = g->start[C[t] > M ? C[t] - M : 0];
             size_t s1 = g->start[C[t + 1] + M < nc ? C[t + 1] + M : nc];
+            double w0 = omp_get_wtime(), busy;
             grid_cells_of(g, s->dim, s->ps.x, g->start[C[t]], g->start[C[t + 1]]);
             if (grid_hist_room(H, U - L) || grid_moved_cap(H, s1 - s0)) {
 #pragma omp atomic write
                 oom = 1;
             }
+            busy = omp_get_wtime() - w0;
 #pragma omp barrier
             int ok;
 #pragma omp atomic read
             ok = oom;
             ok = !ok;
             size_t cnt = 0, clo = nc, chi = 0;
+            w0 = omp_get_wtime();
             if (ok) {
                 memset(H->h, 0, (U - L) * sizeof(uint32_t));
                 cnt = grid_count_runs(g, H->h, s0, s1, L, U - L, &clo, &chi);
             }
+            busy += omp_get_wtime() - w0;
             H->sum = cnt;
             H->lo = clo;
             H->hi = chi;
@@ -590,11 +602,14 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
 #pragma omp single nowait
                 grid_fill_outside(g, lo, hi, n);
                 /* the starts of this thread's cells in the active range, over the counts */
+                w0 = omp_get_wtime();
                 size_t a = L > lo ? L : lo, b = U < hi + 1 ? U : hi + 1;
                 grid_starts_run(g->start, H->h, L, a, b, (uint32_t)off);
                 H->nmv = 0;
                 grid_scatter(g, H, H->h, s0, s1, L, U - L);
-                grid_move_in_place(s, H, off, cnt, 1, fld, nf, whole);
+                busy += omp_get_wtime() - w0;
+                grid_move_in_place(s, H, off, cnt, 1, fld, nf, whole, &busy);
+                sol_stream_add(s, busy, cnt);
             }
         }
     }

@@ -198,9 +198,11 @@ static long integ_drift_range(solver *s, const double *const *xfrom, const doubl
  * drift from xfrom with the velocity vel (integ_drift_range), and the scan of the new state
  * that the check and the next step's dt read (sol_check, sol_dt: s->scan_*). Each touches only
  * its own particle, so no barrier is needed between them; they go in chunks of INTEG_CHUNK
- * particles, so that a chunk's arrays are still in the core's cache for the next part. */
+ * particles, so that a chunk's arrays are still in the core's cache for the next part. The
+ * blocks are those of the streaming cut (sol_stream_cut). Returns 0 or -1 when out of memory
+ * (after log_error). */
 enum { INTEG_CHUNK = 2048 };
-static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
+static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
                                    const double *const *xfrom, const double *const *vel,
                                    int terms_at_start) {
     size_t n = s->ps.n;
@@ -208,10 +210,17 @@ static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_
     long refl = 0;
     uint64_t flags = 0;
     double vmax2 = 0;
-#pragma omp parallel reduction(+ : refl) reduction(| : flags) reduction(max : vmax2)
+    const int nt = sol_threads();
+    const double *cut = sol_stream_cut(s, nt);
+    if (!cut) {
+        log_error("out of memory balancing the update of %zu particles", n);
+        return -1;
+    }
+#pragma omp parallel num_threads(nt) reduction(+ : refl) reduction(| : flags) reduction(max : vmax2)
     {
+        double w0 = omp_get_wtime();
         size_t i0, i1;
-        sol_static_range(n, &i0, &i1);
+        sol_cut_range(cut, nt, n, &i0, &i1);
         for (size_t a = i0; a < i1; a += INTEG_CHUNK) {
             size_t b = i1 - a > INTEG_CHUNK ? a + INTEG_CHUNK : i1;
             integ_pressure(s, &u, a, b);
@@ -220,11 +229,13 @@ static void integ_update_and_drift(solver *s, double dt, int have_sums, int add_
             double m = integ_vmax2(s, a, b);
             vmax2 = m > vmax2 ? m : vmax2;
         }
+        sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
     s->reflections += refl;
     s->scan_flags = flags;
     s->scan_vmax2 = vmax2;
     s->scan_valid = 1;
+    return 0;
 }
 
 /* the drift alone (Heun's predictor) */
@@ -253,23 +264,35 @@ static int integ_leapfrog(solver *s) {
     double dt = sol_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
-    const int dim = s->dim;
-#pragma omp parallel
-    for (int a = 0; a < dim; a++) {
-        double *v = s->ps.v[a];
-        const double *acc = s->a[a];
-        float *vf = s->pd.v[a]; /* the next pass's pair data: only v changes in between */
-#pragma omp for simd schedule(static) nowait
-        for (size_t i = 0; i < n; i++) {
-            v[i] += kick * acc[i];
-            vf[i] = (float)v[i];
+    const int dim = s->dim, nt = sol_threads();
+    const double *cut = sol_stream_cut(s, nt);
+    if (!cut) {
+        log_error("out of memory balancing the kick of %zu particles", n);
+        return -1;
+    }
+#pragma omp parallel num_threads(nt)
+    {
+        double w0 = omp_get_wtime();
+        size_t i0, i1;
+        sol_cut_range(cut, nt, n, &i0, &i1);
+        for (int a = 0; a < dim; a++) {
+            double *v = s->ps.v[a];
+            const double *acc = s->a[a];
+            float *vf = s->pd.v[a]; /* the next pass's pair data: only v changes in between */
+#pragma omp simd
+            for (size_t i = i0; i < i1; i++) {
+                v[i] += kick * acc[i];
+                vf[i] = (float)v[i];
+            }
         }
+        sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
     /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
     if (interact_same_state(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0)) < 0) return -1;
-    integ_update_and_drift(s, dt, sm, 1, (const double *const *)s->ps.x,
-                           (const double *const *)s->ps.v, s->refresh <= 0);
+    if (integ_update_and_drift(s, dt, sm, 1, (const double *const *)s->ps.x,
+                               (const double *const *)s->ps.v, s->refresh <= 0))
+        return -1;
     s->dt = dt;
     return 0;
 }
@@ -286,8 +309,9 @@ static int integ_euler(solver *s) {
         for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += dt * s->a[a][i];
         s->ps.rho[i] += dt * s->drho[i];
     }
-    integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->ps.x,
-                           (const double *const *)s->ps.v, s->refresh <= 0);
+    if (integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->ps.x,
+                               (const double *const *)s->ps.v, s->refresh <= 0))
+        return -1;
     s->dt = dt;
     return 0;
 }
@@ -330,8 +354,9 @@ static int integ_heun(solver *s) {
         s->ps.rho[i] = s->rho0v[i] + 0.5 * dt * (s->drho0[i] + s->drho[i]);
     }
     /* the terms are the predicted state's, not those at x0 */
-    integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->x0,
-                           (const double *const *)s->a, 0);
+    if (integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->x0,
+                               (const double *const *)s->a, 0))
+        return -1;
     s->stage_live = 0;
     s->dt = dt;
     return 0;
@@ -346,6 +371,7 @@ int integrate_step(solver *s) {
     default: rc = integ_leapfrog(s); break;
     }
     if (rc) return rc;
+    sol_stream_rebalance(s);
     s->first_step = 0;
     s->dt_prev = s->dt;
     return 0;

@@ -149,6 +149,7 @@ void sol_free(solver *s) {
     monitor_free(s);
     interact_free(s);
     for (int k = 0; k < SOL_BAL_N; k++) free(s->bal.cut[k]);
+    free(s->bal.stream);
     memset(&s->bal, 0, sizeof s->bal);
     grid_free(&s->grid);
     sab_free(&s->sab);
@@ -180,6 +181,39 @@ double *sol_cuts(solver *s, int kind, int nt) {
         for (int t = 0; t <= nt; t++) b->cut[kind][t] = (double)t / nt;
     }
     return b->cut[kind];
+}
+
+double *sol_stream_cut(solver *s, int nt) {
+    double *cut = sol_cuts(s, SOL_BAL_STREAM, nt);
+    sol_balance *b = &s->bal;
+    if (cut && !b->stream) {
+        b->stream = aligned_alloc(64, (size_t)SOL_MAX_THREADS * sizeof *b->stream);
+        if (!b->stream) return NULL;
+        memset(b->stream, 0, (size_t)SOL_MAX_THREADS * sizeof *b->stream);
+    }
+    return cut;
+}
+
+void sol_stream_add(solver *s, double tm, size_t done) {
+    if (!s->bal.stream || omp_get_num_threads() != s->bal.nt) return;
+    sol_stream_slot *q = &s->bal.stream[omp_get_thread_num()];
+    q->tm += tm;
+    q->done += done;
+}
+
+void sol_stream_rebalance(solver *s) {
+    sol_balance *b = &s->bal;
+    if (!b->stream || !b->cut[SOL_BAL_STREAM]) return;
+    double tm[SOL_MAX_THREADS];
+    size_t done[SOL_MAX_THREADS], all = 0;
+    for (int t = 0; t < b->nt; t++) {
+        tm[t] = b->stream[t].tm;
+        done[t] = b->stream[t].done;
+        all += done[t];
+        b->stream[t].tm = 0;
+        b->stream[t].done = 0;
+    }
+    if (all > 0) sol_rebalance(b->cut[SOL_BAL_STREAM], tm, done, all, b->nt);
 }
 
 void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, int nt) {

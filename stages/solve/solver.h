@@ -68,12 +68,20 @@ typedef struct {
 } sol_pairdata;
 
 /* Loops balanced by measured time (sol_cuts): per kind of loop (the pair-pass kinds 1 .. 7,
- * the boundary terms), thread t of nt takes the particles from cut[t] n to cut[t + 1] n. */
-enum { SOL_BAL_BTERMS = 8, SOL_BAL_N = 9 };
+ * the boundary terms, the streaming loops), thread t of nt takes the particles from cut[t] n
+ * to cut[t + 1] n. */
+enum { SOL_BAL_BTERMS = 8, SOL_BAL_STREAM = 9, SOL_BAL_N = 10 };
 #define SOL_MAX_THREADS 256
+/* one thread's busy time and particles in the streaming loops this step (a cache line each) */
+typedef struct {
+    double tm;
+    size_t done;
+    char pad[64 - sizeof(double) - sizeof(size_t)];
+} sol_stream_slot;
 typedef struct {
     double *cut[SOL_BAL_N];
     int nt;
+    sol_stream_slot *stream; /* nt slots, 64-byte aligned (sol_stream_cut) */
 } sol_balance;
 
 typedef struct {
@@ -182,6 +190,16 @@ static inline size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3]
 int sol_threads(void);
 double *sol_cuts(solver *s, int kind, int nt);
 void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, int nt);
+/* The streaming loops of a step (the local sort, the pair-data refresh, the leapfrog's kick,
+ * the update) share one measured cut, so that a particle stays on one core through all of
+ * them and a slower core (another tenant on its sibling, a smaller core) gets fewer. Before
+ * such a loop, sol_stream_cut() gives the cut (NULL when out of memory); inside its parallel
+ * region each thread reports its busy time and particles with sol_stream_add() (ignored in a
+ * region of other than nt threads); sol_stream_rebalance() moves the cut by the step's sums,
+ * once per step. */
+double *sol_stream_cut(solver *s, int nt);
+void sol_stream_add(solver *s, double tm, size_t done);
+void sol_stream_rebalance(solver *s);
 /* Cuts with stealing, for the pair passes: thread t claims its own block (sol_cut_range) from
  * the front in shrinking chunks, and once all of it is claimed takes the back half of the
  * unclaimed part of another thread's block, so that no thread idles at the end while another
