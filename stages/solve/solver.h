@@ -182,12 +182,13 @@ static inline size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3]
     return c;
 }
 
-/* solver.c: measured load balance. sol_threads() is the thread count of balanced loops (at most
- * SOL_MAX_THREADS); sol_cuts() gives the cuts of one kind of loop (NULL when out of memory);
- * after the loop, sol_rebalance() moves them by the threads' measured times tm[0 .. nt) and the
- * particles each handled, done[0 .. nt) of n (left as they are if a time is missing: tm[t] =
- * 0). */
+/* balance.c: measured load balance. sol_threads() is the thread count of balanced loops (at
+ * most SOL_MAX_THREADS); sol_cuts() gives the cuts of one kind of loop (NULL when out of
+ * memory); after the loop, sol_rebalance() moves them by the threads' measured times
+ * tm[0 .. nt) and the particles each handled, done[0 .. nt) of n (left as they are if a time is
+ * missing: tm[t] = 0). sol_balance_free() frees every cut. */
 int sol_threads(void);
+void sol_balance_free(sol_balance *b);
 double *sol_cuts(solver *s, int kind, int nt);
 void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, int nt);
 /* The streaming loops of a step (the local sort, the pair-data refresh, the leapfrog's kick,

@@ -3,7 +3,9 @@
  * per-particle array has moved with its particle. Sorts follow small moves (the local sort),
  * a jump across the domain and a wrap over a periodic y edge (the local sort gives up and the
  * global one runs), a change of the particle count, a first sort of particles in no order; on
- * 1, 2 and 3 threads, in 2D and 3D, with and without Heun's stage copies. */
+ * 1, 2 and 3 threads, in 2D and 3D, with and without Heun's stage copies, with the threads'
+ * blocks equal or far from equal (the streaming cut, which the local sort's cell ownership
+ * follows). */
 #include "../../stages/solve/cells.c"
 
 #include <setjmp.h>
@@ -12,11 +14,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-/* solver.c's thread count, without the rest of the solver */
-int sol_threads(void) {
-    int nt = omp_get_max_threads();
-    return nt < SOL_MAX_THREADS ? nt : SOL_MAX_THREADS;
-}
+#include "../../stages/solve/balance.c" /* the threads' cuts, without the rest of the solver */
 
 static solver s; /* big */
 static uint64_t rng = 12345;
@@ -94,6 +92,7 @@ static void cells_free(void) {
     free(s.alt_id);
     free(s.alt_kind);
     grid_free(&s.grid);
+    sol_balance_free(&s.bal);
     part_free(&s.ps);
 }
 
@@ -155,6 +154,17 @@ static void cells_move(double amp) {
         }
 }
 
+/* Sets the streaming cut for round r: equal in the first rounds, then thread 0 with a tenth
+ * of the particles, then the last thread with a tenth (as after a slow core's times). */
+static void cells_uneven_cut(int threads, int r) {
+    double *cut = sol_stream_cut(&s, threads);
+    assert_non_null(cut);
+    for (int t = 1; t < threads; t++)
+        cut[t] = r < 4 ? (double)t / threads
+                 : r < 8 ? 0.1 + 0.9 * (t - 1) / (threads - 1)
+                         : 0.9 * t / (threads - 1);
+}
+
 /* rounds of small moves and sorts: after the first sort, the local sort every time */
 static void cells_rounds(int dim, size_t n, int stage, int threads) {
     omp_set_num_threads(threads);
@@ -162,6 +172,7 @@ static void cells_rounds(int dim, size_t n, int stage, int threads) {
     cells_sort_and_check(); /* in no order: the global sort */
     assert_int_equal(s.grid.global_sorts, 1);
     for (int r = 0; r < 12; r++) {
+        cells_uneven_cut(threads, r);
         cells_move(0.4);
         cells_sort_and_check();
     }
