@@ -12,6 +12,7 @@
  *   restart repeats the same refresh decisions bit for bit. */
 #include <omp.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "log.h"
 #include "solver.h"
@@ -21,8 +22,9 @@ int bterms_alloc(solver *s) {
     s->bt_of = calloc(n + 1, sizeof *s->bt_of);
     s->npool = omp_get_max_threads();
     s->pool = calloc((size_t)s->npool, sizeof *s->pool);
+    s->pool_of = calloc((size_t)s->npool, sizeof *s->pool_of);
     s->pool_cap = calloc((size_t)s->npool, sizeof *s->pool_cap);
-    int bad = !s->bt_of || !s->pool || !s->pool_cap;
+    int bad = !s->bt_of || !s->pool || !s->pool_of || !s->pool_cap;
     if (s->refresh > 0) {
         s->bt = calloc(n + 1, sizeof(sab_terms));
         s->bcx = calloc(3 * n + 1, sizeof(double));
@@ -34,6 +36,28 @@ int bterms_alloc(solver *s) {
         return -1;
     }
     return 0;
+}
+
+void bterms_free(solver *s) {
+    for (int t = 0; t < s->npool; t++) {
+        if (s->pool) free(s->pool[t]);
+        if (s->pool_of) free(s->pool_of[t]);
+    }
+    free(s->pool);
+    free(s->pool_of);
+    free(s->pool_cap);
+    free(s->bt_of);
+    free(s->bt);
+    free(s->bcx);
+    free(s->bcv);
+    s->pool = NULL;
+    s->pool_of = NULL;
+    s->pool_cap = NULL;
+    s->bt_of = NULL;
+    s->bt = NULL;
+    s->bcx = NULL;
+    s->bcv = NULL;
+    s->npool = 0;
 }
 
 /* the faces of particle i's cell, or none */
@@ -86,14 +110,42 @@ static int bterms_update_by_id(solver *s) {
     return err ? -1 : 0;
 }
 
-/* boundary_refresh = 0: every near particle's terms afresh, into its thread's pool (grown by an
- * eighth when full: the near count drifts slowly). A pool holds only the particles that have a
- * face within R, not all those whose cell sees one (about twice as many). */
+/* Room in thread t's pool for k + 1 terms (grown by an eighth when full: the near count drifts
+ * slowly); 0 or -1 when out of memory. */
+static int bterms_pool_room(solver *s, int t, size_t k) {
+    if (k < s->pool_cap[t]) return 0;
+    size_t cap = k + k / 8 + 16;
+    sab_terms *p = realloc(s->pool[t], cap * sizeof(sab_terms));
+    if (p) s->pool[t] = p;
+    uint32_t *q = realloc(s->pool_of[t], cap * sizeof(uint32_t));
+    if (q) s->pool_of[t] = q;
+    if (!p || !q) return -1;
+    s->pool_cap[t] = cap;
+    return 0;
+}
+
+/* the first of the cells with faces (fcell) whose particles reach past particle i */
+static size_t bterms_first_fcell(const sol_grid *g, size_t i) {
+    size_t lo = 0, hi = g->nfcell;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (g->start[g->fcell[mid] + 1] > i) hi = mid;
+        else lo = mid + 1;
+    }
+    return lo;
+}
+
+/* boundary_refresh = 0: every near particle's terms afresh, into its thread's pool. Only the
+ * particles of the cells that have faces are visited (the cells are sorted, so a cell's
+ * particles are one index range): looking up every particle's cell cost as much as the terms
+ * themselves on the 2D dam break (57 of 116 us per step at 12,800 particles). A pool holds
+ * only the particles that have a face within R, not all those whose cell sees one (about twice
+ * as many). */
 static int bterms_update_compact(solver *s) {
     size_t n = s->ps.n;
+    const sol_grid *g = &s->grid;
     long sweeps = 0;
     int err = 0;
-    static const sab_terms has_terms; /* placeholder until the pool stops moving */
     /* the particles near walls come in runs (the bed rows sort first): cut by measured time */
     int nt = s->npool < sol_threads() ? s->npool : sol_threads();
     double *cut = sol_cuts(s, SOL_BAL_BTERMS, nt), tm[SOL_MAX_THREADS] = {0};
@@ -103,34 +155,30 @@ static int bterms_update_compact(solver *s) {
     {
         int t = omp_get_thread_num();
         double w0 = omp_get_wtime();
-        size_t i0, i1, k = 0, i;
+        size_t i0, i1, k = 0;
         sol_cut_range(cut, nt, n, &i0, &i1);
-        for (i = i0; i < i1; i++) {
-            const int32_t *cand;
-            int ncand = bterms_faces(s, i, &cand);
-            s->bt_of[i] = NULL;
-            if (ncand == 0) continue;
-            if (k == s->pool_cap[t]) { /* room for this particle's terms first */
-                size_t cap = k + k / 8 + 16;
-                sab_terms *p = realloc(s->pool[t], cap * sizeof(sab_terms));
-                if (!p) {
+        memset(s->bt_of + i0, 0, (i1 - i0) * sizeof *s->bt_of);
+        for (size_t q = bterms_first_fcell(g, i0); !err && q < g->nfcell; q++) {
+            size_t c = g->fcell[q];
+            if (g->start[c] >= i1) break;
+            const int32_t *cand = g->fidx + g->fstart[c];
+            int ncand = (int)(g->fstart[c + 1] - g->fstart[c]);
+            size_t a = g->start[c] > i0 ? g->start[c] : i0;
+            size_t b = g->start[c + 1] < i1 ? g->start[c + 1] : i1;
+            for (size_t i = a; i < b; i++) {
+                if (bterms_pool_room(s, t, k)) { /* room for this particle's terms first */
                     err = 1;
                     break;
                 }
-                s->pool[t] = p;
-                s->pool_cap[t] = cap;
+                double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
+                int kind = sab_compute(&s->sab, x0, cand, ncand, &s->pool[t][k]);
+                if (kind < 0) err = 1;
+                if (kind <= 0) continue; /* SAB_NONE: no face within R after all; slot reused */
+                sweeps += kind == SAB_SWEEP;
+                s->pool_of[t][k++] = (uint32_t)i;
             }
-            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
-            int kind = sab_compute(&s->sab, x0, cand, ncand, &s->pool[t][k]);
-            if (kind < 0) err = 1;
-            if (kind <= 0) continue; /* SAB_NONE: no face within R after all; slot reused */
-            sweeps += kind == SAB_SWEEP;
-            k++;
-            s->bt_of[i] = &has_terms;
         }
-        for (size_t j = i0, q = 0; j < i; j++)
-            if (s->bt_of[j]) s->bt_of[j] = &s->pool[t][q++];
-        for (size_t j = i; j < i1; j++) s->bt_of[j] = NULL; /* after running out of memory */
+        for (size_t j = 0; j < k; j++) s->bt_of[s->pool_of[t][j]] = &s->pool[t][j];
         tm[t] = omp_get_wtime() - w0;
         done[t] = i1 - i0;
     }

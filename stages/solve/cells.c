@@ -102,6 +102,7 @@ void grid_free(sol_grid *g) {
     free(g->perm);
     free(g->fstart);
     free(g->fidx);
+    free(g->fcell);
     for (int t = 0; t < g->nhist; t++) {
         free(g->hist[t].h);
         free(g->hist[t].mv);
@@ -664,6 +665,22 @@ int grid_sort(solver *s) {
     return 0;
 }
 
+/* the cells that have faces into g->fcell, ascending; 0 or -1 when out of memory */
+static int grid_list_face_cells(sol_grid *g) {
+    size_t m = 0;
+    for (size_t c = 0; c < g->ncell; c++) m += g->fstart[c + 1] > g->fstart[c];
+    free(g->fcell);
+    g->fcell = malloc((m + 1) * sizeof(uint32_t));
+    if (!g->fcell) {
+        log_error("out of memory listing the %zu cells that have faces", m);
+        return -1;
+    }
+    g->nfcell = 0;
+    for (size_t c = 0; c < g->ncell; c++)
+        if (g->fstart[c + 1] > g->fstart[c]) g->fcell[g->nfcell++] = (uint32_t)c;
+    return 0;
+}
+
 /* Faces are binned into every cell that their bounding box, grown by R, overlaps: a particle
  * in a cell then finds every face within R among its cell's faces. Returns 0, or -1 when out of
  * memory or past the 32-bit count of the bins. */
@@ -725,5 +742,5 @@ int grid_bin_faces(solver *s) {
         }
     }
     free(cursor);
-    return 0;
+    return grid_list_face_cells(g);
 }

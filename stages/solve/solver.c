@@ -131,13 +131,7 @@ void sol_free(solver *s) {
     free(s->drho);
     free(s->sp);
     free(s->gam);
-    free(s->bt_of);
-    for (int t = 0; t < s->npool && s->pool; t++) free(s->pool[t]);
-    free(s->pool);
-    free(s->pool_cap);
-    free(s->bt);
-    free(s->bcx);
-    free(s->bcv);
+    bterms_free(s);
     free(s->rho0v);
     free(s->drho0);
     for (int k = 0; k < SOL_SPARES; k++) free(s->alt_f64[k]);

@@ -49,6 +49,8 @@ typedef struct {
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
     uint32_t *fstart;
     int32_t *fidx;
+    uint32_t *fcell; /* the cells that have faces, ascending: fcell[0 .. nfcell) */
+    size_t nfcell;
 } sol_grid;
 
 /* spare arrays of the sort's gathers: one barrier per SOL_SPARES gathered fields */
@@ -102,6 +104,7 @@ typedef struct {
     float *su[3];             /* the pair sums) and velocity smoothing sum */
     const sab_terms **bt_of;  /* per particle: its boundary terms, NULL when no face is within R */
     sab_terms **pool;         /* refresh = 0: per thread, the terms of this step (bterms.c) */
+    uint32_t **pool_of;       /* ... and the particle of each */
     size_t *pool_cap;
     int npool;
     sab_terms *bt;            /* refresh > 0: boundary terms by particle id */
@@ -245,6 +248,7 @@ void grid_free(sol_grid *g);
 /* boundary terms for every particle near a face (bterms.c) */
 int bterms_alloc(solver *s);
 int bterms_update(solver *s);
+void bterms_free(solver *s);
 
 /* interact.c: pair loop over all particles with the given pass flags; returns the number of
  * pair interactions, or -1 (out of memory, after log_error). interact() first refreshes the
