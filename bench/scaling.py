@@ -79,21 +79,28 @@ def latency_table(raw, case):
     """Markdown lines: each repeat of a thread-comparison size, its 2-thread and 1-thread loops
     and the core-to-core latency around the 2-thread run"""
     reps = sorted({r["repeat"] for r in raw if r["case"] == case})
-    lines = []
+    lines, ratios = [], []
     for k in reps:
         two = next((r for r in raw if r["case"] == case and r["run"] == "run" and r["repeat"] == k), None)
         one = next((r for r in raw if r["case"] == case and r["run"] == "run_1t" and r["repeat"] == k), None)
         if not two or not one or not two["latency_ns"]:
             continue
         lat = " / ".join(f"{x:.0f}" for x in two["latency_ns"])
+        ratios.append(one["loop_s"] / two["loop_s"])
         lines.append(f"| {k} | {lat} | {two['loop_s']:.3f} | {one['loop_s']:.3f} | "
-                     f"{one['loop_s'] / two['loop_s']:.2f} |")
+                     f"{ratios[-1]:.2f} |")
     if not lines:
         return []
+    ratios.sort()
+    mid = len(ratios) // 2
+    median = ratios[mid] if len(ratios) % 2 else 0.5 * (ratios[mid - 1] + ratios[mid])
     return ["", f"  Each repeat of {case}: the core-to-core latency just before / after the "
             "2-thread run (bench/pingpong.c), and the speed-up of that repeat's own pair of runs:",
             "", "| repeat | latency (ns) | 2 threads (s) | 1 thread (s) | speed-up |",
-            "|---:|---|---:|---:|---:|"] + lines + [""]
+            "|---:|---|---:|---:|---:|"] + lines + [
+            "", f"  Median of the repeats' own speed-ups: {median:.2f} (from {ratios[0]:.2f} to "
+            f"{ratios[-1]:.2f}). The speed-up above pairs the fastest 2-thread run with the "
+            "fastest 1-thread run, which need not come from the same repeat.", ""]
 
 
 def spread(vals):
