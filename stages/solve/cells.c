@@ -529,9 +529,9 @@ static size_t grid_old_cell(const sol_grid *g, size_t i) {
  * the threads but one count each: thread t owns the cells C[t] .. C[t + 1] - 1 that held its
  * share of the particles last step (its block of the streaming loops' cut, sol_stream_cut). A
  * particle moves less than a cell per step (CFL), so its cell index changes by at most
- * M = 1 + nx (+ nx ny in 3D); thread t scans the particles of its
- * cells and of M cells either side, and counts, places and moves those now in its own cells,
- * in its own histogram, cell starts and slots. The slots are those of the global sort. Returns
+ * M = 1 + nx (+ nx ny in 3D); thread t scans the particles of its cells and of M cells either
+ * side, and counts, places and moves those now in its own cells, in its own histogram, cell
+ * starts and slots. The slots are those of the global sort. Returns
  * 1 when done, 0 when the counts do not add up to n (a particle moved further, or wrapped a
  * periodic y or z edge: the global sort must run), -1 when out of memory; *whole as in
  * grid_move_in_place. */
