@@ -83,7 +83,7 @@ typedef struct {
 typedef struct {
     double *cut[SOL_BAL_N];
     int nt;
-    sol_stream_slot *stream; /* nt slots, 64-byte aligned (sol_stream_cut) */
+    sol_stream_slot *stream; /* SOL_MAX_THREADS slots, 64-byte aligned (sol_stream_cut) */
 } sol_balance;
 
 typedef struct {
