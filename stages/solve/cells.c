@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "log.h"
+#include "simd.h"
 #include "solver.h"
 
 /* domain box: the case's [domain] box, or the walls' and particles' bounding box with a margin
@@ -276,7 +277,8 @@ static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
 
 /* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 (one loop per dimension: no
  * branch in the loop) */
-static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0, size_t i1) {
+SPATE_HOT static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0,
+                                    size_t i1) {
     const double *x0 = x[0], *x1 = x[1], *x2 = x[dim == 3 ? 2 : 1];
     const double l0 = g->lo[0], l1 = g->lo[1], l2 = g->lo[2];
     const double s0 = g->inv_cs[0], s1 = g->inv_cs[1], s2 = g->inv_cs[2];

@@ -10,14 +10,22 @@
 #include "solver.h"
 
 /* the largest |v|^2 of the particles i0 .. i1 - 1 (a NaN is left to the check) */
-static double integ_vmax2(const solver *s, size_t i0, size_t i1) {
+/* max |v|^2 over particles i0 .. i1 - 1, in a vector loop for a constant dimension */
+static inline __attribute__((always_inline)) double integ_vmax2_dim(const solver *s, size_t i0,
+                                                                   size_t i1, const int dim) {
+    const double *v0 = s->ps.v[0], *v1 = s->ps.v[1], *v2 = s->ps.v[dim == 3 ? 2 : 1];
     double vmax2 = 0;
+#pragma omp simd reduction(max : vmax2)
     for (size_t i = i0; i < i1; i++) {
-        double v2 = 0;
-        for (int a = 0; a < s->dim; a++) v2 += s->ps.v[a][i] * s->ps.v[a][i];
-        if (v2 > vmax2) vmax2 = v2;
+        double q = v0[i] * v0[i] + v1[i] * v1[i];
+        if (dim == 3) q += v2[i] * v2[i];
+        vmax2 = q > vmax2 ? q : vmax2;
     }
     return vmax2;
+}
+
+SPATE_HOT static double integ_vmax2(const solver *s, size_t i0, size_t i1) {
+    return s->dim == 2 ? integ_vmax2_dim(s, i0, i1, 2) : integ_vmax2_dim(s, i0, i1, 3);
 }
 
 /* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times; |u|max
@@ -256,6 +264,21 @@ static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
     for (int d = 0; d < dim; d++) memcpy(dst[d], src[d], n * sizeof(double));
 }
 
+/* v^(n+1/2) = v^(n-1/2) + kick a^n for particles i0 .. i1 - 1, and the next pass's pair data
+ * of v (only v changes in between) */
+SPATE_HOT static void integ_kick_range(solver *s, double kick, size_t i0, size_t i1) {
+    for (int a = 0; a < s->dim; a++) {
+        double *v = s->ps.v[a];
+        const double *acc = s->a[a];
+        float *vf = s->pd.v[a];
+#pragma omp simd
+        for (size_t i = i0; i < i1; i++) {
+            v[i] += kick * acc[i];
+            vf[i] = (float)v[i];
+        }
+    }
+}
+
 static int integ_leapfrog(solver *s) {
     size_t n = s->ps.n;
     double np = interact(s, SOL_MOMENTUM);
@@ -264,7 +287,7 @@ static int integ_leapfrog(solver *s) {
     double dt = sol_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
-    const int dim = s->dim, nt = sol_threads();
+    const int nt = sol_threads();
     const double *cut = sol_stream_cut(s, nt);
     if (!cut) {
         log_error("out of memory balancing the kick of %zu particles", n);
@@ -275,16 +298,7 @@ static int integ_leapfrog(solver *s) {
         double w0 = omp_get_wtime();
         size_t i0, i1;
         sol_cut_range(cut, nt, n, &i0, &i1);
-        for (int a = 0; a < dim; a++) {
-            double *v = s->ps.v[a];
-            const double *acc = s->a[a];
-            float *vf = s->pd.v[a]; /* the next pass's pair data: only v changes in between */
-#pragma omp simd
-            for (size_t i = i0; i < i1; i++) {
-                v[i] += kick * acc[i];
-                vf[i] = (float)v[i];
-            }
-        }
+        integ_kick_range(s, kick, i0, i1);
         sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
     /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */

@@ -519,16 +519,34 @@ void interact_free(solver *s) {
     memset(&s->pd, 0, sizeof s->pd);
 }
 
-/* the float32 factors the pair terms read: v, 1/rho, m, rho - rho0, p (a streaming loop: on
- * the streaming cut, sol_stream_cut); -1 when out of memory */
-static int interact_prepare(solver *s) {
-    size_t n = s->ps.n;
+/* the float32 factors the pair terms read, for particles i0 .. i1 - 1: v, 1/rho, m,
+ * rho - rho0, p */
+SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1) {
     const part_set *ps = &s->ps;
     sol_pairdata *pd = &s->pd;
     const double rho0 = s->rho0;
     const double *rho = ps->rho, *mass = ps->mass, *p = ps->p;
     float *ir = pd->ir, *m = pd->m, *rhod = pd->rhod, *pf = pd->p;
-    const int dim = s->dim, nt = sol_threads();
+    for (int a = 0; a < s->dim; a++) {
+        const double *V = ps->v[a];
+        float *F = pd->v[a];
+#pragma omp simd
+        for (size_t i = i0; i < i1; i++) F[i] = (float)V[i];
+    }
+#pragma omp simd
+    for (size_t i = i0; i < i1; i++) {
+        ir[i] = (float)(1 / rho[i]);
+        m[i] = (float)mass[i];
+        rhod[i] = (float)(rho[i] - rho0);
+        pf[i] = (float)p[i];
+    }
+}
+
+/* the pair data of every particle (a streaming loop: on the streaming cut, sol_stream_cut); -1
+ * when out of memory */
+static int interact_prepare(solver *s) {
+    size_t n = s->ps.n;
+    const int nt = sol_threads();
     const double *cut = sol_stream_cut(s, nt);
     if (!cut) return -1;
 #pragma omp parallel num_threads(nt)
@@ -536,19 +554,7 @@ static int interact_prepare(solver *s) {
         double w0 = omp_get_wtime();
         size_t i0, i1;
         sol_cut_range(cut, nt, n, &i0, &i1);
-        for (int a = 0; a < dim; a++) {
-            const double *V = ps->v[a];
-            float *F = pd->v[a];
-#pragma omp simd
-            for (size_t i = i0; i < i1; i++) F[i] = (float)V[i];
-        }
-#pragma omp simd
-        for (size_t i = i0; i < i1; i++) {
-            ir[i] = (float)(1 / rho[i]);
-            m[i] = (float)mass[i];
-            rhod[i] = (float)(rho[i] - rho0);
-            pf[i] = (float)p[i];
-        }
+        interact_refresh_range(s, i0, i1);
         sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
     return 0;
