@@ -55,6 +55,23 @@ void sol_stream_add(solver *s, double tm, size_t done) {
     q->done += done;
 }
 
+int sol_stream_for(solver *s, void (*fn)(solver *s, size_t i0, size_t i1, void *arg),
+                   void *arg) {
+    size_t n = s->ps.n;
+    const int nt = sol_threads();
+    const double *cut = sol_stream_cut(s, nt);
+    if (!cut) return -1;
+#pragma omp parallel num_threads(nt)
+    {
+        double w0 = omp_get_wtime();
+        size_t i0, i1;
+        sol_cut_range(cut, nt, n, &i0, &i1);
+        fn(s, i0, i1, arg);
+        sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
+    }
+    return 0;
+}
+
 void sol_stream_rebalance(solver *s) {
     sol_balance *b = &s->bal;
     if (!b->stream || !b->cut[SOL_BAL_STREAM]) return;

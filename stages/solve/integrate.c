@@ -264,9 +264,10 @@ static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
     for (int d = 0; d < dim; d++) memcpy(dst[d], src[d], n * sizeof(double));
 }
 
-/* v^(n+1/2) = v^(n-1/2) + kick a^n for particles i0 .. i1 - 1, and the next pass's pair data
- * of v (only v changes in between) */
-SPATE_HOT static void integ_kick_range(solver *s, double kick, size_t i0, size_t i1) {
+/* v^(n+1/2) = v^(n-1/2) + kick a^n for particles i0 .. i1 - 1 (*arg: kick), and the next
+ * pass's pair data of v (only v changes in between); a streaming loop, sol_stream_for */
+SPATE_HOT static void integ_kick_range(solver *s, size_t i0, size_t i1, void *arg) {
+    const double kick = *(const double *)arg;
     for (int a = 0; a < s->dim; a++) {
         double *v = s->ps.v[a];
         const double *acc = s->a[a];
@@ -280,26 +281,15 @@ SPATE_HOT static void integ_kick_range(solver *s, double kick, size_t i0, size_t
 }
 
 static int integ_leapfrog(solver *s) {
-    size_t n = s->ps.n;
     double np = interact(s, SOL_MOMENTUM);
     if (np < 0) return -1;
     s->pairs_total += np;
     double dt = sol_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
-    const int nt = sol_threads();
-    const double *cut = sol_stream_cut(s, nt);
-    if (!cut) {
-        log_error("out of memory balancing the kick of %zu particles", n);
+    if (sol_stream_for(s, integ_kick_range, &kick)) {
+        log_error("out of memory balancing the kick of %zu particles", s->ps.n);
         return -1;
-    }
-#pragma omp parallel num_threads(nt)
-    {
-        double w0 = omp_get_wtime();
-        size_t i0, i1;
-        sol_cut_range(cut, nt, n, &i0, &i1);
-        integ_kick_range(s, kick, i0, i1);
-        sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
     /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;

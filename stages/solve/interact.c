@@ -520,8 +520,9 @@ void interact_free(solver *s) {
 }
 
 /* the float32 factors the pair terms read, for particles i0 .. i1 - 1: v, 1/rho, m,
- * rho - rho0, p */
-SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1) {
+ * rho - rho0, p (a streaming loop, sol_stream_for) */
+SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1, void *arg) {
+    (void)arg;
     const part_set *ps = &s->ps;
     sol_pairdata *pd = &s->pd;
     const double rho0 = s->rho0;
@@ -542,24 +543,6 @@ SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1) {
     }
 }
 
-/* the pair data of every particle (a streaming loop: on the streaming cut, sol_stream_cut); -1
- * when out of memory */
-static int interact_prepare(solver *s) {
-    size_t n = s->ps.n;
-    const int nt = sol_threads();
-    const double *cut = sol_stream_cut(s, nt);
-    if (!cut) return -1;
-#pragma omp parallel num_threads(nt)
-    {
-        double w0 = omp_get_wtime();
-        size_t i0, i1;
-        sol_cut_range(cut, nt, n, &i0, &i1);
-        interact_refresh_range(s, i0, i1);
-        sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
-    }
-    return 0;
-}
-
 static double interact_passes(solver *s, int flags) {
     int wend = s->k.type == KERN_WENDLAND;
     int ph = (s->nu > 0 ? PH_NU : 0) | (s->alpha > 0 ? PH_ALPHA : 0) |
@@ -571,7 +554,7 @@ static double interact_passes(solver *s, int flags) {
 }
 
 double interact(solver *s, int flags) {
-    if (interact_prepare(s)) {
+    if (sol_stream_for(s, interact_refresh_range, NULL)) {
         log_error("out of memory preparing the pair loop (%zu particles)", s->ps.n);
         return -1;
     }

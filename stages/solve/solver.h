@@ -204,6 +204,11 @@ void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, 
 double *sol_stream_cut(solver *s, int nt);
 void sol_stream_add(solver *s, double tm, size_t done);
 void sol_stream_rebalance(solver *s);
+/* A streaming loop with nothing but its blocks to share: fn(s, i0, i1, arg) on every thread's
+ * block of the streaming cut, in one parallel region, its busy time reported (sol_stream_add);
+ * 0, or -1 when out of memory. */
+int sol_stream_for(solver *s, void (*fn)(solver *s, size_t i0, size_t i1, void *arg),
+                   void *arg);
 /* Cuts with stealing, for the pair passes: thread t claims its own block (sol_cut_range) from
  * the front in shrinking chunks, and once all of it is claimed takes the back half of the
  * unclaimed part of another thread's block, so that no thread idles at the end while another

@@ -1,8 +1,9 @@
 /* Unit tests of the solver's measured load balance (stages/solve/balance.c): the cuts move
  * halfway towards the ones that equalise the threads' measured times, and stay put when a time
  * is missing; the streaming loops' shared cut sums each thread's reports over a step and
- * ignores reports from a region of another thread count; the pair passes' claims with stealing
- * hand out every particle exactly once, whether one thread or several claim. */
+ * ignores reports from a region of another thread count, and its loops visit every particle
+ * once; the pair passes' claims with stealing hand out every particle exactly once, whether one
+ * thread or several claim. */
 #include "../../stages/solve/balance.c"
 
 #include <math.h>
@@ -88,6 +89,38 @@ static void test_stream_cut_sums_a_step(void **state) {
     balance_reset();
 }
 
+/* marks the particles of one block, once each */
+static void balance_mark(solver *sv, size_t i0, size_t i1, void *arg) {
+    (void)sv;
+    int *seen = arg;
+    for (size_t i = i0; i < i1; i++) seen[i]++;
+}
+
+/* A streaming loop (sol_stream_for) visits every particle exactly once, on the streaming cut
+ * however uneven, and reports each thread's block to the step's sums. */
+static void test_stream_for_covers_once(void **state) {
+    (void)state;
+    size_t n = 5003;
+    int *seen = calloc(n, sizeof *seen);
+    assert_non_null(seen);
+    for (int nt = 1; nt <= 3; nt++) {
+        balance_reset();
+        s.ps.n = n;
+        omp_set_num_threads(nt);
+        double *cut = sol_stream_cut(&s, nt);
+        assert_non_null(cut);
+        for (int t = 1; t < nt; t++) cut[t] = 0.1 * t;
+        memset(seen, 0, n * sizeof *seen);
+        assert_int_equal(sol_stream_for(&s, balance_mark, seen), 0);
+        size_t done = 0;
+        for (int t = 0; t < nt; t++) done += s.bal.stream[t].done;
+        assert_int_equal(done, n);
+        for (size_t i = 0; i < n; i++) assert_int_equal(seen[i], 1);
+    }
+    free(seen);
+    balance_reset();
+}
+
 /* Claims over blocks cut at 0.3: every particle is handed out exactly once, whether thread 0
  * claims alone (its own block from the front in shrinking chunks, then the other block from
  * its back) or nt threads claim together. */
@@ -147,6 +180,7 @@ int main(void) {
         cmocka_unit_test(test_rebalance_moves_halfway),
         cmocka_unit_test(test_cuts_follow_thread_count),
         cmocka_unit_test(test_stream_cut_sums_a_step),
+        cmocka_unit_test(test_stream_for_covers_once),
         cmocka_unit_test(test_span_claims_cover_once),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
