@@ -107,6 +107,9 @@ void grid_free(sol_grid *g) {
     for (int t = 0; t < g->nhist; t++) {
         free(g->hist[t].h);
         free(g->hist[t].mv);
+        free(g->hist[t].src);
+        free(g->hist[t].chg);
+        free(g->hist[t].arr);
     }
     free(g->hist);
     memset(g, 0, sizeof *g);
@@ -148,8 +151,29 @@ static int grid_u32_room(uint32_t **buf, size_t *cap, size_t need) {
     return 0;
 }
 
-/* Room in H's list of moved slots for a block of m particles; 0 or -1. */
-static int grid_moved_cap(struct grid_hist *H, size_t m) { return grid_u32_room(&H->mv, &H->mvcap, m); }
+/* Room in H's lists of moved slots and their sources for a block of m particles; 0 or -1. */
+static int grid_moved_cap(struct grid_hist *H, size_t m) {
+    if (m <= H->mvcap) return 0;
+    size_t cap = m + m / 4 + 16;
+    uint32_t *a = realloc(H->mv, cap * sizeof *a);
+    if (a) H->mv = a;
+    uint32_t *b = a ? realloc(H->src, cap * sizeof *b) : NULL;
+    if (b) H->src = b;
+    if (!a || !b) return -1;
+    H->mvcap = cap;
+    return 0;
+}
+
+/* Room in H's list of changes for a block of m particles; 0 or -1. */
+static int grid_change_room(struct grid_hist *H, size_t m) {
+    if (m <= H->chgcap) return 0;
+    size_t cap = m + m / 4 + 16;
+    struct grid_change *c = realloc(H->chg, cap * sizeof *c);
+    if (!c) return -1;
+    H->chg = c;
+    H->chgcap = cap;
+    return 0;
+}
 
 /* The spare arrays, as long as the arrays they swap with (ps->cap: the sort keeps it); 0 or
  * -1 when out of memory. */
@@ -170,22 +194,25 @@ static inline double *grid_moved_slot(solver *s, size_t i0, size_t m, int f) {
     return s->alt_f64[f % SOL_SPARES] + i0 + (size_t)(f / SOL_SPARES) * m;
 }
 
-/* The moved particles' state, gathered from their old slots perm[j] into the scratch; nothing
- * is written in place, so every thread gathers before any puts back. */
+/* The moved particles' state, gathered from their old slots H->src[k] into the scratch; nothing
+ * is written in place, so every thread gathers before any puts back. src[k] then holds the
+ * cell of the particle that slot mv[k] takes, for grid_moved_put to keep cell_of in slot
+ * order. */
 static void grid_moved_gather(solver *s, const struct grid_hist *H, size_t i0,
                               double **const *fld, int nf) {
-    const uint32_t *perm = s->grid.perm, *mv = H->mv;
+    uint32_t *src = H->src;
     size_t m = H->nmv;
     for (int f = 0; f < nf; f++) {
         const double *S = *fld[f];
         double *D = grid_moved_slot(s, i0, m, f);
-        for (size_t k = 0; k < m; k++) D[k] = S[perm[mv[k]]];
+        for (size_t k = 0; k < m; k++) D[k] = S[src[k]];
     }
     int32_t *vid = s->alt_id + i0;
     uint8_t *vkind = s->alt_kind + i0;
     for (size_t k = 0; k < m; k++) {
-        vid[k] = s->ps.id[perm[mv[k]]];
-        vkind[k] = s->ps.kind[perm[mv[k]]];
+        vid[k] = s->ps.id[src[k]];
+        vkind[k] = s->ps.kind[src[k]];
+        src[k] = s->grid.cell_of[src[k]];
     }
 }
 
@@ -204,6 +231,7 @@ static void grid_moved_put(solver *s, const struct grid_hist *H, size_t i0, doub
     for (size_t k = 0; k < m; k++) {
         s->ps.id[mv[k]] = vid[k];
         s->ps.kind[mv[k]] = vkind[k];
+        s->grid.cell_of[mv[k]] = H->src[k];
     }
 }
 
@@ -275,28 +303,63 @@ static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
     g->act_n = n;
 }
 
-/* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 (one loop per dimension: no
- * branch in the loop) */
-SPATE_HOT static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0,
-                                    size_t i1) {
+/* out[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 (one loop per dimension: no branch
+ * in the loop); with check, returns 1 when a cell index differs by more than M from old[i]
+ * (the particle's cell in the last sort), else 0 */
+static inline __attribute__((always_inline)) int grid_cells_loop(sol_grid *g, int dim,
+                                                                 double *const x[3], size_t i0,
+                                                                 size_t i1, uint32_t *out,
+                                                                 const uint32_t *old,
+                                                                 const int check, uint32_t M) {
     const double *x0 = x[0], *x1 = x[1], *x2 = x[dim == 3 ? 2 : 1];
     const double l0 = g->lo[0], l1 = g->lo[1], l2 = g->lo[2];
     const double s0 = g->inv_cs[0], s1 = g->inv_cs[1], s2 = g->inv_cs[2];
     const double n0 = g->n[0], n1 = g->n[1], n2 = g->n[2];
-    const uint32_t nx = (uint32_t)g->n[0], nxy = (uint32_t)g->n[0] * (uint32_t)g->n[1];
-    uint32_t *restrict out = g->cell_of;
-    if (dim == 2) {
-#pragma omp simd
-        for (size_t i = i0; i < i1; i++)
-            out[i] = (uint32_t)grid_index_clamp((x1[i] - l1) * s1, n1) * nx +
+    const uint32_t nx = (uint32_t)g->n[0], nxy = dim == 3 ? nx * (uint32_t)g->n[1] : 0;
+    uint32_t far = 0;
+#pragma omp simd reduction(| : far)
+    for (size_t i = i0; i < i1; i++) {
+        uint32_t c = (uint32_t)grid_index_clamp((x2[i] - l2) * s2, n2) * nxy +
+                     (uint32_t)grid_index_clamp((x1[i] - l1) * s1, n1) * nx +
                      (uint32_t)grid_index_clamp((x0[i] - l0) * s0, n0);
-        return;
+        if (check) far |= (c > old[i] + M) | (old[i] > c + M);
+        out[i] = c;
     }
-#pragma omp simd
-    for (size_t i = i0; i < i1; i++)
-        out[i] = (uint32_t)grid_index_clamp((x2[i] - l2) * s2, n2) * nxy +
-                 (uint32_t)grid_index_clamp((x1[i] - l1) * s1, n1) * nx +
-                 (uint32_t)grid_index_clamp((x0[i] - l0) * s0, n0);
+    return far != 0;
+}
+
+/* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 */
+SPATE_HOT static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0,
+                                    size_t i1) {
+    grid_cells_loop(g, dim, x, i0, i1, g->cell_of, NULL, 0, 0);
+}
+
+/* The local sort's first pass, over the old slots i0 .. i1 - 1 of one thread: each particle's
+ * new cell into cell_of, and those whose cell changed (from their last sort's cell in old)
+ * listed in H->chg, in slot order, so by old cell too (H->chg has room for the block and one
+ * more). Returns 1 when one moved further than M cells in index, else 0: the local sort
+ * cannot place it on every thread count, so the global sort runs, on any thread count, for
+ * the same order. */
+SPATE_HOT static int grid_cells_changed(sol_grid *g, int dim, double *const x[3], size_t i0,
+                                        size_t i1, const uint32_t *restrict old, uint32_t M,
+                                        struct grid_hist *H) {
+    const uint32_t *restrict nw = g->cell_of;
+    int far = grid_cells_loop(g, dim, x, i0, i1, g->cell_of, old, 1, M);
+    struct grid_change *restrict chg = H->chg;
+    size_t k = 0;
+    for (size_t i = i0; i < i1; i++) { /* written every time, kept when it changed: no branch */
+        chg[k] = (struct grid_change){(uint32_t)i, old[i], nw[i]};
+        k += nw[i] != old[i];
+    }
+    H->nchg = k;
+    return far;
+}
+
+/* After a sort that permuted whole arrays: cell_of[i] = the cell of slot i, from the starts
+ * (after a sort, cell_of always holds each slot's cell: grid_cells_changed compares). */
+static void grid_cells_from_starts(sol_grid *g) {
+    for (size_t c = g->act_lo; c <= g->act_hi && c < g->ncell; c++)
+        for (size_t j = g->start[c]; j < g->start[c + 1]; j++) g->cell_of[j] = (uint32_t)c;
 }
 
 /* Room in H's histogram for len cells; 0 or -1. */
@@ -355,11 +418,12 @@ static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i
 
 /* Slots for the particles i0 .. i1 - 1 whose cell is one of lo .. lo + len - 1, from the
  * cursors h[c - lo] (each cell's next slot), into perm, a run of one cell at a time; the slots
- * whose particle changes are listed in H->mv (grid_move_in_place). */
+ * whose particle changes are listed in H->mv, and where it comes from in H->src
+ * (grid_moves_apply). */
 static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i0, size_t i1,
                          size_t lo, size_t len) {
     const uint32_t *cell = g->cell_of;
-    uint32_t *perm = g->perm, *mv = H->mv;
+    uint32_t *perm = g->perm, *mv = H->mv, *src = H->src;
     size_t k = 0;
     for (size_t i = i0; i < i1;) {
         uint32_t c = cell[i];
@@ -369,6 +433,7 @@ static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i
             for (; i < j; i++, dst++) {
                 perm[dst] = (uint32_t)i;
                 mv[k] = dst;
+                src[k] = (uint32_t)i;
                 k += dst != i;
             }
             h[c - lo] = dst;
@@ -378,18 +443,121 @@ static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i
     H->nmv = k;
 }
 
-/* The end of both sorts, inside their parallel region, for the thread of H: when every
- * thread's moved particles fit in its part of the spares (slots base .. base + len - 1, ok
- * set), they are gathered there and, after every thread's gather, put in their new slots;
- * otherwise *whole is set and the caller gathers whole arrays after the region. The time spent
- * gathering and putting (not waiting) is added to *busy. */
-static void grid_move_in_place(solver *s, const struct grid_hist *H, size_t base, size_t len,
-                               int ok, double **const *fld, int nf, int *whole, double *busy) {
+/* The local sort's new cell starts for the cells L .. U - 1 of one thread, from their old
+ * starts os[0 .. U - L] (start[L .. U] before the sort) and every thread's changes (the nt
+ * lists H->chg): a cell's count is its old one, plus the particles that came, less those that
+ * left; the first cell's start is its old one, plus the particles that crossed it downwards,
+ * less those that crossed it upwards. Writes start[c] for c in L .. U - 1 and returns the slot
+ * after them, or -1 when out of memory. The slots of the particles arriving in the cells are
+ * listed by cell, in slot order, in H->arr, cell c's ending at ar[c - L] (net: scratch);
+ * H->lo, H->hi become the lowest and highest of the cells that now hold particles (hi < lo:
+ * none). */
+static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t L, size_t U,
+                                const uint32_t *os, uint32_t *ar, int32_t *net) {
+    size_t len = U - L, narr = 0;
+    memset(ar, 0, len * sizeof *ar);
+    memset(net, 0, len * sizeof *net);
+    long flow = 0; /* the particles that crossed into the cells below L, less those out */
+    for (int u = 0; u < nt; u++) {
+        const struct grid_change *chg = g->hist[u].chg;
+        for (size_t k = 0, m = g->hist[u].nchg; k < m; k++) {
+            size_t f = chg[k].from, to = chg[k].to;
+            flow += (f >= L && to < L) - (f < L && to >= L);
+            if (to - L < len) {
+                ar[to - L]++;
+                net[to - L]++;
+                narr++;
+            }
+            if (f - L < len) net[f - L]--;
+        }
+    }
+    if (grid_u32_room(&H->arr, &H->arrcap, narr)) return -1;
+    size_t ns = (size_t)((long)os[0] + flow), aoff = 0, lo = SIZE_MAX, hi = 0;
+    for (size_t c = L; c < U; c++) {
+        g->start[c] = (uint32_t)ns;
+        size_t cnt = (size_t)((long)os[c + 1 - L] - (long)os[c - L] + net[c - L]);
+        if (cnt) {
+            lo = c < lo ? c : lo;
+            hi = c;
+        }
+        ns += cnt;
+        uint32_t a = ar[c - L];
+        ar[c - L] = (uint32_t)aoff;
+        aoff += a;
+    }
+    for (int u = 0; u < nt; u++) {
+        const struct grid_change *chg = g->hist[u].chg;
+        for (size_t k = 0, m = g->hist[u].nchg; k < m; k++)
+            if ((size_t)chg[k].to - L < len) H->arr[ar[chg[k].to - L]++] = chg[k].slot;
+    }
+    H->lo = lo;
+    H->hi = lo == SIZE_MAX ? 0 : hi;
+    return (long)ns;
+}
+
+/* The local sort's slots for the cells L .. U - 1 of one thread (their new starts in
+ * g->start, the last one ending at slot end; the old ones in os; the arrivals as
+ * grid_starts_changed left them). A particle whose old slot lies among its cell's new slots
+ * keeps it; the slots whose particle left (into H->mv, ascending) go to the cell's other
+ * particles, in the order of their old slots (into H->src). A stable sort shifts every
+ * particle between a mover's old slot and its new one (half the particles of the 2D dam break
+ * each step, late in the run); here a mover hands on about one slot per cell it passes, and
+ * only the slots at the ends of a cell's old and new ranges, and those of the particles that
+ * changed cell, are looked at. The order depends on the old order and the cells alone, not on
+ * the threads. Returns 0, or -1 when a cell's slots and particles do not match (not expected:
+ * the global sort runs instead). */
+static int grid_place_changed(sol_grid *g, struct grid_hist *H, size_t L, size_t U, size_t end,
+                              const uint32_t *os, const uint32_t *ar) {
+    const uint32_t *cell = g->cell_of, *start = g->start, *arr = H->arr;
+    const struct grid_change *dep = H->chg; /* this block's changes: the cells' departures */
+    uint32_t *mv = H->mv, *src = H->src;
+    size_t nd = H->nchg, d = 0, k = 0, m = 0;
+    for (size_t c = L; c < U; c++) {
+        size_t ns = start[c], ne = c + 1 < U ? start[c + 1] : end;
+        if (ns == ne) continue; /* empty now (its particles, if any, all left) */
+        size_t o0 = os[c - L], o1 = os[c + 1 - L];
+        size_t q = c > L ? ar[c - 1 - L] : 0, q1 = ar[c - L];
+        while (d < nd && dep[d].from < c) d++;
+        /* the slots given up, in order: below the old range, in it, above it */
+        for (size_t j = ns, j1 = ne < o0 ? ne : o0; j < j1; j++)
+            if (cell[j] != c) mv[k++] = (uint32_t)j;
+        size_t v0 = ns > o0 ? ns : o0, v1 = ne < o1 ? ne : o1;
+        for (size_t e = d; e < nd && dep[e].from == c; e++)
+            if (dep[e].slot >= v0 && dep[e].slot < v1) mv[k++] = dep[e].slot;
+        for (size_t j = ns > o1 ? ns : o1; j < ne; j++)
+            if (cell[j] != c) mv[k++] = (uint32_t)j;
+        /* the particles that take them, by old slot: arrivals from below the old range, the
+         * cell's own particles below and above its new range, arrivals from above */
+        for (; q < q1 && arr[q] < o0; q++)
+            if (arr[q] < ns || arr[q] >= ne) src[m++] = arr[q];
+        for (size_t j = o0, j1 = o1 < ns ? o1 : ns; j < j1; j++)
+            if (cell[j] == c) src[m++] = (uint32_t)j;
+        for (size_t j = o0 > ne ? o0 : ne; j < o1; j++)
+            if (cell[j] == c) src[m++] = (uint32_t)j;
+        for (; q < q1; q++)
+            if (arr[q] < ns || arr[q] >= ne) src[m++] = arr[q];
+        if (k != m) return -1;
+    }
+    H->nmv = k;
+    return 0;
+}
+
+/* The end of both sorts, inside their parallel region, in two parts around a barrier. First,
+ * for the thread of H: unless ok is set and its moved particles fit in its part of the spares
+ * (slots base .. base + len - 1), *whole is set, and the caller gathers whole arrays after the
+ * region. */
+static void grid_moves_fit(const struct grid_hist *H, size_t len, int ok, int nf, int *whole) {
     if (!ok || H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) > len) {
 #pragma omp atomic write
         *whole = 1;
     }
-#pragma omp barrier
+}
+
+/* Then, after a barrier, unless *whole: the moved particles are gathered there and, after
+ * every thread's gather, put in their new slots. The time spent gathering and putting (not
+ * waiting) is added to *busy. */
+static void grid_moves_apply(solver *s, const struct grid_hist *H, size_t base,
+                             double **const *fld, int nf, int *whole, double *busy) {
     int w;
 #pragma omp atomic read
     w = *whole;
@@ -460,7 +628,8 @@ static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32
  * (threads in order, so the sort is stable and the same for any thread count) and the cell
  * starts; each thread finally scatters its own block and moves its moved particles. For any
  * order of the particles (the first sort, after the outflow removed some). Returns 0 or -1 when
- * out of memory; *whole as in grid_move_in_place. */
+ * out of memory; *whole as in grid_moves_fit. The order of each cell's particles is their old
+ * one (the sort is stable). */
 static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int *whole) {
     sol_grid *g = &s->grid;
     size_t n = s->ps.n;
@@ -511,7 +680,9 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
         H->nmv = 0;
         if (ok && H->lo <= H->hi) grid_scatter(g, H, H->h, i0, i1, H->lo, H->hi - H->lo + 1);
         double busy = 0; /* not measured: the global sort is rare */
-        grid_move_in_place(s, H, i0, i1 - i0, ok, fld, nf, whole, &busy);
+        grid_moves_fit(H, i1 - i0, ok, nf, whole);
+#pragma omp barrier
+        grid_moves_apply(s, H, i0, fld, nf, whole, &busy);
     }
     return oom ? -1 : 0;
 }
@@ -527,16 +698,25 @@ static size_t grid_old_cell(const sol_grid *g, size_t i) {
     return lo;
 }
 
+/* perm for a whole-array permute after the local sort: every slot keeps its particle but those
+ * the threads' H->mv list, which take theirs from H->src */
+static void grid_perm_from_moves(sol_grid *g, int nt, size_t n) {
+    for (size_t i = 0; i < n; i++) g->perm[i] = (uint32_t)i;
+    for (int t = 0; t < nt; t++)
+        for (size_t k = 0; k < g->hist[t].nmv; k++) g->perm[g->hist[t].mv[k]] = g->hist[t].src[k];
+}
+
 /* The sort of a state still in the last sort's order (the same n), with no data shared between
- * the threads but one count each: thread t owns the cells C[t] .. C[t + 1] - 1 that held its
- * share of the particles last step (its block of the streaming loops' cut, sol_stream_cut). A
- * particle moves less than a cell per step (CFL), so its cell index changes by at most
- * M = 1 + nx (+ nx ny in 3D); thread t scans the particles of its cells and of M cells either
- * side, and counts, places and moves those now in its own cells, in its own histogram, cell
- * starts and slots. The slots are those of the global sort. Returns
- * 1 when done, 0 when the counts do not add up to n (a particle moved further, or wrapped a
- * periodic y or z edge: the global sort must run), -1 when out of memory; *whole as in
- * grid_move_in_place. */
+ * the threads but their lists of changes: thread t owns the cells C[t] .. C[t + 1] - 1 that
+ * held its share of the particles last step (its block of the streaming loops' cut,
+ * sol_stream_cut). A particle moves less than a cell per step (CFL), so its cell index changes
+ * by at most M = 1 + nx (+ nx ny in 3D). Each thread finds the new cells of its particles and
+ * lists those that changed cell (grid_cells_changed); after one barrier, it computes the new
+ * starts of its own cells from the old ones and every thread's changes (grid_starts_changed),
+ * picks the slots that change hands in its cells (grid_place_changed) and, after a second
+ * barrier, moves their particles (grid_moves_apply). Returns 1 when done, 0 when a particle moved further than M
+ * cells (or wrapped a periodic y or z edge: the global sort must run), -1 when out of memory;
+ * *whole as in grid_moves_fit. */
 static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *whole) {
     sol_grid *g = &s->grid;
     size_t n = s->ps.n, nc = g->ncell;
@@ -550,8 +730,10 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
     /* every cell a particle can reach: the last active range and M either side */
     size_t wlo = g->act_lo > M ? g->act_lo - M : 0;
     size_t whi = g->act_hi + M + 1 < nc ? g->act_hi + M + 1 : nc;
-    int oom = 0, split = 1;
-    size_t counted = 0;
+    int oom = 0, split = 1, far = 0, bad = 0;
+    uint32_t *old = g->cell_of; /* the last sort's cells, per slot; perm is free till the end */
+    g->cell_of = g->perm;
+    g->perm = old;
 #pragma omp parallel num_threads(nt)
     {
         int t = omp_get_thread_num();
@@ -562,63 +744,69 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
         } else {
             size_t L = C[t] > wlo ? C[t] : wlo, U = C[t + 1] < whi ? C[t + 1] : whi;
             U = U > L ? U : L;
-            /* the old starts are read before any thread writes new ones (first barrier) */
-            size_t s0 = g->start[C[t] > M ? C[t] - M : 0];
-            size_t s1 = g->start[C[t + 1] + M < nc ? C[t + 1] + M : nc];
+            size_t i0 = g->start[C[t]], i1 = g->start[C[t + 1]];
             double w0 = omp_get_wtime(), busy;
-            grid_cells_of(g, s->dim, s->ps.x, g->start[C[t]], g->start[C[t + 1]]);
-            if (grid_hist_room(H, U - L) || grid_moved_cap(H, s1 - s0)) {
+            int mem = grid_hist_room(H, 3 * (U - L + 1)) || grid_change_room(H, i1 - i0 + 1);
+            uint32_t *os = H->h, *ar = os + (U - L + 1);
+            int32_t *net = (int32_t *)(ar + (U - L + 1));
+            if (mem) {
 #pragma omp atomic write
                 oom = 1;
+            } else { /* the old starts, read before any thread writes new ones */
+                memcpy(os, g->start + L, (U - L + 1) * sizeof *os);
+                if (grid_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H)) {
+#pragma omp atomic write
+                    far = 1;
+                }
             }
             busy = omp_get_wtime() - w0;
 #pragma omp barrier
-            int ok;
+            int stop, gone;
 #pragma omp atomic read
-            ok = oom;
-            ok = !ok;
-            size_t cnt = 0, clo = nc, chi = 0;
+            stop = oom;
+#pragma omp atomic read
+            gone = far;
+            long end = 0;
+            size_t off = 0;
             w0 = omp_get_wtime();
-            if (ok) {
-                memset(H->h, 0, (U - L) * sizeof(uint32_t));
-                cnt = grid_count_runs(g, H->h, s0, s1, L, U - L, &clo, &chi);
+            if (!stop && !gone) {
+                end = grid_starts_changed(g, H, nt, L, U, os, ar, net);
+                off = U > L ? g->start[L] : (size_t)(end > 0 ? end : 0);
+                if (end < 0 || grid_moved_cap(H, (size_t)end - off)) {
+#pragma omp atomic write
+                    oom = 1;
+                } else if (grid_place_changed(g, H, L, U, (size_t)end, os, ar)) {
+#pragma omp atomic write
+                    bad = 1;
+                } else {
+                    grid_moves_fit(H, (size_t)end - off, 1, nf, whole);
+                }
             }
             busy += omp_get_wtime() - w0;
-            H->sum = cnt;
-            H->lo = clo;
-            H->hi = chi;
-#pragma omp atomic
-            counted += cnt;
 #pragma omp barrier
-            size_t all;
 #pragma omp atomic read
-            all = counted;
-            if (ok && all == n) { /* the same for every thread */
-                size_t off = 0, lo = nc, hi = 0;
-                for (int u = 0; u < nt; u++) {
-                    const struct grid_hist *V = &g->hist[u];
-                    if (u < t) off += V->sum;
-                    if (V->lo <= V->hi) {
-                        lo = V->lo < lo ? V->lo : lo;
-                        hi = V->hi > hi ? V->hi : hi;
-                    }
-                }
-#pragma omp single nowait
-                grid_fill_outside(g, lo, hi, n);
-                /* the starts of this thread's cells in the active range, over the counts */
-                w0 = omp_get_wtime();
-                size_t a = L > lo ? L : lo, b = U < hi + 1 ? U : hi + 1;
-                grid_starts_run(g->start, H->h, L, a, b, (uint32_t)off);
-                H->nmv = 0;
-                grid_scatter(g, H, H->h, s0, s1, L, U - L);
-                busy += omp_get_wtime() - w0;
-                grid_move_in_place(s, H, off, cnt, 1, fld, nf, whole, &busy);
-                sol_stream_add(s, busy, cnt);
+            stop = oom;
+            int odd;
+#pragma omp atomic read
+            odd = bad;
+            if (!stop && !gone && !odd) {
+                grid_moves_apply(s, H, off, fld, nf, whole, &busy);
+                sol_stream_add(s, busy, (size_t)end - off);
             }
         }
     }
     if (oom) return -1;
-    return split && counted == n;
+    if (!split || far || bad) return 0;
+    size_t lo = nc, hi = 0;
+    for (int t = 0; t < nt; t++)
+        if (g->hist[t].lo <= g->hist[t].hi) {
+            lo = g->hist[t].lo < lo ? g->hist[t].lo : lo;
+            hi = g->hist[t].hi > hi ? g->hist[t].hi : hi;
+        }
+    g->act_lo = lo;
+    g->act_hi = hi;
+    if (*whole) grid_perm_from_moves(g, nt, n);
+    return 1;
 }
 
 /* Sorts the particles by cell (stable: within a cell they keep their order), fills the cell
@@ -664,7 +852,42 @@ int grid_sort(solver *s) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }
-    if (whole) grid_permute_all(s, g->perm, n, fld, nf);
+    if (whole) {
+        grid_permute_all(s, g->perm, n, fld, nf);
+        grid_cells_from_starts(g);
+    }
+    return 0;
+}
+
+/* After a restart: the cells of the last sort, per slot (cell[0 .. n), from the checkpoint),
+ * into cell_of, and the cell starts from them, so that the next sort is the local one, as it
+ * is in the uninterrupted run (whose order it then continues bit for bit). Returns 0, or -1
+ * when the cells do not fit (not ascending, or out of the grid: the global sort runs) or out
+ * of memory (after log_error). */
+int grid_resume(solver *s, const int32_t *cell, size_t n) {
+    sol_grid *g = &s->grid;
+    g->act_n = 0; /* till they are in: the global sort */
+    if (n != s->ps.n || n == 0) return -1;
+    for (size_t i = 0; i < n; i++)
+        if (cell[i] < 0 || (size_t)cell[i] >= g->ncell || (i > 0 && cell[i] < cell[i - 1]))
+            return -1;
+    if (!g->cell_of || !g->perm) {
+        g->cell_of = realloc(g->cell_of, (s->ps.cap + 1) * sizeof(uint32_t));
+        g->perm = realloc(g->perm, (s->ps.cap + 1) * sizeof(uint32_t));
+        if (!g->cell_of || !g->perm) {
+            log_error("out of memory resuming the sort of %zu particles", n);
+            return -1;
+        }
+    }
+    size_t j = 0;
+    for (size_t c = 0; c <= g->ncell; c++) {
+        while (j < n && (size_t)cell[j] < c) j++;
+        g->start[c] = (uint32_t)j;
+    }
+    for (size_t i = 0; i < n; i++) g->cell_of[i] = (uint32_t)cell[i];
+    g->act_lo = (size_t)cell[0];
+    g->act_hi = (size_t)cell[n - 1];
+    g->act_n = n;
     return 0;
 }
 

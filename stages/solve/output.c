@@ -109,7 +109,8 @@ int out_write_xdmf(solver *s) {
 }
 
 /* Checkpoint: the particle arrays in their current (sorted) order plus the integrator's
- * scalars; a restart from it continues bit for bit like the uninterrupted run. */
+ * scalars, and each slot's cell in the last sort (grid_resume); a restart from it continues
+ * bit for bit like the uninterrupted run. */
 int out_checkpoint(solver *s) {
     char path[1100], inputs[4096];
     snprintf(path, sizeof path, "%s/checkpoint.h5", s->run_dir);
@@ -127,6 +128,9 @@ int out_checkpoint(solver *s) {
              h5f_attr_set_i64(w.file, "solver/scalars", "flags", iv, 4);
     int64_t nid = (int64_t)s->n_ids;
     if (!rc) rc = h5f_attr_set_i64(w.file, "solver/scalars", "initial_particles", &nid, 1);
+    /* the cells of the last sort, per slot, which the next one moves the particles from */
+    if (!rc && s->grid.cell_of && s->grid.act_n == s->ps.n && s->ps.n > 0)
+        rc = h5f_write_i32(w.file, "solver/cells", (const int32_t *)s->grid.cell_of, s->ps.n);
     if (!rc && s->refresh > 0) /* reused boundary terms are state too (raw bytes, by id) */
         rc = h5f_write_u8(w.file, "solver/bt", (const uint8_t *)s->bt, s->n_ids * sizeof(sab_terms)) ||
              h5f_write_f64(w.file, "solver/bcx", s->bcx, 3 * s->n_ids) ||
@@ -184,9 +188,12 @@ int out_restart(solver *s) {
          h5f_attr_get_i64(f, "solver/scalars", "flags", iv, 4);
     int64_t nid = -1;
     char *inputs = NULL;
+    int32_t *cells = NULL;
+    size_t ncells = 0;
     if (!rc)
         rc = h5f_attr_get_i64(f, "solver/scalars", "initial_particles", &nid, 1) ||
              h5f_attr_get_str(f, ".", "inputs", &inputs);
+    if (!rc && h5f_exists(f, "solver/cells")) rc = h5f_read_i32(f, "solver/cells", &cells, &ncells);
     h5f_close(f);
     /* the checkpoint must continue a run of this particle file (outflow may have removed
      * particles since, so its count is at most the initial one) */
@@ -207,10 +214,16 @@ int out_restart(solver *s) {
         free(d);
         free(st);
         free(sn);
+        free(cells);
         return -1;
     }
     part_free(&s->ps);
     s->ps = ps;
+    /* without the last sort's cells (or with ones that do not fit the grid) the first sort is
+     * the global one: a valid run, but not the uninterrupted one bit for bit */
+    if (cells && grid_resume(s, cells, ncells))
+        log_warn("%s: /solver/cells do not fit the grid; the restart sorts afresh", path);
+    free(cells);
     s->t = t;
     s->step = step;
     s->dt = d[0];

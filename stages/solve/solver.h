@@ -34,7 +34,8 @@ typedef struct {
     uint32_t *start;          /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
     size_t act_lo, act_hi, act_n; /* the last sort's lowest and highest occupied cell, and n */
     long global_sorts;        /* sorts that took the global path (grid_sort; statistics) */
-    uint32_t *cell_of;        /* per particle, during the sort (cells < 2^31: grid_setup) */
+    uint32_t *cell_of;        /* per slot, its particle's cell in the last sort (cells < 2^31:
+                                 grid_setup); the local sort compares the new ones with it */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
     /* the sort's per-thread state (cells.c): thread t's histogram h over the cells lo .. hi
      * of its particles (the global sort: those of its block; the local sort: those now in the
@@ -42,8 +43,15 @@ typedef struct {
     struct grid_hist {
         uint32_t *h;
         size_t cap, lo, hi, sum; /* hi < lo: none; sum: the particles of its cells */
-        uint32_t *mv;            /* the new slots of the block's particles that move */
+        uint32_t *mv, *src;      /* the slots whose particle changes, and where each one's
+                                    new particle comes from (grid_move_in_place) */
         size_t mvcap, nmv;
+        struct grid_change {     /* the local sort: a particle of the block that changed cell */
+            uint32_t slot, from, to;
+        } *chg;
+        size_t chgcap, nchg;
+        uint32_t *arr; /* the local sort: the slots of the particles arriving in its cells */
+        size_t arrcap;
     } *hist;
     int nhist;
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
@@ -247,6 +255,7 @@ static inline void sol_cut_range(const double *cut, int nt, size_t n, size_t *i0
 /* cells.c */
 int grid_setup(solver *s);
 int grid_sort(solver *s);
+int grid_resume(solver *s, const int32_t *cell, size_t n);
 int grid_bin_faces(solver *s);
 void grid_free(sol_grid *g);
 

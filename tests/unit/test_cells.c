@@ -1,11 +1,14 @@
 /* Unit tests of the solver's cell sort (stages/solve/cells.c). After every sort, each cell's
- * particles are the ones in it, in their previous order (the sort is stable), and every
- * per-particle array has moved with its particle. Sorts follow small moves (the local sort),
- * a jump across the domain and a wrap over a periodic y edge (the local sort gives up and the
- * global one runs), a change of the particle count, a first sort of particles in no order; on
- * 1, 2 and 3 threads, in 2D and 3D, with and without Heun's stage copies, with the threads'
- * blocks equal or far from equal (the streaming cut, which the local sort's cell ownership
- * follows). */
+ * particles are the ones in it, every per-particle array has moved with its particle, and
+ * the order is the reference one, computed here the simple way: after the global sort, each
+ * cell's particles in their previous order (a stable sort); after the local sort, every
+ * particle whose old slot lies among its cell's new slots keeps it, and the slots given up go,
+ * in order, to the cell's other particles, in the order of their old slots (the fewest moves).
+ * Sorts follow small moves (the local sort), a jump across the domain and a wrap over a
+ * periodic y edge (the local sort gives up and the global one runs), a change of the particle
+ * count, a first sort of particles in no order; on 1, 2 and 3 threads, in 2D and 3D, with and
+ * without Heun's stage copies, with the threads' blocks equal or far from equal (the streaming
+ * cut, which the local sort's cell ownership follows). */
 #include "../../stages/solve/cells.c"
 
 #include <setjmp.h>
@@ -102,8 +105,33 @@ static int cells_cmp(const void *a, const void *b) {
     return x < y ? -1 : x > y;
 }
 
-/* Sorts, and checks the order against the reference and every array against its particle's
- * values before the sort (found by id). */
+/* The local sort's reference order (ids into want), from the particles' new cells cell[i] (in
+ * their old slots i) and the cell starts of the last sort: a particle keeps its slot when it
+ * is one of its cell's new slots, and the slots given up go to the cell's other particles in
+ * the order of their old slots. */
+static void cells_fewest_moves(const uint32_t *cell, int32_t *want) {
+    const sol_grid *g = &s.grid;
+    size_t n = s.ps.n, nc = g->ncell;
+    size_t *ns = calloc(nc + 1, sizeof *ns), *hole = malloc((n + 1) * sizeof *hole);
+    for (size_t i = 0; i < n; i++) ns[cell[i] + 1]++;
+    for (size_t c = 0; c < nc; c++) ns[c + 1] += ns[c];
+    for (size_t c = 0; c < nc; c++) {
+        size_t nh = 0;
+        for (size_t j = ns[c]; j < ns[c + 1]; j++) {
+            if (cell[j] == c) want[j] = s.ps.id[j];
+            else hole[nh++] = j;
+        }
+        size_t k = 0;
+        for (size_t i = 0; i < n; i++)
+            if (cell[i] == c && (i < ns[c] || i >= ns[c + 1])) want[hole[k++]] = s.ps.id[i];
+        assert_int_equal(k, nh);
+    }
+    free(ns);
+    free(hole);
+}
+
+/* Sorts, and checks the order against the reference of the sort that ran (the global or the
+ * local one) and every array against its particle's values before the sort (found by id). */
 static void cells_sort_and_check(void) {
     size_t n = s.ps.n, nid = 0;
     int dim = s.dim;
@@ -120,10 +148,16 @@ static void cells_sort_and_check(void) {
         for (int f = 0; f < nf; f++) byid[(size_t)f * nid + id] = (*fld[f])[i];
         kind[id] = s.ps.kind[i];
     }
-    int32_t *want = malloc((n + 1) * sizeof(int32_t));
+    int32_t *want = malloc((n + 1) * sizeof(int32_t)), *few = malloc((n + 1) * sizeof(int32_t));
+    uint32_t *cell = malloc((n + 1) * sizeof *cell);
+    for (size_t i = 0; i < n; i++) cell[i] = (uint32_t)(key[i] >> 32);
+    int local = s.grid.act_n == n && n > 0; /* the local sort may run (the same count) */
+    if (local) cells_fewest_moves(cell, few);
     qsort(key, n, sizeof *key, cells_cmp);
     for (size_t k = 0; k < n; k++) want[k] = s.ps.id[key[k] & 0xffffffffu];
+    long globals = s.grid.global_sorts;
     assert_int_equal(grid_sort(&s), 0);
+    if (local && s.grid.global_sorts == globals) memcpy(want, few, n * sizeof *want);
     nf = grid_fields(&s, fld); /* the arrays may have swapped with spares */
     for (size_t k = 0; k < n; k++) {
         assert_int_equal(s.ps.id[k], want[k]);
@@ -138,10 +172,14 @@ static void cells_sort_and_check(void) {
         for (size_t i = g->start[c]; i < g->start[c + 1]; i++)
             assert_int_equal(grid_cell_of(g, dim, s.ps.x, i), c);
     }
+    for (size_t i = 0; i < n; i++) /* cell_of keeps each slot's cell for the next sort */
+        assert_int_equal(g->cell_of[i], grid_cell_of(g, dim, s.ps.x, i));
     free(key);
     free(byid);
     free(kind);
     free(want);
+    free(few);
+    free(cell);
 }
 
 /* every particle moves by up to amp cells along each axis, kept in the box (none wraps a
@@ -196,10 +234,9 @@ static void test_local_sort_stage_copies(void **state) {
     cells_rounds(3, 3000, 1, 3);
 }
 
-/* A particle that jumps across the domain, then one that wraps over the periodic y edge: on
- * more than one thread, the local sort cannot place them (their old slots are far from the
- * cells they reach) and the global sort runs instead; on one, the local sort scans every
- * particle and places them itself. */
+/* A particle that jumps across the domain, then one that wraps over the periodic y edge: the
+ * local sort cannot place them on every thread count (their old slots are far from the cells
+ * they reach), so the global sort runs instead, on any thread count (the same order). */
 static void test_far_moves_fall_back(void **state) {
     (void)state;
     for (int t = 1; t <= 3; t++) {
@@ -213,17 +250,17 @@ static void test_far_moves_fall_back(void **state) {
         s.ps.x[0][i] = 23.5 - s.ps.x[0][i] * 0.5;
         s.ps.x[1][i] = 11.5 - s.ps.x[1][i] * 0.5;
         cells_sort_and_check();
-        assert_int_equal(s.grid.global_sorts, t > 1 ? 2 : 1);
+        assert_int_equal(s.grid.global_sorts, 2);
         for (size_t k = 0; k < s.ps.n; k++) /* the first particle in the top row, to the bottom */
             if (s.ps.x[1][k] >= 11.05) {
                 s.ps.x[1][k] -= 11.1;
                 break;
             }
         cells_sort_and_check();
-        assert_int_equal(s.grid.global_sorts, t > 1 ? 3 : 1);
+        assert_int_equal(s.grid.global_sorts, 3);
         cells_move(0.3);
         cells_sort_and_check();
-        assert_int_equal(s.grid.global_sorts, t > 1 ? 3 : 1);
+        assert_int_equal(s.grid.global_sorts, 3);
         cells_free();
     }
 }
