@@ -336,10 +336,9 @@ SPATE_HOT static void grid_cells_of(sol_grid *g, int dim, double *const x[3], si
 
 /* The local sort's first pass, over the old slots i0 .. i1 - 1 of one thread: each particle's
  * new cell into cell_of, and those whose cell changed (from their last sort's cell in old)
- * listed in H->chg, in slot order, so by old cell too (H->chg has room for the block and one
- * more). Returns 1 when one moved further than M cells in index, else 0: the local sort
- * cannot place it on every thread count, so the global sort runs, on any thread count, for
- * the same order. */
+ * listed in H->chg, in slot order, so by old cell too (H->chg has room for the block).
+ * Returns 1 when one moved further than M cells in index, else 0: the local sort cannot place
+ * it on every thread count, so the global sort runs, on any thread count, for the same order. */
 SPATE_HOT static int grid_cells_changed(sol_grid *g, int dim, double *const x[3], size_t i0,
                                         size_t i1, const uint32_t *restrict old, uint32_t M,
                                         struct grid_hist *H) {
@@ -347,10 +346,8 @@ SPATE_HOT static int grid_cells_changed(sol_grid *g, int dim, double *const x[3]
     int far = grid_cells_loop(g, dim, x, i0, i1, g->cell_of, old, 1, M);
     struct grid_change *restrict chg = H->chg;
     size_t k = 0;
-    for (size_t i = i0; i < i1; i++) { /* written every time, kept when it changed: no branch */
-        chg[k] = (struct grid_change){(uint32_t)i, old[i], nw[i]};
-        k += nw[i] != old[i];
-    }
+    for (size_t i = i0; i < i1; i++) /* a branch: faster here than a store every time */
+        if (nw[i] != old[i]) chg[k++] = (struct grid_change){(uint32_t)i, old[i], nw[i]};
     H->nchg = k;
     return far;
 }
@@ -443,100 +440,158 @@ static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i
     H->nmv = k;
 }
 
+/* The local sort's per-cell scratch of one thread, over the cells L .. L + len - 1 of its
+ * window, in chunks of GRID_CHUNK cells: most cells are empty or untouched by any particle
+ * that changed cell, and a chunk of those is passed over whole. */
+enum { GRID_CHUNK = 16 };
+typedef struct {
+    uint32_t *os;  /* the old starts, os[c - L] = start[c] before the sort: os[len], and those
+                      of the chunks placed and the first cell after each */
+    uint32_t *ar;  /* touched chunks only: each cell's first arrival in H->arr */
+    uint32_t *cur; /* touched chunks only: the net change of each cell's count, then the end
+                      of its arrivals in H->arr */
+    uint8_t *tch;  /* per chunk: 1 when some particle left or reached one of its cells, 2 when
+                      its slots must be placed (touched, or shifted and not empty) */
+} grid_window;
+
+/* the room the scratch of a window of len cells takes in H->h, in uint32 */
+static size_t grid_window_size(size_t len) {
+    size_t nch = (len + GRID_CHUNK - 1) / GRID_CHUNK;
+    return 3 * (nch * GRID_CHUNK + 1) + (nch + 3) / 4;
+}
+
+static grid_window grid_window_at(uint32_t *h, size_t len) {
+    size_t nch = (len + GRID_CHUNK - 1) / GRID_CHUNK, m = nch * GRID_CHUNK + 1;
+    grid_window w = {h, h + m, h + 2 * m, (uint8_t *)(h + 3 * m)};
+    return w;
+}
+
+/* cell c (in the window) is touched: its chunk's entries are cleared the first time */
+static inline void grid_touch(grid_window *w, size_t c) {
+    size_t k = c / GRID_CHUNK;
+    if (w->tch[k]) return;
+    w->tch[k] = 1;
+    memset(w->ar + k * GRID_CHUNK, 0, GRID_CHUNK * sizeof(uint32_t));
+    memset(w->cur + k * GRID_CHUNK, 0, GRID_CHUNK * sizeof(uint32_t));
+}
+
 /* The local sort's new cell starts for the cells L .. U - 1 of one thread, from their old
- * starts os[0 .. U - L] (start[L .. U] before the sort) and every thread's changes (the nt
- * lists H->chg): a cell's count is its old one, plus the particles that came, less those that
- * left; the first cell's start is its old one, plus the particles that crossed it downwards,
- * less those that crossed it upwards. Writes start[c] for c in L .. U - 1 and returns the slot
- * after them, or -1 when out of memory. The slots of the particles arriving in the cells are
- * listed by cell, in slot order, in H->arr, cell c's ending at ar[c - L] (net: scratch);
- * H->lo, H->hi become the lowest and highest of the cells that now hold particles (hi < lo:
- * none). */
+ * starts (in g->start, and the next thread's first in w->os[len]) and every thread's changes (the nt lists H->chg): a cell's count is its old
+ * one, plus the particles that came, less those that left, so its start is the old one plus
+ * F, the particles that crossed its lower edge downwards less those that crossed it upwards.
+ * F only changes at the cells some change touched. Writes start[c] for c in L .. U - 1 and
+ * returns the slot after them, or -1 when out of memory. The slots of the particles arriving
+ * in the cells are listed by cell, in slot order, in H->arr, cell c's from w->ar[c - L] to
+ * w->cur[c - L]; H->lo, H->hi become the lowest and highest of the cells that now hold
+ * particles (hi < lo: none). */
 static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t L, size_t U,
-                                const uint32_t *os, uint32_t *ar, int32_t *net) {
-    size_t len = U - L, narr = 0;
-    memset(ar, 0, len * sizeof *ar);
-    memset(net, 0, len * sizeof *net);
-    long flow = 0; /* the particles that crossed into the cells below L, less those out */
+                                grid_window *w) {
+    size_t len = U - L, nch = (len + GRID_CHUNK - 1) / GRID_CHUNK, narr = 0;
+    memset(w->tch, 0, nch);
+    long F = 0; /* at first for cell L: the crossings of its lower edge */
     for (int u = 0; u < nt; u++) {
         const struct grid_change *chg = g->hist[u].chg;
         for (size_t k = 0, m = g->hist[u].nchg; k < m; k++) {
             size_t f = chg[k].from, to = chg[k].to;
-            flow += (f >= L && to < L) - (f < L && to >= L);
+            F += (f >= L && to < L) - (f < L && to >= L);
             if (to - L < len) {
-                ar[to - L]++;
-                net[to - L]++;
+                grid_touch(w, to - L);
+                w->ar[to - L]++;
+                w->cur[to - L]++;
                 narr++;
             }
-            if (f - L < len) net[f - L]--;
+            if (f - L < len) {
+                grid_touch(w, f - L);
+                w->cur[f - L]--;
+            }
         }
     }
     if (grid_u32_room(&H->arr, &H->arrcap, narr)) return -1;
-    size_t ns = (size_t)((long)os[0] + flow), aoff = 0, lo = SIZE_MAX, hi = 0;
-    for (size_t c = L; c < U; c++) {
-        g->start[c] = (uint32_t)ns;
-        size_t cnt = (size_t)((long)os[c + 1 - L] - (long)os[c - L] + net[c - L]);
-        if (cnt) {
-            lo = c < lo ? c : lo;
-            hi = c;
+    uint32_t *os = w->os, *start = g->start + L, aoff = 0;
+    for (size_t k = 0; k < nch; k++) {
+        size_t c0 = k * GRID_CHUNK, c1 = c0 + GRID_CHUNK < len ? c0 + GRID_CHUNK : len;
+        uint32_t oe = c1 < len ? start[c1] : os[len]; /* not yet rewritten */
+        if (!w->tch[k] && (F == 0 || oe == start[c0])) { /* untouched, unshifted or empty */
+            for (size_t c = c0; F != 0 && c < c1; c++) start[c] = (uint32_t)((long)start[c] + F);
+            continue;
         }
-        ns += cnt;
-        uint32_t a = ar[c - L];
-        ar[c - L] = (uint32_t)aoff;
-        aoff += a;
+        memcpy(os + c0, start + c0, (c1 - c0) * sizeof *os); /* to be placed: keep them */
+        os[c1] = oe;
+        if (!w->tch[k]) {
+            w->tch[k] = 2;
+            for (size_t c = c0; c < c1; c++) start[c] = (uint32_t)((long)os[c] + F);
+            continue;
+        }
+        w->tch[k] = 3;
+        for (size_t c = c0; c < c1; c++) {
+            start[c] = (uint32_t)((long)os[c] + F);
+            F += (int32_t)w->cur[c];
+            uint32_t a = w->ar[c];
+            w->ar[c] = w->cur[c] = aoff;
+            aoff += a;
+        }
     }
+    size_t end = (size_t)((long)os[len] + F);
     for (int u = 0; u < nt; u++) {
         const struct grid_change *chg = g->hist[u].chg;
         for (size_t k = 0, m = g->hist[u].nchg; k < m; k++)
-            if ((size_t)chg[k].to - L < len) H->arr[ar[chg[k].to - L]++] = chg[k].slot;
+            if ((size_t)chg[k].to - L < len) H->arr[w->cur[chg[k].to - L]++] = chg[k].slot;
     }
-    H->lo = lo;
-    H->hi = lo == SIZE_MAX ? 0 : hi;
-    return (long)ns;
+    /* the lowest and highest cells now holding particles: a few from the window's ends */
+    size_t lo = L, hi = U;
+    while (lo < U && (lo + 1 < U ? g->start[lo + 1] : end) == g->start[lo]) lo++;
+    while (hi > lo && (hi < U ? g->start[hi] : end) == g->start[hi - 1]) hi--;
+    H->lo = lo < U ? lo : SIZE_MAX;
+    H->hi = lo < U ? hi - 1 : 0;
+    return (long)end;
 }
 
 /* The local sort's slots for the cells L .. U - 1 of one thread (their new starts in
- * g->start, the last one ending at slot end; the old ones in os; the arrivals as
- * grid_starts_changed left them). A particle whose old slot lies among its cell's new slots
- * keeps it; the slots whose particle left (into H->mv, ascending) go to the cell's other
- * particles, in the order of their old slots (into H->src). A stable sort shifts every
- * particle between a mover's old slot and its new one (half the particles of the 2D dam break
- * each step, late in the run); here a mover hands on about one slot per cell it passes, and
- * only the slots at the ends of a cell's old and new ranges, and those of the particles that
- * changed cell, are looked at. The order depends on the old order and the cells alone, not on
- * the threads. Returns 0, or -1 when a cell's slots and particles do not match (not expected:
- * the global sort runs instead). */
+ * g->start, the last one ending at slot end; the window as grid_starts_changed left it). A
+ * particle whose old slot lies among its cell's new slots keeps it; the slots whose particle
+ * left (into H->mv, ascending) go to the cell's other particles, in the order of their old
+ * slots (into H->src). A stable sort shifts every particle between a mover's old slot and its
+ * new one (half the particles of the 2D dam break each step, late in the run); here a mover
+ * hands on about one slot per cell it passes, and only the slots at the ends of a cell's old
+ * and new ranges, and those of the particles that changed cell, are looked at. The order
+ * depends on the old order and the cells alone, not on the threads. Returns 0, or -1 when a
+ * cell's slots and particles do not match (not expected: the global sort runs instead). */
 static int grid_place_changed(sol_grid *g, struct grid_hist *H, size_t L, size_t U, size_t end,
-                              const uint32_t *os, const uint32_t *ar) {
-    const uint32_t *cell = g->cell_of, *start = g->start, *arr = H->arr;
+                              const grid_window *w) {
+    const uint32_t *cell = g->cell_of, *start = g->start, *arr = H->arr, *os = w->os;
     const struct grid_change *dep = H->chg; /* this block's changes: the cells' departures */
     uint32_t *mv = H->mv, *src = H->src;
-    size_t nd = H->nchg, d = 0, k = 0, m = 0;
-    for (size_t c = L; c < U; c++) {
-        size_t ns = start[c], ne = c + 1 < U ? start[c + 1] : end;
-        if (ns == ne) continue; /* empty now (its particles, if any, all left) */
-        size_t o0 = os[c - L], o1 = os[c + 1 - L];
-        size_t q = c > L ? ar[c - 1 - L] : 0, q1 = ar[c - L];
-        while (d < nd && dep[d].from < c) d++;
-        /* the slots given up, in order: below the old range, in it, above it */
-        for (size_t j = ns, j1 = ne < o0 ? ne : o0; j < j1; j++)
-            if (cell[j] != c) mv[k++] = (uint32_t)j;
-        size_t v0 = ns > o0 ? ns : o0, v1 = ne < o1 ? ne : o1;
-        for (size_t e = d; e < nd && dep[e].from == c; e++)
-            if (dep[e].slot >= v0 && dep[e].slot < v1) mv[k++] = dep[e].slot;
-        for (size_t j = ns > o1 ? ns : o1; j < ne; j++)
-            if (cell[j] != c) mv[k++] = (uint32_t)j;
-        /* the particles that take them, by old slot: arrivals from below the old range, the
-         * cell's own particles below and above its new range, arrivals from above */
-        for (; q < q1 && arr[q] < o0; q++)
-            if (arr[q] < ns || arr[q] >= ne) src[m++] = arr[q];
-        for (size_t j = o0, j1 = o1 < ns ? o1 : ns; j < j1; j++)
-            if (cell[j] == c) src[m++] = (uint32_t)j;
-        for (size_t j = o0 > ne ? o0 : ne; j < o1; j++)
-            if (cell[j] == c) src[m++] = (uint32_t)j;
-        for (; q < q1; q++)
-            if (arr[q] < ns || arr[q] >= ne) src[m++] = arr[q];
-        if (k != m) return -1;
+    size_t nd = H->nchg, d = 0, k = 0, m = 0, len = U - L;
+    for (size_t ch = 0; ch * GRID_CHUNK < len; ch++) {
+        size_t c0 = L + ch * GRID_CHUNK, c1 = c0 + GRID_CHUNK < U ? c0 + GRID_CHUNK : U;
+        int touched = w->tch[ch] & 1;
+        if (!(w->tch[ch] & 2)) continue; /* untouched, and empty or not shifted */
+        for (size_t c = c0; c < c1; c++) {
+            size_t ns = start[c], ne = c + 1 < U ? start[c + 1] : end;
+            if (ns == ne) continue; /* empty now (its particles, if any, all left) */
+            size_t o0 = os[c - L], o1 = os[c + 1 - L];
+            size_t q = touched ? w->ar[c - L] : 0, q1 = touched ? w->cur[c - L] : 0;
+            while (d < nd && dep[d].from < c) d++;
+            /* the slots given up, in order: below the old range, in it, above it */
+            for (size_t j = ns, j1 = ne < o0 ? ne : o0; j < j1; j++)
+                if (cell[j] != c) mv[k++] = (uint32_t)j;
+            size_t v0 = ns > o0 ? ns : o0, v1 = ne < o1 ? ne : o1;
+            for (size_t e = d; e < nd && dep[e].from == c; e++)
+                if (dep[e].slot >= v0 && dep[e].slot < v1) mv[k++] = dep[e].slot;
+            for (size_t j = ns > o1 ? ns : o1; j < ne; j++)
+                if (cell[j] != c) mv[k++] = (uint32_t)j;
+            /* the particles that take them, by old slot: arrivals from below the old range,
+             * the cell's own particles below and above its new range, arrivals from above */
+            for (; q < q1 && arr[q] < o0; q++)
+                if (arr[q] < ns || arr[q] >= ne) src[m++] = arr[q];
+            for (size_t j = o0, j1 = o1 < ns ? o1 : ns; j < j1; j++)
+                if (cell[j] == c) src[m++] = (uint32_t)j;
+            for (size_t j = o0 > ne ? o0 : ne; j < o1; j++)
+                if (cell[j] == c) src[m++] = (uint32_t)j;
+            for (; q < q1; q++)
+                if (arr[q] < ns || arr[q] >= ne) src[m++] = arr[q];
+            if (k != m) return -1;
+        }
     }
     H->nmv = k;
     return 0;
@@ -746,14 +801,14 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
             U = U > L ? U : L;
             size_t i0 = g->start[C[t]], i1 = g->start[C[t + 1]];
             double w0 = omp_get_wtime(), busy;
-            int mem = grid_hist_room(H, 3 * (U - L + 1)) || grid_change_room(H, i1 - i0 + 1);
-            uint32_t *os = H->h, *ar = os + (U - L + 1);
-            int32_t *net = (int32_t *)(ar + (U - L + 1));
+            int mem = grid_hist_room(H, grid_window_size(U - L)) || grid_change_room(H, i1 - i0);
+            grid_window win = grid_window_at(H->h, U - L);
+            uint32_t *os = win.os;
             if (mem) {
 #pragma omp atomic write
                 oom = 1;
-            } else { /* the old starts, read before any thread writes new ones */
-                memcpy(os, g->start + L, (U - L + 1) * sizeof *os);
+            } else { /* the next thread's first start, read before it writes a new one */
+                os[U - L] = g->start[U];
                 if (grid_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H)) {
 #pragma omp atomic write
                     far = 1;
@@ -770,12 +825,12 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
             size_t off = 0;
             w0 = omp_get_wtime();
             if (!stop && !gone) {
-                end = grid_starts_changed(g, H, nt, L, U, os, ar, net);
+                end = grid_starts_changed(g, H, nt, L, U, &win);
                 off = U > L ? g->start[L] : (size_t)(end > 0 ? end : 0);
                 if (end < 0 || grid_moved_cap(H, (size_t)end - off)) {
 #pragma omp atomic write
                     oom = 1;
-                } else if (grid_place_changed(g, H, L, U, (size_t)end, os, ar)) {
+                } else if (grid_place_changed(g, H, L, U, (size_t)end, &win)) {
 #pragma omp atomic write
                     bad = 1;
                 } else {
