@@ -110,6 +110,7 @@ void grid_free(sol_grid *g) {
         free(g->hist[t].src);
         free(g->hist[t].chg);
         free(g->hist[t].arr);
+        free(g->hist[t].buf);
     }
     free(g->hist);
     memset(g, 0, sizeof *g);
@@ -187,10 +188,32 @@ static int grid_spares(solver *s, size_t n) {
     return 0;
 }
 
-/* Where thread H (block i0 ..) keeps field f of its m moved particles: in its own block's part
- * of the spares, SOL_SPARES fields side by side and the rest in rows after them, so it fits
- * when m rows of ceil(nf / SOL_SPARES) fit in the block (grid_sort checks). */
-static inline double *grid_moved_slot(solver *s, size_t i0, size_t m, int f) {
+/* whether the nf fields of H's moved particles fit in its block's part of the spares, len
+ * slots: SOL_SPARES fields side by side and the rest in rows after them */
+static inline int grid_moves_fit_spares(const struct grid_hist *H, size_t len, int nf) {
+    return H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) <= len;
+}
+
+/* Room for H's moved particles' nf fields where its part of the spares (len slots) is too
+ * small: its own buffer (the local sort, which never permutes whole arrays); 0 or -1 when out
+ * of memory. */
+static int grid_moved_room(struct grid_hist *H, size_t len, int nf) {
+    size_t need = H->nmv * (size_t)nf;
+    if (grid_moves_fit_spares(H, len, nf) || need <= H->bufcap) return 0;
+    double *b = realloc(H->buf, (need + need / 4 + 16) * sizeof *b);
+    if (!b) return -1;
+    H->buf = b;
+    H->bufcap = need + need / 4 + 16;
+    return 0;
+}
+
+/* Where thread H (block i0 .. i0 + len - 1) keeps field f of its m moved particles: in its
+ * block's part of the spares when they fit there (grid_moves_fit_spares), else in H->buf
+ * (grid_moved_room). */
+static inline double *grid_moved_slot(solver *s, const struct grid_hist *H, size_t i0,
+                                      size_t len, int nf, int f) {
+    size_t m = H->nmv;
+    if (!grid_moves_fit_spares(H, len, nf)) return H->buf + (size_t)f * m;
     return s->alt_f64[f % SOL_SPARES] + i0 + (size_t)(f / SOL_SPARES) * m;
 }
 
@@ -198,13 +221,13 @@ static inline double *grid_moved_slot(solver *s, size_t i0, size_t m, int f) {
  * is written in place, so every thread gathers before any puts back. src[k] then holds the
  * cell of the particle that slot mv[k] takes, for grid_moved_put to keep cell_of in slot
  * order. */
-static void grid_moved_gather(solver *s, const struct grid_hist *H, size_t i0,
+static void grid_moved_gather(solver *s, const struct grid_hist *H, size_t i0, size_t len,
                               double **const *fld, int nf) {
     uint32_t *src = H->src;
     size_t m = H->nmv;
     for (int f = 0; f < nf; f++) {
         const double *S = *fld[f];
-        double *D = grid_moved_slot(s, i0, m, f);
+        double *D = grid_moved_slot(s, H, i0, len, nf, f);
         for (size_t k = 0; k < m; k++) D[k] = S[src[k]];
     }
     int32_t *vid = s->alt_id + i0;
@@ -217,13 +240,13 @@ static void grid_moved_gather(solver *s, const struct grid_hist *H, size_t i0,
 }
 
 /* ... and written to their new slots (after every thread's gather) */
-static void grid_moved_put(solver *s, const struct grid_hist *H, size_t i0, double **const *fld,
-                           int nf) {
+static void grid_moved_put(solver *s, const struct grid_hist *H, size_t i0, size_t len,
+                           double **const *fld, int nf) {
     const uint32_t *mv = H->mv;
     size_t m = H->nmv;
     for (int f = 0; f < nf; f++) {
         double *D = *fld[f];
-        const double *S = grid_moved_slot(s, i0, m, f);
+        const double *S = grid_moved_slot(s, H, i0, len, nf, f);
         for (size_t k = 0; k < m; k++) D[mv[k]] = S[k];
     }
     const int32_t *vid = s->alt_id + i0;
@@ -597,32 +620,28 @@ static int grid_place_changed(sol_grid *g, struct grid_hist *H, size_t L, size_t
     return 0;
 }
 
-/* The end of both sorts, inside their parallel region, in two parts around a barrier. First,
- * for the thread of H: unless ok is set and its moved particles fit in its part of the spares
- * (slots base .. base + len - 1), *whole is set, and the caller gathers whole arrays after the
- * region. */
-static void grid_moves_fit(const struct grid_hist *H, size_t len, int ok, int nf, int *whole) {
-    if (!ok || H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) > len) {
-#pragma omp atomic write
-        *whole = 1;
-    }
-}
-
-/* Then, after a barrier, unless *whole: the moved particles are gathered there and, after
- * every thread's gather, put in their new slots. The time spent gathering and putting (not
- * waiting) is added to *busy. */
-static void grid_moves_apply(solver *s, const struct grid_hist *H, size_t base,
-                             double **const *fld, int nf, int *whole, double *busy) {
-    int w;
-#pragma omp atomic read
-    w = *whole;
-    if (w) return;
+/* The end of both sorts, inside their parallel region: the moved particles of the thread of
+ * H (its slots base .. base + len - 1) are gathered into the spares (or H->buf) and, after a
+ * barrier (every thread's gather done), put in their new slots, unless *stop was set by then
+ * (the state arrays are still as they were: the gathers only read them). The time spent
+ * gathering and putting (not waiting) is added to *busy. */
+static void grid_moves_apply(solver *s, struct grid_hist *H, size_t base, size_t len,
+                             double **const *fld, int nf, int *stop, double *busy) {
     double w0 = omp_get_wtime();
-    grid_moved_gather(s, H, base, fld, nf);
+    if (grid_moved_room(H, len, nf)) {
+#pragma omp atomic write
+        *stop = 1;
+    } else {
+        grid_moved_gather(s, H, base, len, fld, nf);
+    }
     *busy += omp_get_wtime() - w0;
 #pragma omp barrier
+    int halt;
+#pragma omp atomic read
+    halt = *stop;
+    if (halt) return;
     w0 = omp_get_wtime();
-    grid_moved_put(s, H, base, fld, nf);
+    grid_moved_put(s, H, base, len, fld, nf);
     *busy += omp_get_wtime() - w0;
 }
 
@@ -683,7 +702,8 @@ static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32
  * (threads in order, so the sort is stable and the same for any thread count) and the cell
  * starts; each thread finally scatters its own block and moves its moved particles. For any
  * order of the particles (the first sort, after the outflow removed some). Returns 0 or -1 when
- * out of memory; *whole as in grid_moves_fit. The order of each cell's particles is their old
+ * out of memory; *whole is set when the moved particles did not fit in the spares, and the
+ * caller must permute whole arrays (perm). The order of each cell's particles is their old
  * one (the sort is stable). */
 static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int *whole) {
     sol_grid *g = &s->grid;
@@ -735,9 +755,15 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
         H->nmv = 0;
         if (ok && H->lo <= H->hi) grid_scatter(g, H, H->h, i0, i1, H->lo, H->hi - H->lo + 1);
         double busy = 0; /* not measured: the global sort is rare */
-        grid_moves_fit(H, i1 - i0, ok, nf, whole);
+        if (!ok || !grid_moves_fit_spares(H, i1 - i0, nf)) {
+#pragma omp atomic write
+            *whole = 1; /* the caller permutes whole arrays after the region */
+        }
 #pragma omp barrier
-        grid_moves_apply(s, H, i0, fld, nf, whole, &busy);
+        int w;
+#pragma omp atomic read
+        w = *whole;
+        if (!w) grid_moves_apply(s, H, i0, i1 - i0, fld, nf, &oom, &busy);
     }
     return oom ? -1 : 0;
 }
@@ -753,14 +779,6 @@ static size_t grid_old_cell(const sol_grid *g, size_t i) {
     return lo;
 }
 
-/* perm for a whole-array permute after the local sort: every slot keeps its particle but those
- * the threads' H->mv list, which take theirs from H->src */
-static void grid_perm_from_moves(sol_grid *g, int nt, size_t n) {
-    for (size_t i = 0; i < n; i++) g->perm[i] = (uint32_t)i;
-    for (int t = 0; t < nt; t++)
-        for (size_t k = 0; k < g->hist[t].nmv; k++) g->perm[g->hist[t].mv[k]] = g->hist[t].src[k];
-}
-
 /* The sort of a state still in the last sort's order (the same n), with no data shared between
  * the threads but their lists of changes: thread t owns the cells C[t] .. C[t + 1] - 1 that
  * held its share of the particles last step (its block of the streaming loops' cut,
@@ -768,11 +786,11 @@ static void grid_perm_from_moves(sol_grid *g, int nt, size_t n) {
  * by at most M = 1 + nx (+ nx ny in 3D). Each thread finds the new cells of its particles and
  * lists those that changed cell (grid_cells_changed); after one barrier, it computes the new
  * starts of its own cells from the old ones and every thread's changes (grid_starts_changed),
- * picks the slots that change hands in its cells (grid_place_changed) and, after a second
- * barrier, moves their particles (grid_moves_apply). Returns 1 when done, 0 when a particle moved further than M
- * cells (or wrapped a periodic y or z edge: the global sort must run), -1 when out of memory;
- * *whole as in grid_moves_fit. */
-static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *whole) {
+ * picks the slots that change hands in its cells (grid_place_changed) and moves their
+ * particles (grid_moves_apply: one more barrier). Returns 1 when done, 0 when a particle moved
+ * further than M cells (or wrapped a periodic y or z edge), or the moved particles found no
+ * room: the global sort must run; -1 when out of memory. */
+static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
     sol_grid *g = &s->grid;
     size_t n = s->ps.n, nc = g->ncell;
     size_t M = 1 + (size_t)g->n[0] + (s->dim == 3 ? (size_t)g->n[0] * (size_t)g->n[1] : 0);
@@ -785,7 +803,7 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
     /* every cell a particle can reach: the last active range and M either side */
     size_t wlo = g->act_lo > M ? g->act_lo - M : 0;
     size_t whi = g->act_hi + M + 1 < nc ? g->act_hi + M + 1 : nc;
-    int oom = 0, split = 1, far = 0, bad = 0;
+    int oom = 0, split = 1, far = 0, bad = 0, halt = 0;
     uint32_t *old = g->cell_of; /* the last sort's cells, per slot; perm is free till the end */
     g->cell_of = g->perm;
     g->perm = old;
@@ -824,34 +842,32 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
             long end = 0;
             size_t off = 0;
             w0 = omp_get_wtime();
-            if (!stop && !gone) {
+            if (!stop && !gone) { /* the same for every thread */
                 end = grid_starts_changed(g, H, nt, L, U, &win);
                 off = U > L ? g->start[L] : (size_t)(end > 0 ? end : 0);
-                if (end < 0 || grid_moved_cap(H, (size_t)end - off)) {
+                int mem2 = end < 0 || grid_moved_cap(H, (size_t)end - off);
+                int odd = !mem2 && grid_place_changed(g, H, L, U, (size_t)end, &win);
+                if (mem2 || odd) { /* nothing to gather; nobody puts (after the barrier) */
+                    H->nmv = 0;
+                    end = (long)off;
 #pragma omp atomic write
-                    oom = 1;
-                } else if (grid_place_changed(g, H, L, U, (size_t)end, &win)) {
+                    halt = 1;
+                    if (mem2) {
 #pragma omp atomic write
-                    bad = 1;
-                } else {
-                    grid_moves_fit(H, (size_t)end - off, 1, nf, whole);
+                        oom = 1;
+                    } else {
+#pragma omp atomic write
+                        bad = 1;
+                    }
                 }
-            }
-            busy += omp_get_wtime() - w0;
-#pragma omp barrier
-#pragma omp atomic read
-            stop = oom;
-            int odd;
-#pragma omp atomic read
-            odd = bad;
-            if (!stop && !gone && !odd) {
-                grid_moves_apply(s, H, off, fld, nf, whole, &busy);
+                busy += omp_get_wtime() - w0;
+                grid_moves_apply(s, H, off, (size_t)end - off, fld, nf, &halt, &busy);
                 sol_stream_add(s, busy, (size_t)end - off);
             }
         }
     }
     if (oom) return -1;
-    if (!split || far || bad) return 0;
+    if (!split || far || bad || halt) return 0;
     size_t lo = nc, hi = 0;
     for (int t = 0; t < nt; t++)
         if (g->hist[t].lo <= g->hist[t].hi) {
@@ -860,7 +876,6 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf, int *
         }
     g->act_lo = lo;
     g->act_hi = hi;
-    if (*whole) grid_perm_from_moves(g, nt, n);
     return 1;
 }
 
@@ -897,9 +912,8 @@ int grid_sort(solver *s) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }
-    int whole = 0, rc = n > 0 && g->act_n == n ? grid_sort_local(s, nt, fld, nf, &whole) : 0;
+    int whole = 0, rc = n > 0 && g->act_n == n ? grid_sort_local(s, nt, fld, nf) : 0;
     if (rc == 0) {
-        whole = 0;
         g->global_sorts++;
         rc = grid_sort_global(s, nt, fld, nf, &whole);
     }

@@ -52,6 +52,9 @@ typedef struct {
         size_t chgcap, nchg;
         uint32_t *arr; /* the local sort: the slots of the particles arriving in its cells */
         size_t arrcap;
+        double *buf; /* the local sort: its moved particles' state when its part of the spares
+                        is too small for it */
+        size_t bufcap;
     } *hist;
     int nhist;
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
