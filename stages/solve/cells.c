@@ -359,18 +359,21 @@ SPATE_HOT static void grid_cells_of(sol_grid *g, int dim, double *const x[3], si
 
 /* The local sort's first pass, over the old slots i0 .. i1 - 1 of one thread: each particle's
  * new cell into cell_of, and those whose cell changed (from their last sort's cell in old)
- * listed in H->chg, in slot order, so by old cell too (H->chg has room for the block).
- * Returns 1 when one moved further than M cells in index, else 0: the local sort cannot place
- * it on every thread count, so the global sort runs, on any thread count, for the same order. */
+ * listed in H->chg, in slot order, so by old cell too (grown as needed: a few per cent change
+ * cell per step). Returns 1 when one moved further than M cells in index, else 0: the local
+ * sort cannot place it on every thread count, so the global sort runs, on any thread count,
+ * for the same order; -1 when out of memory. */
 SPATE_HOT static int grid_cells_changed(sol_grid *g, int dim, double *const x[3], size_t i0,
                                         size_t i1, const uint32_t *restrict old, uint32_t M,
                                         struct grid_hist *H) {
     const uint32_t *restrict nw = g->cell_of;
     int far = grid_cells_loop(g, dim, x, i0, i1, g->cell_of, old, 1, M);
-    struct grid_change *restrict chg = H->chg;
     size_t k = 0;
     for (size_t i = i0; i < i1; i++) /* a branch: faster here than a store every time */
-        if (nw[i] != old[i]) chg[k++] = (struct grid_change){(uint32_t)i, old[i], nw[i]};
+        if (nw[i] != old[i]) {
+            if (k == H->chgcap && grid_change_room(H, k + 1)) return -1;
+            H->chg[k++] = (struct grid_change){(uint32_t)i, old[i], nw[i]};
+        }
     H->nchg = k;
     return far;
 }
@@ -819,7 +822,8 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
             U = U > L ? U : L;
             size_t i0 = g->start[C[t]], i1 = g->start[C[t + 1]];
             double w0 = omp_get_wtime(), busy;
-            int mem = grid_hist_room(H, grid_window_size(U - L)) || grid_change_room(H, i1 - i0);
+            int mem = grid_hist_room(H, grid_window_size(U - L)) ||
+                      grid_change_room(H, (i1 - i0) / 16 + 16);
             grid_window win = grid_window_at(H->h, U - L);
             uint32_t *os = win.os;
             if (mem) {
@@ -827,9 +831,13 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
                 oom = 1;
             } else { /* the next thread's first start, read before it writes a new one */
                 os[U - L] = g->start[U];
-                if (grid_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H)) {
+                int rc = grid_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H);
+                if (rc > 0) {
 #pragma omp atomic write
                     far = 1;
+                } else if (rc < 0) {
+#pragma omp atomic write
+                    oom = 1;
                 }
             }
             busy = omp_get_wtime() - w0;
