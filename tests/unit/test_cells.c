@@ -287,6 +287,60 @@ static void test_count_change(void **state) {
     cells_free();
 }
 
+/* A restart (out_restart): the particles in the checkpoint's order, a fresh grid and the last
+ * sort's cells from the checkpoint (grid_resume). The next sort is the local one, in the order
+ * of the uninterrupted run; cells that do not fit are refused, and the global sort runs. */
+static void test_resume_after_restart(void **state) {
+    (void)state;
+    omp_set_num_threads(2);
+    cells_scene(2, 3000, 0, 0);
+    cells_sort_and_check();
+    cells_move(0.3);
+    cells_sort_and_check();
+    size_t n = s.ps.n;
+    int32_t *cells = malloc(n * sizeof *cells), *id = malloc(n * sizeof *id);
+    double *x[2];
+    for (size_t i = 0; i < n; i++) {
+        cells[i] = (int32_t)s.grid.cell_of[i];
+        id[i] = s.ps.id[i];
+    }
+    for (int a = 0; a < 2; a++) {
+        x[a] = malloc(n * sizeof(double));
+        memcpy(x[a], s.ps.x[a], n * sizeof(double));
+    }
+    uint64_t seed = rng;
+    cells_move(0.3); /* the uninterrupted run */
+    cells_sort_and_check();
+    assert_int_equal(s.grid.global_sorts, 1);
+    int32_t *want = malloc(n * sizeof *want);
+    memcpy(want, s.ps.id, n * sizeof *want);
+    for (int round = 0; round < 2; round++) { /* the restart: the checkpoint's state */
+        for (size_t i = 0; i < n; i++) s.ps.id[i] = id[i];
+        for (int a = 0; a < 2; a++) memcpy(s.ps.x[a], x[a], n * sizeof(double));
+        grid_free(&s.grid);
+        assert_int_equal(grid_setup(&s), 0);
+        if (round == 0) {
+            assert_int_equal(grid_resume(&s, cells, n), 0);
+        } else { /* not ascending: refused */
+            int32_t c = cells[10];
+            cells[10] = cells[11] + 1;
+            assert_int_equal(grid_resume(&s, cells, n), -1);
+            cells[10] = c;
+        }
+        rng = seed;
+        cells_move(0.3);
+        cells_sort_and_check();
+        assert_int_equal(s.grid.global_sorts, round);
+        if (round == 0)
+            for (size_t i = 0; i < n; i++) assert_int_equal(s.ps.id[i], want[i]);
+    }
+    free(cells);
+    free(id);
+    free(want);
+    for (int a = 0; a < 2; a++) free(x[a]);
+    cells_free();
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_local_sort_2d),
@@ -294,6 +348,7 @@ int main(void) {
         cmocka_unit_test(test_local_sort_stage_copies),
         cmocka_unit_test(test_far_moves_fall_back),
         cmocka_unit_test(test_count_change),
+        cmocka_unit_test(test_resume_after_restart),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
