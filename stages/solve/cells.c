@@ -111,6 +111,7 @@ void grid_free(sol_grid *g) {
         free(g->hist[t].chg);
         free(g->hist[t].arr);
         free(g->hist[t].buf);
+        free(g->hist[t].rec);
     }
     free(g->hist);
     memset(g, 0, sizeof *g);
@@ -466,102 +467,104 @@ static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i
     H->nmv = k;
 }
 
-/* The local sort's per-cell scratch of one thread, over the cells L .. L + len - 1 of its
- * window, in chunks of GRID_CHUNK cells: most cells are empty or untouched by any particle
- * that changed cell, and a chunk of those is passed over whole. */
+/* The local sort's scratch of one thread over the cells L .. L + len - 1 of its window, in
+ * chunks of GRID_CHUNK cells. Most cells are empty, or untouched by any particle that changed
+ * cell and not shifted: a chunk of those is passed over whole, and only the others get a
+ * record (the scratch takes a few bytes per particle, not 12 per cell of the window). */
 enum { GRID_CHUNK = 16 };
+struct grid_chunk {
+    uint32_t os[GRID_CHUNK + 1]; /* the old starts of its cells, and of the cell after them */
+    uint32_t ar[GRID_CHUNK];     /* the count of particles arriving in each cell, then the
+                                    first of its arrivals in H->arr */
+    uint32_t cur[GRID_CHUNK];    /* the net change of each cell's count, then the end of its
+                                    arrivals in H->arr */
+};
 typedef struct {
-    uint32_t *os;  /* the old starts, os[c - L] = start[c] before the sort: os[len], and those
-                      of the chunks placed and the first cell after each */
-    uint32_t *ar;  /* touched chunks only: each cell's first arrival in H->arr */
-    uint32_t *cur; /* touched chunks only: the net change of each cell's count, then the end
-                      of its arrivals in H->arr */
-    uint8_t *tch;  /* per chunk: 1 when some particle left or reached one of its cells, 2 when
-                      its slots must be placed (touched, or shifted and not empty) */
+    uint32_t *rec_of; /* per chunk: 0, or 1 + the index of its record in H->rec */
+    size_t len, nch;
+    uint32_t next; /* the old start of cell L + len (the next thread's first) */
 } grid_window;
 
-/* the room the scratch of a window of len cells takes in H->h, in uint32 */
-static size_t grid_window_size(size_t len) {
-    size_t nch = (len + GRID_CHUNK - 1) / GRID_CHUNK;
-    return 3 * (nch * GRID_CHUNK + 1) + (nch + 3) / 4;
-}
-
-static grid_window grid_window_at(uint32_t *h, size_t len) {
-    size_t nch = (len + GRID_CHUNK - 1) / GRID_CHUNK, m = nch * GRID_CHUNK + 1;
-    grid_window w = {h, h + m, h + 2 * m, (uint8_t *)(h + 3 * m)};
-    return w;
-}
-
-/* cell c (in the window) is touched: its chunk's entries are cleared the first time */
-static inline void grid_touch(grid_window *w, size_t c) {
-    size_t k = c / GRID_CHUNK;
-    if (w->tch[k]) return;
-    w->tch[k] = 1;
-    memset(w->ar + k * GRID_CHUNK, 0, GRID_CHUNK * sizeof(uint32_t));
-    memset(w->cur + k * GRID_CHUNK, 0, GRID_CHUNK * sizeof(uint32_t));
+/* chunk k's record in H, made (cleared) when it has none; NULL when out of memory. A pointer
+ * into H->rec holds only until the next record is made. */
+static struct grid_chunk *grid_chunk_rec(struct grid_hist *H, grid_window *w, size_t k) {
+    if (w->rec_of[k]) return &H->rec[w->rec_of[k] - 1];
+    if (H->nrec == H->reccap) {
+        size_t cap = H->reccap + H->reccap / 4 + 16;
+        struct grid_chunk *r = realloc(H->rec, cap * sizeof *r);
+        if (!r) return NULL;
+        H->rec = r;
+        H->reccap = cap;
+    }
+    struct grid_chunk *r = &H->rec[H->nrec++];
+    memset(r, 0, sizeof *r);
+    w->rec_of[k] = (uint32_t)H->nrec;
+    return r;
 }
 
 /* The local sort's new cell starts for the cells L .. U - 1 of one thread, from their old
- * starts (in g->start, and the next thread's first in w->os[len]) and every thread's changes (the nt lists H->chg): a cell's count is its old
- * one, plus the particles that came, less those that left, so its start is the old one plus
- * F, the particles that crossed its lower edge downwards less those that crossed it upwards.
- * F only changes at the cells some change touched. Writes start[c] for c in L .. U - 1 and
- * returns the slot after them, or -1 when out of memory. The slots of the particles arriving
- * in the cells are listed by cell, in slot order, in H->arr, cell c's from w->ar[c - L] to
- * w->cur[c - L]; H->lo, H->hi become the lowest and highest of the cells that now hold
- * particles (hi < lo: none). */
+ * starts (in g->start, and the next thread's first in w->next) and every thread's changes (the
+ * nt lists H->chg): a cell's count is its old one, plus the particles that came, less those
+ * that left, so its start is the old one plus F, the particles that crossed its lower edge
+ * downwards less those that crossed it upwards. F only changes in the chunks some change
+ * touched. Writes start[c] for c in L .. U - 1 and returns the slot after them, or -1 when
+ * out of memory. The chunks to be placed get a record with their old starts; the slots of the
+ * particles arriving in their cells are listed by cell, in slot order, in H->arr. H->lo, H->hi
+ * become the lowest and highest of the cells that now hold particles (hi < lo: none). */
 static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t L, size_t U,
                                 grid_window *w) {
-    size_t len = U - L, nch = (len + GRID_CHUNK - 1) / GRID_CHUNK, narr = 0;
-    memset(w->tch, 0, nch);
+    size_t len = U - L, narr = 0;
+    memset(w->rec_of, 0, w->nch * sizeof *w->rec_of);
+    H->nrec = 0;
     long F = 0; /* at first for cell L: the crossings of its lower edge */
     for (int u = 0; u < nt; u++) {
         const struct grid_change *chg = g->hist[u].chg;
         for (size_t k = 0, m = g->hist[u].nchg; k < m; k++) {
             size_t f = chg[k].from, to = chg[k].to;
             F += (f >= L && to < L) - (f < L && to >= L);
+            struct grid_chunk *r;
             if (to - L < len) {
-                grid_touch(w, to - L);
-                w->ar[to - L]++;
-                w->cur[to - L]++;
+                if (!(r = grid_chunk_rec(H, w, (to - L) / GRID_CHUNK))) return -1;
+                r->ar[(to - L) % GRID_CHUNK]++;
+                r->cur[(to - L) % GRID_CHUNK]++;
                 narr++;
             }
             if (f - L < len) {
-                grid_touch(w, f - L);
-                w->cur[f - L]--;
+                if (!(r = grid_chunk_rec(H, w, (f - L) / GRID_CHUNK))) return -1;
+                r->cur[(f - L) % GRID_CHUNK]--;
             }
         }
     }
     if (grid_u32_room(&H->arr, &H->arrcap, narr)) return -1;
-    uint32_t *os = w->os, *start = g->start + L, aoff = 0;
-    for (size_t k = 0; k < nch; k++) {
+    uint32_t *start = g->start + L, aoff = 0;
+    for (size_t k = 0; k < w->nch; k++) {
         size_t c0 = k * GRID_CHUNK, c1 = c0 + GRID_CHUNK < len ? c0 + GRID_CHUNK : len;
-        uint32_t oe = c1 < len ? start[c1] : os[len]; /* not yet rewritten */
-        if (!w->tch[k] && (F == 0 || oe == start[c0])) { /* untouched, unshifted or empty */
+        uint32_t oe = c1 < len ? start[c1] : w->next; /* not yet rewritten */
+        if (!w->rec_of[k] && (F == 0 || oe == start[c0])) { /* unshifted, or empty: no record */
             for (size_t c = c0; F != 0 && c < c1; c++) start[c] = (uint32_t)((long)start[c] + F);
             continue;
         }
-        memcpy(os + c0, start + c0, (c1 - c0) * sizeof *os); /* to be placed: keep them */
-        os[c1] = oe;
-        if (!w->tch[k]) {
-            w->tch[k] = 2;
-            for (size_t c = c0; c < c1; c++) start[c] = (uint32_t)((long)os[c] + F);
-            continue;
-        }
-        w->tch[k] = 3;
+        struct grid_chunk *r = grid_chunk_rec(H, w, k);
+        if (!r) return -1;
+        memcpy(r->os, start + c0, (c1 - c0) * sizeof *r->os);
+        r->os[c1 - c0] = oe;
         for (size_t c = c0; c < c1; c++) {
-            start[c] = (uint32_t)((long)os[c] + F);
-            F += (int32_t)w->cur[c];
-            uint32_t a = w->ar[c];
-            w->ar[c] = w->cur[c] = aoff;
+            start[c] = (uint32_t)((long)r->os[c - c0] + F);
+            F += (int32_t)r->cur[c - c0];
+            uint32_t a = r->ar[c - c0];
+            r->ar[c - c0] = r->cur[c - c0] = aoff;
             aoff += a;
         }
     }
-    size_t end = (size_t)((long)os[len] + F);
+    size_t end = (size_t)((long)w->next + F);
     for (int u = 0; u < nt; u++) {
         const struct grid_change *chg = g->hist[u].chg;
-        for (size_t k = 0, m = g->hist[u].nchg; k < m; k++)
-            if ((size_t)chg[k].to - L < len) H->arr[w->cur[chg[k].to - L]++] = chg[k].slot;
+        for (size_t k = 0, m = g->hist[u].nchg; k < m; k++) {
+            size_t to = (size_t)chg[k].to - L;
+            if (to >= len) continue;
+            struct grid_chunk *r = &H->rec[w->rec_of[to / GRID_CHUNK] - 1];
+            H->arr[r->cur[to % GRID_CHUNK]++] = chg[k].slot;
+        }
     }
     /* the lowest and highest cells now holding particles: a few from the window's ends */
     size_t lo = L, hi = U;
@@ -573,30 +576,31 @@ static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t
 }
 
 /* The local sort's slots for the cells L .. U - 1 of one thread (their new starts in
- * g->start, the last one ending at slot end; the window as grid_starts_changed left it). A
- * particle whose old slot lies among its cell's new slots keeps it; the slots whose particle
- * left (into H->mv, ascending) go to the cell's other particles, in the order of their old
- * slots (into H->src). A stable sort shifts every particle between a mover's old slot and its
- * new one (half the particles of the 2D dam break each step, late in the run); here a mover
- * hands on about one slot per cell it passes, and only the slots at the ends of a cell's old
- * and new ranges, and those of the particles that changed cell, are looked at. The order
- * depends on the old order and the cells alone, not on the threads. Returns 0, or -1 when a
- * cell's slots and particles do not match (not expected: the global sort runs instead). */
+ * g->start, the last one ending at slot end; the chunks with records as grid_starts_changed
+ * left them, the others keep every slot). A particle whose old slot lies among its cell's new
+ * slots keeps it; the slots whose particle left (into H->mv, ascending) go to the cell's
+ * other particles, in the order of their old slots (into H->src). A stable sort shifts every
+ * particle between a mover's old slot and its new one (half the particles of the 2D dam break
+ * each step, late in the run); here a mover hands on about one slot per cell it passes, and
+ * only the slots at the ends of a cell's old and new ranges, and those of the particles that
+ * changed cell, are looked at. The order depends on the old order and the cells alone, not on
+ * the threads. Returns 0, or -1 when a cell's slots and particles do not match (not expected:
+ * the global sort runs instead). */
 static int grid_place_changed(sol_grid *g, struct grid_hist *H, size_t L, size_t U, size_t end,
                               const grid_window *w) {
-    const uint32_t *cell = g->cell_of, *start = g->start, *arr = H->arr, *os = w->os;
+    const uint32_t *cell = g->cell_of, *start = g->start, *arr = H->arr;
     const struct grid_change *dep = H->chg; /* this block's changes: the cells' departures */
     uint32_t *mv = H->mv, *src = H->src;
-    size_t nd = H->nchg, d = 0, k = 0, m = 0, len = U - L;
-    for (size_t ch = 0; ch * GRID_CHUNK < len; ch++) {
+    size_t nd = H->nchg, d = 0, k = 0, m = 0;
+    for (size_t ch = 0; ch < w->nch; ch++) {
+        if (!w->rec_of[ch]) continue; /* every particle keeps its slot */
+        const struct grid_chunk *r = &H->rec[w->rec_of[ch] - 1];
         size_t c0 = L + ch * GRID_CHUNK, c1 = c0 + GRID_CHUNK < U ? c0 + GRID_CHUNK : U;
-        int touched = w->tch[ch] & 1;
-        if (!(w->tch[ch] & 2)) continue; /* untouched, and empty or not shifted */
         for (size_t c = c0; c < c1; c++) {
             size_t ns = start[c], ne = c + 1 < U ? start[c + 1] : end;
             if (ns == ne) continue; /* empty now (its particles, if any, all left) */
-            size_t o0 = os[c - L], o1 = os[c + 1 - L];
-            size_t q = touched ? w->ar[c - L] : 0, q1 = touched ? w->cur[c - L] : 0;
+            size_t o0 = r->os[c - c0], o1 = r->os[c - c0 + 1];
+            size_t q = r->ar[c - c0], q1 = r->cur[c - c0];
             while (d < nd && dep[d].from < c) d++;
             /* the slots given up, in order: below the old range, in it, above it */
             for (size_t j = ns, j1 = ne < o0 ? ne : o0; j < j1; j++)
@@ -822,15 +826,14 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
             U = U > L ? U : L;
             size_t i0 = g->start[C[t]], i1 = g->start[C[t + 1]];
             double w0 = omp_get_wtime(), busy;
-            int mem = grid_hist_room(H, grid_window_size(U - L)) ||
-                      grid_change_room(H, (i1 - i0) / 16 + 16);
-            grid_window win = grid_window_at(H->h, U - L);
-            uint32_t *os = win.os;
+            size_t nch = (U - L + GRID_CHUNK - 1) / GRID_CHUNK;
+            int mem = grid_hist_room(H, nch + 1) || grid_change_room(H, (i1 - i0) / 16 + 16);
+            grid_window win = {H->h, U - L, nch, 0};
             if (mem) {
 #pragma omp atomic write
                 oom = 1;
             } else { /* the next thread's first start, read before it writes a new one */
-                os[U - L] = g->start[U];
+                win.next = g->start[U];
                 int rc = grid_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H);
                 if (rc > 0) {
 #pragma omp atomic write

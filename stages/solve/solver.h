@@ -55,6 +55,8 @@ typedef struct {
         double *buf; /* the local sort: its moved particles' state when its part of the spares
                         is too small for it */
         size_t bufcap;
+        struct grid_chunk *rec; /* the local sort: its chunks of cells to be placed (cells.c) */
+        size_t reccap, nrec;
     } *hist;
     int nhist;
     /* faces binned by cell: faces within R of cell c are fidx[fstart[c] .. fstart[c+1]) */
