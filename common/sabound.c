@@ -1008,10 +1008,21 @@ static int sab_tables_or_sweep(const sab_ctx *c, const double *x0, const int32_t
     return kind;
 }
 
+/* *t = 0, in 16-byte stores: GCC turns a memset of the 352-byte struct into `rep stosq`,
+ * which took 16 ns per call here against 3.6 ns (microbenchmark), for every particle whose
+ * cell sees a face, every step (about 1 % of a late 2D dam-break step). */
+typedef double sab_v2d __attribute__((vector_size(16), aligned(8), may_alias));
+_Static_assert(sizeof(sab_terms) % sizeof(sab_v2d) == 0, "sab_terms: whole 16-byte words");
+static inline void sab_terms_clear(sab_terms *t) {
+    sab_v2d *p = (sab_v2d *)t;
+#pragma GCC unroll 32
+    for (size_t k = 0; k < sizeof *t / sizeof(sab_v2d); k++) p[k] = (sab_v2d){0, 0};
+}
+
 static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t *cand,
                             int ncand, int32_t *near, sab_terms *t) {
     int nnear = 0;
-    memset(t, 0, sizeof *t);
+    sab_terms_clear(t);
     t->dmin = INFINITY;
     t->fmin = -1;
     for (int j = 0; j < ncand; j++) {
@@ -1049,7 +1060,7 @@ static int sab_compute_mode(const sab_ctx *c, const double x0[3], const int32_t 
                             sab_terms *t, int allow_plane) {
     int32_t stackbuf[SAB_STACK_FACES], *near = stackbuf;
     if (ncand > SAB_STACK_FACES && !(near = malloc((size_t)ncand * sizeof(int32_t)))) {
-        memset(t, 0, sizeof *t);
+        sab_terms_clear(t);
         return -1;
     }
     int kind = sab_classify(c, x0, cand, ncand, near, t, allow_plane);
