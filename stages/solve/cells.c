@@ -1,5 +1,6 @@
-/* Background grid: cells of side >= R = 2h over the domain box, a stable counting sort of the
- * particles by cell every step, and the faces each cell can see. */
+/* Background grid: cells of side >= R = 2h over the domain box, the sort of the particles by
+ * cell every step (a local one that moves the fewest particles, a stable counting sort when
+ * the particles are in no cell order), and the faces each cell can see. */
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -890,10 +891,11 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
     return 1;
 }
 
-/* Sorts the particles by cell (stable: within a cell they keep their order), fills the cell
- * starts and moves every per-particle array along: the local sort when the particles are in
- * the last sort's order, else (or when it fails) the global one. Returns 0 or -1 when out of
- * memory (after log_error). */
+/* Sorts the particles by cell, fills the cell starts and moves every per-particle array along:
+ * the local sort when the particles are in the last sort's order (the fewest moves), else (or
+ * when it gives up) the global one (stable). Either way the order is the same on any thread
+ * count, and cell_of holds each slot's cell afterwards. Returns 0 or -1 when out of memory
+ * (after log_error). */
 int grid_sort(solver *s) {
     sol_grid *g = &s->grid;
     part_set *ps = &s->ps;
