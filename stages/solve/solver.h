@@ -44,7 +44,7 @@ typedef struct {
         uint32_t *h;
         size_t cap, lo, hi, sum; /* hi < lo: none; sum: the particles of its cells */
         uint32_t *mv, *src;      /* the slots whose particle changes, and where each one's
-                                    new particle comes from (grid_move_in_place) */
+                                    new particle comes from (grid_moves_apply) */
         size_t mvcap, nmv;
         struct grid_change {     /* the local sort: a particle of the block that changed cell */
             uint32_t slot, from, to;
