@@ -39,7 +39,7 @@ typedef struct {
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
     /* the sort's per-thread state (cells.c): thread t's histogram h over the cells lo .. hi
      * of its particles (the global sort: those of its block; the local sort: those now in the
-     * cells it owns), and the slots its particles move to (grid_move_in_place) */
+     * cells it owns), and the slots its particles move to (grid_moves_apply) */
     struct grid_hist {
         uint32_t *h;
         size_t cap, lo, hi, sum; /* hi < lo: none; sum: the particles of its cells */
