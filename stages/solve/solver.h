@@ -37,9 +37,10 @@ typedef struct {
     uint32_t *cell_of;        /* per slot, its particle's cell in the last sort (cells < 2^31:
                                  grid_setup); the local sort compares the new ones with it */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
-    /* the sort's per-thread state (cells.c): thread t's histogram h over the cells lo .. hi
-     * of its particles (the global sort: those of its block; the local sort: those now in the
-     * cells it owns), and the slots its particles move to (grid_moves_apply) */
+    /* the sort's per-thread state (cells.c): h, in the global sort thread t's histogram over
+     * the cells lo .. hi of its block's particles, in the local sort the record of each chunk
+     * of its cells (grid_window); lo .. hi, in the local sort the cells it owns that hold
+     * particles now; and the slots its particles move to (grid_moves_apply) */
     struct grid_hist {
         uint32_t *h;
         size_t cap, lo, hi, sum; /* hi < lo: none; sum: the particles of its cells */
