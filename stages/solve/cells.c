@@ -482,7 +482,7 @@ struct grid_chunk {
 };
 typedef struct {
     uint32_t *rec_of; /* per chunk: 0, or 1 + the index of its record in H->rec */
-    size_t len, nch;
+    size_t nch;
     uint32_t next; /* the old start of cell L + len (the next thread's first) */
 } grid_window;
 
@@ -704,6 +704,18 @@ static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32
     }
 }
 
+/* The lowest and highest of the cells lo .. hi of the first nt threads' sort state (those with
+ * hi < lo hold none), into *lo and *hi; ncell and 0 when none does. */
+static void grid_hists_range(const sol_grid *g, int nt, size_t *lo, size_t *hi) {
+    *lo = g->ncell;
+    *hi = 0;
+    for (int u = 0; u < nt; u++)
+        if (g->hist[u].lo <= g->hist[u].hi) {
+            *lo = g->hist[u].lo < *lo ? g->hist[u].lo : *lo;
+            *hi = g->hist[u].hi > *hi ? g->hist[u].hi : *hi;
+        }
+}
+
 /* Stable parallel counting sort over all the cells the particles occupy, in one parallel
  * region: each thread finds the cells of its block of particles and counts them; the cell range
  * is then split among the threads, which turn the counts into each thread's first slot per cell
@@ -733,12 +745,8 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
 #pragma omp atomic read
         ok = oom;
         ok = !ok;
-        size_t lo = g->ncell, hi = 0;
-        for (int u = 0; u < nth; u++)
-            if (g->hist[u].lo <= g->hist[u].hi) {
-                lo = g->hist[u].lo < lo ? g->hist[u].lo : lo;
-                hi = g->hist[u].hi > hi ? g->hist[u].hi : hi;
-            }
+        size_t lo, hi;
+        grid_hists_range(g, nth, &lo, &hi);
         if (n == 0) lo = hi = 0;
 #pragma omp single nowait
         grid_fill_outside(g, lo, hi, n);
@@ -811,7 +819,7 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
     /* every cell a particle can reach: the last active range and M either side */
     size_t wlo = g->act_lo > M ? g->act_lo - M : 0;
     size_t whi = g->act_hi + M + 1 < nc ? g->act_hi + M + 1 : nc;
-    int oom = 0, split = 1, far = 0, bad = 0, halt = 0;
+    int oom = 0, split = 1, far = 0, halt = 0; /* halt: nobody puts, the global sort runs */
     uint32_t *old = g->cell_of; /* the last sort's cells, per slot; perm is free till the end */
     g->cell_of = g->perm;
     g->perm = old;
@@ -829,7 +837,7 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
             double w0 = omp_get_wtime(), busy;
             size_t nch = (U - L + GRID_CHUNK - 1) / GRID_CHUNK;
             int mem = grid_hist_room(H, nch + 1) || grid_change_room(H, (i1 - i0) / 16 + 16);
-            grid_window win = {H->h, U - L, nch, 0};
+            grid_window win = {H->h, nch, 0};
             if (mem) {
 #pragma omp atomic write
                 oom = 1;
@@ -867,9 +875,6 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
                     if (mem2) {
 #pragma omp atomic write
                         oom = 1;
-                    } else {
-#pragma omp atomic write
-                        bad = 1;
                     }
                 }
                 busy += omp_get_wtime() - w0;
@@ -879,15 +884,8 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
         }
     }
     if (oom) return -1;
-    if (!split || far || bad || halt) return 0;
-    size_t lo = nc, hi = 0;
-    for (int t = 0; t < nt; t++)
-        if (g->hist[t].lo <= g->hist[t].hi) {
-            lo = g->hist[t].lo < lo ? g->hist[t].lo : lo;
-            hi = g->hist[t].hi > hi ? g->hist[t].hi : hi;
-        }
-    g->act_lo = lo;
-    g->act_hi = hi;
+    if (!split || far || halt) return 0;
+    grid_hists_range(g, nt, &g->act_lo, &g->act_hi);
     return 1;
 }
 
