@@ -27,7 +27,8 @@
  *
  * Terms (r_ij = x_i - x_j, grad_i W_ij = W'/r r_ij, V_j = m_j/rho_j):
  *   momentum (eq. 2.7):   a_i = g + f - sum m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
- *                              - sum m_j Pi_ij grad_i W_ij            (Monaghan, approaching pairs)
+ *                              - sum m_j Pi_ij grad_i W_ij            (Monaghan, approaching pairs:
+ *                                Pi_ij = -alpha c0 h v_ij.r_ij / ((r^2 + eta^2) rho_mean))
  *                              + sum m_j nu (1/rho_i + 1/rho_j) r.gradW/(r^2 + eta^2) v_ij (Morris)
  *                              + 2 p_i/rho_i gv + mg.g + wall viscosity     (SA boundary, sabound.h)
  *   continuity (eq. 2.6): drho_i = sum m_j v_ij . grad_i W_ij + 2 rho_i (qw - v_i . q)
@@ -253,7 +254,10 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
     const float inv_h = (float)k->inv_h, h = (float)k->h, eta2 = 0.01f * h * h;
     const float R2 = (float)(s->R * s->R);
     const float sdwr = (float)(k->sigma * k->inv_h * k->inv_h), sw = (float)k->sigma;
-    const float alpha_c = (float)(s->alpha * s->c0 * s->h), nu = (float)s->nu;
+    /* Monaghan's Pi_ij = -alpha c0 h mu_ij / rho_mean with 1/rho_mean taken as the mean of
+     * 1/rho_i and 1/rho_j (no division per pair; equal to 2/(rho_i + rho_j) to second order in
+     * the density difference): alpha_c carries the mean's 1/2 */
+    const float alpha_c = (float)(0.5 * s->alpha * s->c0 * s->h), nu = (float)s->nu;
     const float delta_c = (float)(2 * s->cs.delta * s->h * s->c0);
     const float hyd = (float)(s->rho0 / (s->c0 * s->c0));
     const float g0 = (float)s->g[0], g1 = (float)s->g[1], g2 = (float)s->g[2];
@@ -283,7 +287,7 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
                 float mj = M[j], f = -(pri + PR[j]);
                 float ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
                 if (flags & PH_ALPHA) {
-                    /* Monaghan: approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
+                    /* Monaghan: approaching pairs (vr < 0) */
                     float mu = (vr < 0 ? vr : 0) * ir2;
                     f = alpha_c * mu * irho + f;
                 }

@@ -20,6 +20,8 @@ static void out_meta(const solver *s, h5f_meta *m, char *inputs, size_t cap) {
     h5f_input_line(inputs, cap, "particles", s->part_path);
     h5f_input_line(inputs, cap, "boundary", s->bnd_path);
     m->inputs = inputs;
+    m->crs_wkt = s->crs_wkt;
+    memcpy(m->origin, s->origin, sizeof m->origin);
 }
 
 static int out_state_attrs(hid_t f, const solver *s) {

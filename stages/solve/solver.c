@@ -47,6 +47,17 @@ static int sol_mkdir(const char *dir) {
     return 0;
 }
 
+/* The study's CRS (WKT, "" for a lab case) and local origin, from the particle file's root
+ * attributes into s->crs_wkt and s->origin; 0, or -1 after log_error. */
+static int sol_read_georef(solver *s, hid_t pf) {
+    if (h5f_attr_get_str(pf, ".", "crs_wkt", &s->crs_wkt) ||
+        h5f_attr_get_f64(pf, ".", "origin", s->origin, 3)) {
+        log_error("%s: cannot read the study's crs_wkt and origin attributes", s->part_path);
+        return -1;
+    }
+    return 0;
+}
+
 int sol_setup(solver *s) {
     if (case_load(s->case_path, &s->cs)) return -1;
     const case_t *c = &s->cs;
@@ -69,8 +80,13 @@ int sol_setup(solver *s) {
     s->rho0 = c->rho0;
     s->nu = c->nu;
     s->alpha = c->alpha;
-    /* a terrain study's particle file names its deepest water column, for c0 = auto */
+    /* a terrain study's particle file names its deepest water column, for c0 = auto; its CRS
+     * and local origin pass on to every run file */
     hid_t pf = h5f_open(s->part_path, "particles", PART_SCHEMA_VERSION);
+    if (pf < 0 || sol_read_georef(s, pf)) {
+        if (pf >= 0) h5f_close(pf);
+        return -1;
+    }
     if (pf >= 0 && h5f_exists(pf, "particles") > 0 &&
         H5Aexists_by_name(pf, "particles", "water_column", H5P_DEFAULT) > 0)
         h5f_attr_get_f64(pf, "particles", "water_column", &s->cs.water_column, 1);
@@ -137,6 +153,7 @@ void sol_free(solver *s) {
     for (int k = 0; k < SOL_SPARES; k++) free(s->alt_f64[k]);
     free(s->alt_id);
     free(s->alt_kind);
+    free(s->crs_wkt);
     free(s->snap_times);
     free(s->snap_n);
     flood_free(s);

@@ -103,6 +103,8 @@ typedef struct {
 typedef struct {
     case_t cs;
     const char *case_path, *part_path, *bnd_path, *run_dir, *scene_path;
+    char *crs_wkt;            /* the study's CRS and local origin (from the particle file), */
+    double origin[3];         /* written into every run file */
     int dim, vert;
     kern k;
     double h, R, dx, rho0, c0, nu, alpha, nu_art_wall;

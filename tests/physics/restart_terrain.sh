@@ -1,7 +1,8 @@
 #!/bin/bash
-# Physics test (issues 3 and 4): a terrain run stopped part-way (--max-steps writes a checkpoint)
+# Physics test: a terrain run stopped part-way (--max-steps writes a checkpoint)
 # and resumed with --restart ends like an uninterrupted run: the last snapshot bitwise, the flood
 # grids (run/grids.h5: maxima, times, series) and the section hydrograph and gauges (CSV) equal.
+# Every run file (snapshots, checkpoint, grids, monitors) keeps the study's CRS and origin.
 # Case: the demo valley clipped to its upper 160 m, dx 4 m (about 300 particles), 6 s, one thread,
 # a section 6 m below the dam (the coarse front is slow: it is 25 m below it at 6 s), two gauges; outflow on.
 set -u
@@ -54,6 +55,17 @@ for d in max_depth max_q max_speed max_level arrival t_max_depth wet_duration se
 done
 cmp -s "$T/a/run/sections.csv" "$T/b/run/sections.csv" || { echo "FAIL: sections.csv differs"; diff "$T/a/run/sections.csv" "$T/b/run/sections.csv" | head -5; fail=1; }
 cmp -s "$T/a/run/monitors.csv" "$T/b/run/monitors.csv" || { echo "FAIL: monitors.csv differs"; fail=1; }
+# the root attribute $2 of HDF5 file $1, as h5dump prints it (without the file line)
+attr() { h5dump -a "$2" "$1" 2>&1 | tail -n +2; }
+for run in a b; do
+    for f in "$T/$run"/run/*.h5; do
+        for a in origin crs_wkt; do
+            [ "$(attr "$f" "$a")" = "$(attr "$T/$run/particles.h5" "$a")" ] ||
+                { echo "FAIL: $run/run/$(basename "$f") /$a differs from particles.h5's"; attr "$f" "$a" | head -3; fail=1; }
+        done
+    done
+done
+attr "$T/a/particles.h5" origin | grep -q '352000' || { echo "FAIL: particles.h5 has no map origin"; fail=1; }
 vol=$(tail -1 "$T/a/run/sections.csv" | cut -d, -f3)
 awk -v v="$vol" 'BEGIN { exit !(v > 0) }' || { echo "FAIL: no water through the section ($vol m3)"; fail=1; }
 echo "steps $steps, restarted at $((steps / 2)); section volume $vol m3"
