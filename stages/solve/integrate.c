@@ -7,7 +7,7 @@
 
 #include "log.h"
 #include "simd.h"
-#include "solver.h"
+#include "wall.h"
 
 /* the largest |v|^2 of the particles i0 .. i1 - 1 (a NaN is left to the check) */
 /* max |v|^2 over particles i0 .. i1 - 1, in a vector loop for a constant dimension */
@@ -105,49 +105,19 @@ SPATE_HOT static void integ_pressure(solver *s, const integ_update *u, size_t i0
     }
 }
 
-/* Particle i: x = xfrom + vel dt; a move that crossed a face is mirrored back across it (and
- * the normal velocity relative to the wall reversed): SA walls have no particles to stop a fast
- * particle. When the boundary terms were computed this step at xfrom (terms_at_start), a move
- * shorter than their dmin, the distance to the nearest face, cannot cross one, and its faces
- * are not tested. Returns the number of reflections. */
+/* Particle i, near a frontier: x = xfrom + vel dt, put back by the boundary method when the
+ * move crossed a frontier (wall_move; terms_here: this step's terms were computed at xfrom),
+ * then wrapped over a periodic edge. Returns the number of reflections. */
 static inline __attribute__((always_inline)) long
 integ_drift_one(solver *s, const double *const *xfrom, const double *const *vel, double dt,
-                int terms_at_start, size_t i) {
+                int terms_here, size_t i) {
     const sol_grid *g = &s->grid;
-    long refl = 0;
     double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
     for (int d = 0; d < s->dim; d++) {
         a[d] = xfrom[d][i];
         b[d] = a[d] + vel[d][i] * dt;
     }
-    const sab_terms *t = s->bt_of[i];
-    int test = t != NULL;
-    if (test && terms_at_start) {
-        double l2 = 0;
-        for (int d = 0; d < s->dim; d++) l2 += (b[d] - a[d]) * (b[d] - a[d]);
-        test = !(l2 < t->dmin * t->dmin);
-    }
-    if (test) {
-        /* the faces of the cell the move starts from (positions before the move) */
-        size_t c = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
-        for (size_t q = g->fstart[c]; q < g->fstart[c + 1]; q++) {
-            int32_t f = g->fidx[q];
-            double frac;
-            if (!sab_segment_crosses(&s->sab, f, a, b, &frac)) continue;
-            const double *nf = s->sab.fn + 3 * f, *v0 = s->sab.fv + 12 * f;
-            const double *uw = s->sab.fvel + 3 * f;
-            double sd = 0, vn = 0;
-            for (int d = 0; d < s->dim; d++) {
-                sd += (b[d] - v0[d]) * nf[d];
-                vn += (s->ps.v[d][i] - uw[d]) * nf[d];
-            }
-            for (int d = 0; d < s->dim; d++) {
-                b[d] -= 2 * sd * nf[d];
-                s->ps.v[d][i] -= 2 * vn * nf[d];
-            }
-            refl++;
-        }
-    }
+    long refl = wall_move(s, i, xfrom, a, b, terms_here);
     for (int d = 0; d < s->dim; d++) {
         if (g->periodic[d]) {
             double L = g->hi[d] - g->lo[d];
@@ -159,14 +129,13 @@ integ_drift_one(solver *s, const double *const *xfrom, const double *const *vel,
     return refl;
 }
 
-/* Particles i0 .. i1 - 1 with no face within R (bt_of NULL): x = xfrom + vel dt with the
+/* Particles i0 .. i1 - 1 with no frontier within R (wall_near): x = xfrom + vel dt with the
  * periodic wrap, as integ_drift_one moves them, in a vector loop per axis (a constant
  * dimension); the others keep x = xfrom here, for integ_drift_one. */
 static inline __attribute__((always_inline)) void
 integ_drift_free_block(solver *s, const double *const *xfrom, const double *const *vel,
                        double dt, size_t i0, size_t i1, const int dim) {
     const sol_grid *g = &s->grid;
-    const sab_terms *const *bt = s->bt_of;
     for (int d = 0; d < dim; d++) {
         const double *a = xfrom[d], *v = vel[d];
         double *x = s->ps.x[d];
@@ -177,7 +146,7 @@ integ_drift_free_block(solver *s, const double *const *xfrom, const double *cons
             double b = a[i] + v[i] * dt;
             double w = b < lo ? b + L : b >= hi ? b - L : b;
             b = per ? w : b;
-            x[i] = bt[i] ? a[i] : b;
+            x[i] = wall_near(s, i) ? a[i] : b;
         }
     }
 }
@@ -193,11 +162,11 @@ SPATE_HOT static void integ_drift_free(solver *s, const double *const *xfrom,
  * those with boundary terms (a face within R) by integ_drift_one.
  * Returns the number of reflections. */
 static long integ_drift_range(solver *s, const double *const *xfrom, const double *const *vel,
-                              double dt, int terms_at_start, size_t i0, size_t i1) {
+                              double dt, int terms_here, size_t i0, size_t i1) {
     long refl = 0;
     integ_drift_free(s, xfrom, vel, dt, i0, i1);
     for (size_t i = i0; i < i1; i++)
-        if (s->bt_of[i]) refl += integ_drift_one(s, xfrom, vel, dt, terms_at_start, i);
+        if (wall_near(s, i)) refl += integ_drift_one(s, xfrom, vel, dt, terms_here, i);
     return refl;
 }
 
@@ -212,7 +181,7 @@ static long integ_drift_range(solver *s, const double *const *xfrom, const doubl
 enum { INTEG_CHUNK = 2048 };
 static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
                                    const double *const *xfrom, const double *const *vel,
-                                   int terms_at_start) {
+                                   int terms_here) {
     size_t n = s->ps.n;
     const integ_update u = integ_update_of(s, dt, have_sums, add_drho);
     long refl = 0;
@@ -232,7 +201,7 @@ static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_d
         for (size_t a = i0; a < i1; a += INTEG_CHUNK) {
             size_t b = i1 - a > INTEG_CHUNK ? a + INTEG_CHUNK : i1;
             integ_pressure(s, &u, a, b);
-            refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, a, b);
+            refl += integ_drift_range(s, xfrom, vel, dt, terms_here, a, b);
             flags |= sol_flags_range(s, a, b);
             double m = integ_vmax2(s, a, b);
             vmax2 = m > vmax2 ? m : vmax2;
@@ -248,14 +217,14 @@ static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_d
 
 /* the drift alone (Heun's predictor) */
 static void integ_drift(solver *s, const double *const *xfrom, const double *const *vel,
-                        double dt, int terms_at_start) {
+                        double dt, int terms_here) {
     size_t n = s->ps.n;
     long refl = 0;
 #pragma omp parallel reduction(+ : refl)
     {
         size_t i0, i1;
         sol_static_range(n, &i0, &i1);
-        refl += integ_drift_range(s, xfrom, vel, dt, terms_at_start, i0, i1);
+        refl += integ_drift_range(s, xfrom, vel, dt, terms_here, i0, i1);
     }
     s->reflections += refl;
 }
@@ -295,7 +264,7 @@ static int integ_leapfrog(solver *s) {
     int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
     if (interact_same_state(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0)) < 0) return -1;
     if (integ_update_and_drift(s, dt, sm, 1, (const double *const *)s->ps.x,
-                               (const double *const *)s->ps.v, s->refresh <= 0))
+                               (const double *const *)s->ps.v, 1))
         return -1;
     s->dt = dt;
     return 0;
@@ -314,7 +283,7 @@ static int integ_euler(solver *s) {
         s->ps.rho[i] += dt * s->drho[i];
     }
     if (integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->ps.x,
-                               (const double *const *)s->ps.v, s->refresh <= 0))
+                               (const double *const *)s->ps.v, 1))
         return -1;
     s->dt = dt;
     return 0;
@@ -342,8 +311,8 @@ static int integ_heun(solver *s) {
         s->ps.p[i] = sol_eos_p(s, s->ps.rho[i]);
     }
     integ_drift(s, (const double *const *)s->x0, (const double *const *)s->v0, dt,
-                s->refresh <= 0);
-    if (grid_sort(s) || bterms_update(s)) return -1;
+                1);
+    if (grid_sort(s) || wall_of(s)->update(s)) return -1;
     np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
     s->pairs_total += np;
@@ -367,7 +336,7 @@ static int integ_heun(solver *s) {
 }
 
 int integrate_step(solver *s) {
-    if (grid_sort(s) || bterms_update(s)) return -1;
+    if (grid_sort(s) || wall_of(s)->update(s)) return -1;
     int rc;
     switch (s->cs.integrator) {
     case CASE_INT_EULER: rc = integ_euler(s); break;

@@ -1,5 +1,5 @@
-/* The pair loop: for every particle, a gather over the particles within R = 2h, then the SA
- * boundary terms.
+/* The pair loop: for every particle, a gather over the particles within R = 2h, then the
+ * boundary method's terms (wall.h).
  *
  * Neighbours are not listed. Particles are sorted by cell (cells.c), so the three cells of a
  * stencil row along x are one contiguous index range. For each cell, the candidates of its 3
@@ -30,11 +30,12 @@
  *                              - sum m_j Pi_ij grad_i W_ij            (Monaghan, approaching pairs:
  *                                Pi_ij = -alpha c0 h v_ij.r_ij / ((r^2 + eta^2) rho_mean))
  *                              + sum m_j nu (1/rho_i + 1/rho_j) r.gradW/(r^2 + eta^2) v_ij (Morris)
- *                              + 2 p_i/rho_i gv + mg.g + wall viscosity     (SA boundary, sabound.h)
- *   continuity (eq. 2.6): drho_i = sum m_j v_ij . grad_i W_ij + 2 rho_i (qw - v_i . q)
+ *                              + the boundary method's terms (wall.h; SA-SPH: wall_sa_inline.h)
+ *   continuity (eq. 2.6): drho_i = sum m_j v_ij . grad_i W_ij + the boundary method's terms
  *                              + delta-SPH: 2 delta h c0 sum V_j rhoT_ji (-W'/r) (Fourtakas 2019,
  *                                rhoT the density minus its hydrostatic part)
- *   smoothing sums:       gam_i = sum V_j W_ij + gamma, sp_i = sum V_j W_ij (p_j - p_i) + rho_i g.pm,
+ *   smoothing sums:       gam_i = sum V_j W_ij (+ the boundary's), sp_i = sum V_j W_ij (p_j - p_i)
+ *                         (+ the boundary's),
  *                         su_i = sum V_j W_ij (v_j - v_i)  (partial smoothing, Di Monaco 2011) */
 #include <math.h>
 #include <omp.h>
@@ -43,7 +44,7 @@
 
 #include "log.h"
 #include "simd.h"
-#include "solver.h"
+#include "wall.h"
 
 
 /* One contiguous candidate range of a stencil and the periodic shift of its cells. */
@@ -340,50 +341,14 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
     *out = o;
 }
 
-/* Particle i's SA boundary terms (double) on top of its pair sums, stored into the derived
- * arrays. */
+/* Particle i's frontier terms (double, the boundary method's: wall.h) on top of its pair
+ * sums, stored into the derived arrays. */
 static inline __attribute__((always_inline)) void particle_finish(solver *s, size_t i,
                                                                   const int flags, const int dim,
                                                                   const pair_sums *ps_) {
-    const part_set *ps = &s->ps;
-    const double vi[3] = {ps->v[0][i], ps->v[1][i], dim == 3 ? ps->v[2][i] : 0};
-    const double rhoi = ps->rho[i], pi = ps->p[i], nu = s->nu;
     double acc[3] = {ps_->ax, ps_->ay, ps_->az}, su[3] = {ps_->sux, ps_->suy, ps_->suz};
     double dr = ps_->dr, gm = ps_->gm, spp = ps_->spp;
-    if (s->bt_of[i]) {
-        const sab_terms *t = s->bt_of[i];
-        if (flags & SOL_MOMENTUM) {
-            double pr2 = 2 * pi / rhoi;
-            double mg3[3];
-            sab_sym_mul(t->mg, s->g, mg3);
-            for (int a = 0; a < dim; a++) acc[a] += pr2 * t->gv[a] + mg3[a];
-            /* wall viscosity: ghost velocity mirrored (no slip) or its normal part (free slip);
-             * artificial viscosity as its equivalent laminar viscosity, for approaching walls */
-            if (nu > 0) {
-                double lf[3];
-                sab_sym_mul(t->lfn, vi, lf);
-                for (int a = 0; a < dim; a++)
-                    acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
-            }
-            if (s->alpha > 0) {
-                const double *uw = s->sab.fvel + 3 * t->fmin;
-                double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +
-                            (vi[2] - uw[2]) * t->nmin[2];
-                if (un < 0) {
-                    double la[3];
-                    sab_sym_mul(t->lan, vi, la);
-                    for (int a = 0; a < dim; a++)
-                        acc[a] += 4 * s->nu_art_wall * (la[a] - t->lanw[a]);
-                }
-            }
-        }
-        if (flags & SOL_CONTINUITY)
-            dr += 2 * rhoi * (t->qw - (vi[0] * t->q[0] + vi[1] * t->q[1] + vi[2] * t->q[2]));
-        if (flags & SOL_SMOOTHING) {
-            gm += t->gamma;
-            spp += rhoi * (s->g[0] * t->pm[0] + s->g[1] * t->pm[1] + s->g[2] * t->pm[2]);
-        }
-    }
+    wall_particle_add(s, i, flags, dim, acc, &dr, &gm, &spp);
     if (flags & SOL_MOMENTUM)
         for (int a = 0; a < dim; a++) s->a[a][i] = acc[a] + s->g[a] + s->fb[a];
     if (flags & SOL_CONTINUITY) s->drho[i] = dr;

@@ -8,10 +8,9 @@
 #include <string.h>
 
 #include "log.h"
-#include "solver.h"
+#include "wall.h"
 
 #define OUT_SNAPSHOT_VERSION 1
-#define OUT_CHECKPOINT_VERSION 2
 
 static void out_meta(const solver *s, h5f_meta *m, char *inputs, size_t cap) {
     memset(m, 0, sizeof *m);
@@ -119,7 +118,7 @@ int out_checkpoint(solver *s) {
     h5f_meta m;
     out_meta(s, &m, inputs, sizeof inputs);
     h5f_writer w;
-    if (h5f_create(&w, path, "checkpoint", OUT_CHECKPOINT_VERSION, &m)) return -1;
+    if (h5f_create(&w, path, "checkpoint", SOL_CHECKPOINT_VERSION, &m)) return -1;
     double d[6] = {s->dt, s->dt_prev, s->next_out, s->next_ckpt, s->pstep_total,
                    s->outflow_volume};
     int64_t iv[4] = {s->first_step, s->snap_count, s->reflections, s->outflow_count};
@@ -133,10 +132,7 @@ int out_checkpoint(solver *s) {
     /* the cells of the last sort, per slot, which the next one moves the particles from */
     if (!rc && s->grid.cell_of && s->grid.act_n == s->ps.n && s->ps.n > 0)
         rc = h5f_write_i32(w.file, "solver/cells", (const int32_t *)s->grid.cell_of, s->ps.n);
-    if (!rc && s->refresh > 0) /* reused boundary terms are state too (raw bytes, by id) */
-        rc = h5f_write_u8(w.file, "solver/bt", (const uint8_t *)s->bt, s->n_ids * sizeof(sab_terms)) ||
-             h5f_write_f64(w.file, "solver/bcx", s->bcx, 3 * s->n_ids) ||
-             h5f_write_u8(w.file, "solver/bcv", s->bcv, s->n_ids);
+    if (!rc) rc = wall_of(s)->checkpoint(s, w.file); /* the boundary method's own state */
     if (rc) {
         h5f_abort(&w);
         return -1;
@@ -144,35 +140,10 @@ int out_checkpoint(solver *s) {
     return h5f_commit(&w);
 }
 
-static int out_restart_bterms(solver *s, const char *path) {
-    hid_t f = h5f_open(path, "checkpoint", OUT_CHECKPOINT_VERSION);
-    if (f < 0) return -1;
-    uint8_t *bt = NULL, *bcv = NULL;
-    double *bcx = NULL;
-    size_t nbt = 0, nbcv = 0, nbcx = 0;
-    int rc = h5f_read_u8(f, "solver/bt", &bt, &nbt) || h5f_read_u8(f, "solver/bcv", &bcv, &nbcv) ||
-             h5f_read_f64(f, "solver/bcx", &bcx, &nbcx);
-    h5f_close(f);
-    size_t n = s->n_ids;
-    if (!rc && (nbt != n * sizeof(sab_terms) || nbcv != n || nbcx != 3 * n)) {
-        log_error("%s: /solver/bt: boundary-term state of the wrong size", path);
-        rc = -1;
-    }
-    if (!rc) {
-        memcpy(s->bt, bt, nbt);
-        memcpy(s->bcv, bcv, n);
-        memcpy(s->bcx, bcx, 3 * n * sizeof(double));
-    }
-    free(bt);
-    free(bcv);
-    free(bcx);
-    return rc;
-}
-
 int out_restart(solver *s) {
     char path[1100];
     snprintf(path, sizeof path, "%s/checkpoint.h5", s->run_dir);
-    hid_t f = h5f_open(path, "checkpoint", OUT_CHECKPOINT_VERSION);
+    hid_t f = h5f_open(path, "checkpoint", SOL_CHECKPOINT_VERSION);
     if (f < 0) return -1;
     part_set ps;
     double *d = NULL, *st = NULL, *sn = NULL, t;
@@ -243,7 +214,7 @@ int out_restart(solver *s) {
     free(s->snap_n);
     s->snap_n = sn;
     free(d);
-    if (s->refresh > 0 && out_restart_bterms(s, path)) return -1;
+    if (wall_of(s)->restart(s, path)) return -1;
     log_info("restarting from %s at t = %.6g s, step %ld", path, s->t, s->step);
     return 0;
 }

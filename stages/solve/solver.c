@@ -9,7 +9,7 @@
 
 #include "log.h"
 #include "simd.h"
-#include "solver.h"
+#include "wall.h"
 
 static double *sol_alloc_f64(size_t n) { return calloc(n + 1, sizeof(double)); }
 
@@ -93,18 +93,11 @@ int sol_setup(solver *s) {
     if (pf >= 0) h5f_close(pf);
     s->c0 = case_sound_speed(c);
     if (!(s->c0 > 0)) return -1;
-    /* Monaghan viscosity equals nu = alpha h c / (2 (d + 2)) in the continuum limit (Monaghan
-     * 2005); the wall term uses that equivalent viscosity */
-    s->nu_art_wall = c->alpha * s->h * s->c0 / (2.0 * (s->dim + 2));
     for (int a = 0; a < 3; a++) {
         s->g[a] = a < s->dim ? c->gravity[a] : 0;
         s->fb[a] = a < s->dim ? c->body_force[a] : 0;
     }
     kern_init(&s->k, c->kernel == CASE_KERNEL_WENDLAND ? KERN_WENDLAND : KERN_CUBIC, s->dim, s->h);
-    if (sab_init(&s->sab, &s->k, c->boundary_rays) || sab_set_faces(&s->sab, &s->bnd)) {
-        log_error("%s: cannot set up the boundary integrals", s->bnd_path);
-        return -1;
-    }
     /* largest stable cfl measured by the stress bench (bench/cases/60_stress.sh): euler 0.0375
      * (still tank) / 0.075 (dam break), heun 0.4 / 0.45, leapfrog 0.8 / 0.85 */
     if (c->integrator == CASE_INT_EULER && c->cfl > 0.0375)
@@ -115,8 +108,9 @@ int sol_setup(solver *s) {
                  "limit (the 2D still tank goes wrong at 0.45)", s->case_path, c->cfl);
     s->n_ids = s->ps.n;
     if (grid_setup(s) || grid_bin_faces(s)) return -1;
-    s->refresh = c->boundary_refresh;
-    if (sol_alloc_arrays(s) || bterms_alloc(s) || interact_alloc(s)) {
+    s->wall_kind = SOL_WALL_SA;
+    if (wall_of(s)->setup(s)) return -1;
+    if (sol_alloc_arrays(s) || interact_alloc(s)) {
         log_error("out of memory for %zu particles", s->ps.n);
         return -1;
     }
@@ -147,7 +141,7 @@ void sol_free(solver *s) {
     free(s->drho);
     free(s->sp);
     free(s->gam);
-    bterms_free(s);
+    wall_of(s)->release(s);
     free(s->rho0v);
     free(s->drho0);
     for (int k = 0; k < SOL_SPARES; k++) free(s->alt_f64[k]);
@@ -161,7 +155,6 @@ void sol_free(solver *s) {
     interact_free(s);
     sol_balance_free(&s->bal);
     grid_free(&s->grid);
-    sab_free(&s->sab);
     part_free(&s->ps);
     bnd_free(&s->bnd);
 }
@@ -312,9 +305,11 @@ void sol_outflow(solver *s) {
  * this run's wall time) */
 static void sol_summary(solver *s, double wall, double psteps) {
     double rate = wall > 0 ? psteps / wall : 0, prate = wall > 0 ? s->pairs_total / wall : 0;
+    char wstats[128];
+    wall_of(s)->stats(s, wstats, sizeof wstats);
     log_info("done: %ld steps, %zu particles, t = %.6g s, wall %.3f s, %.4g particle-steps/s, "
-             "%.4g pair interactions/s, %ld boundary sweeps, %ld wall reflections",
-             s->step, s->ps.n, s->t, wall, rate, prate, s->sweeps, s->reflections);
+             "%.4g pair interactions/s, %s, %ld wall reflections",
+             s->step, s->ps.n, s->t, wall, rate, prate, wstats, s->reflections);
     if (s->cs.outflow)
         log_info("outflow: %ld particles, %.6g m3 left the domain", s->outflow_count,
                  s->outflow_volume);

@@ -20,6 +20,7 @@
 #include "kernel.h"
 #include "particles.h"
 #include "sabound.h"
+#include "wall_sa.h"
 
 /* background grid of cells of side >= R, particles sorted by cell (counting sort) */
 typedef struct {
@@ -100,34 +101,31 @@ typedef struct {
     sol_stream_slot *stream; /* SOL_MAX_THREADS slots, 64-byte aligned (sol_stream_cut) */
 } sol_balance;
 
-typedef struct {
+/* schema of run/checkpoint.h5 (output.c; a boundary method may add its state to it) */
+#define SOL_CHECKPOINT_VERSION 2
+
+/* the boundary methods (wall.h): SA-SPH */
+enum sol_wall_kind { SOL_WALL_SA = 0, SOL_WALL_N };
+
+typedef struct solver {
     case_t cs;
     const char *case_path, *part_path, *bnd_path, *run_dir, *scene_path;
     char *crs_wkt;            /* the study's CRS and local origin (from the particle file), */
     double origin[3];         /* written into every run file */
     int dim, vert;
     kern k;
-    double h, R, dx, rho0, c0, nu, alpha, nu_art_wall;
+    double h, R, dx, rho0, c0, nu, alpha;
     double g[3], fb[3];       /* gravity and body force */
     part_set ps;
     bnd_set bnd;
-    sab_ctx sab;
     sol_grid grid;
     /* per-particle derived arrays (same order as ps) */
     double *a[3];             /* acceleration */
     double *drho;             /* density rate */
     float *sp, *gam;          /* pressure smoothing sum, Shepard sum (with boundary; float32 like */
     float *su[3];             /* the pair sums) and velocity smoothing sum */
-    const sab_terms **bt_of;  /* per particle: its boundary terms, NULL when no face is within R */
-    sab_terms **pool;         /* refresh = 0: per thread, the terms of this step (bterms.c) */
-    uint32_t **pool_of;       /* ... and the particle of each */
-    size_t *pool_cap;
-    int npool;
-    sab_terms *bt;            /* refresh > 0: boundary terms by particle id */
-    double *bcx;              /* refresh > 0, by id: position where swept terms were computed */
-    uint8_t *bcv;             /* refresh > 0, by id: bt holds swept terms still valid near bcx */
-    double refresh;           /* recompute swept terms after a move of refresh * dx */
-    long sweeps;              /* ray sweeps done (statistics) */
+    int wall_kind;            /* the boundary method (enum sol_wall_kind, wall.h) */
+    wall_sa_state sa;         /* SA-SPH's state (wall_sa.h) */
     sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
     sol_balance bal;          /* measured load balance (sol_cuts) */
     /* Heun stage copies */
@@ -267,10 +265,6 @@ int grid_resume(solver *s, const int32_t *cell, size_t n);
 int grid_bin_faces(solver *s);
 void grid_free(sol_grid *g);
 
-/* boundary terms for every particle near a face (bterms.c) */
-int bterms_alloc(solver *s);
-int bterms_update(solver *s);
-void bterms_free(solver *s);
 
 /* interact.c: pair loop over all particles with the given pass flags; returns the number of
  * pair interactions, or -1 (out of memory, after log_error). interact() first refreshes the

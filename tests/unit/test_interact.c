@@ -55,14 +55,14 @@ static void pair_scene(double alpha, double nu, const double v0[2], const double
     assert_int_equal(grid_sort(&s), 0);
     for (int a = 0; a < 3; a++) s.a[a] = calloc(3, sizeof(double));
     s.drho = calloc(3, sizeof(double));
-    s.bt_of = calloc(3, sizeof *s.bt_of); /* no face within R */
+    s.sa.bt_of = calloc(3, sizeof *s.sa.bt_of); /* no face within R */
     assert_int_equal(interact_alloc(&s), 0);
 }
 
 static void pair_free(void) {
     for (int a = 0; a < 3; a++) free(s.a[a]);
     free(s.drho);
-    free(s.bt_of);
+    free(s.sa.bt_of);
     interact_free(&s);
     for (int k = 0; k < SOL_SPARES; k++) free(s.alt_f64[k]);
     free(s.alt_id);

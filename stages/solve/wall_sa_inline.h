@@ -1,0 +1,95 @@
+/* The hot-loop part of SA-SPH (wall_sa.h): inline, specialised by the caller's constant pass
+ * flags and dimension. Included by wall.h only. */
+#ifndef SPATE_WALL_SA_INLINE_H
+#define SPATE_WALL_SA_INLINE_H
+
+#include "solver.h"
+
+static inline int wall_sa_near(const solver *s, size_t i) { return s->sa.bt_of[i] != NULL; }
+
+/* Particle i's SA terms (eq. 2.7's boundary integrals, eq. 2.6's, the smoothing's Gamma and
+ * hydrostatic wall pressure) on top of its pair sums. The wall viscosity mirrors the ghost
+ * velocity (no slip) or its normal part (free slip); Monaghan's viscosity enters as its
+ * equivalent laminar viscosity, for a particle approaching the wall. */
+static inline __attribute__((always_inline)) void
+wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, double acc[3],
+                     double *dr, double *gm, double *spp) {
+    const sab_terms *t = s->sa.bt_of[i];
+    if (!t) return;
+    const part_set *ps = &s->ps;
+    const double vi[3] = {ps->v[0][i], ps->v[1][i], dim == 3 ? ps->v[2][i] : 0};
+    const double rhoi = ps->rho[i], pi = ps->p[i], nu = s->nu;
+    if (flags & SOL_MOMENTUM) {
+        double pr2 = 2 * pi / rhoi;
+        double mg3[3];
+        sab_sym_mul(t->mg, s->g, mg3);
+        for (int a = 0; a < dim; a++) acc[a] += pr2 * t->gv[a] + mg3[a];
+        if (nu > 0) {
+            double lf[3];
+            sab_sym_mul(t->lfn, vi, lf);
+            for (int a = 0; a < dim; a++)
+                acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
+        }
+        if (s->alpha > 0) {
+            const double *uw = s->sa.sab.fvel + 3 * t->fmin;
+            double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +
+                        (vi[2] - uw[2]) * t->nmin[2];
+            if (un < 0) {
+                double la[3];
+                sab_sym_mul(t->lan, vi, la);
+                for (int a = 0; a < dim; a++)
+                    acc[a] += 4 * s->sa.nu_art_wall * (la[a] - t->lanw[a]);
+            }
+        }
+    }
+    if (flags & SOL_CONTINUITY)
+        *dr += 2 * rhoi * (t->qw - (vi[0] * t->q[0] + vi[1] * t->q[1] + vi[2] * t->q[2]));
+    if (flags & SOL_SMOOTHING) {
+        *gm += t->gamma;
+        *spp += rhoi * (s->g[0] * t->pm[0] + s->g[1] * t->pm[1] + s->g[2] * t->pm[2]);
+    }
+}
+
+/* Particle i moves from a to b (dim components; b and its velocity are changed in place; a is
+ * particle i's position in the arrays xfrom, whose cell's faces are tested): a
+ * move that crossed a face is mirrored back across it, and the velocity's normal part relative
+ * to the wall reversed; SA walls have no particles to stop a fast particle. When the terms were
+ * computed this step at a (terms_here, and no reuse: boundary_refresh = 0), a move shorter
+ * than their dmin, the distance to the nearest face, cannot cross one, and no face is tested.
+ * Returns the number of reflections. */
+static inline __attribute__((always_inline)) long wall_sa_move(solver *s, size_t i,
+                                                               const double *const *xfrom,
+                                                               const double a[3], double b[3],
+                                                               int terms_here) {
+    const sab_terms *t = s->sa.bt_of[i];
+    const sol_grid *g = &s->grid;
+    const sab_ctx *sab = &s->sa.sab;
+    if (!t) return 0;
+    if (terms_here && s->sa.refresh <= 0) {
+        double l2 = 0;
+        for (int d = 0; d < s->dim; d++) l2 += (b[d] - a[d]) * (b[d] - a[d]);
+        if (l2 < t->dmin * t->dmin) return 0;
+    }
+    long refl = 0;
+    size_t cell = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
+    for (size_t q = g->fstart[cell]; q < g->fstart[cell + 1]; q++) {
+        int32_t f = g->fidx[q];
+        double frac;
+        if (!sab_segment_crosses(sab, f, a, b, &frac)) continue;
+        const double *nf = sab->fn + 3 * f, *v0 = sab->fv + 12 * f;
+        const double *uw = sab->fvel + 3 * f;
+        double sd = 0, vn = 0;
+        for (int d = 0; d < s->dim; d++) {
+            sd += (b[d] - v0[d]) * nf[d];
+            vn += (s->ps.v[d][i] - uw[d]) * nf[d];
+        }
+        for (int d = 0; d < s->dim; d++) {
+            b[d] -= 2 * sd * nf[d];
+            s->ps.v[d][i] -= 2 * vn * nf[d];
+        }
+        refl++;
+    }
+    return refl;
+}
+
+#endif
