@@ -335,14 +335,45 @@ static int integ_heun(solver *s) {
     return 0;
 }
 
+/* The integrators, one row each in enum case_integrator's order: the case file's name, the
+ * step after the sort and the boundary terms, and the largest cfl measured stable by the
+ * stress bench (bench/cases/60_stress.sh: the still tank / the dam break: euler 0.0375 /
+ * 0.075, heun 0.4 / 0.45, leapfrog 0.8 / 0.85) with what goes wrong above it. */
+typedef struct {
+    const char *name;
+    int (*step)(solver *s);
+    double cfl_max;
+    const char *above; /* what goes wrong above it, for the warning */
+} integ_scheme;
+
+static const integ_scheme integ_schemes[] = {
+    [CASE_INT_LEAPFROG] = {"leapfrog", integ_leapfrog, 0.8,
+                           "the 2D still tank goes wrong at 0.85"},
+    [CASE_INT_EULER] = {"euler", integ_euler, 0.0375,
+                        "the 2D still tank goes wrong at 0.05, the dam break at 0.1"},
+    [CASE_INT_HEUN] = {"heun", integ_heun, 0.4, "the 2D still tank goes wrong at 0.45"},
+};
+
+static const integ_scheme *integ_scheme_of(const solver *s) {
+    int k = s->cs.integrator;
+    return k >= 0 && k < (int)(sizeof integ_schemes / sizeof integ_schemes[0])
+               ? &integ_schemes[k]
+               : &integ_schemes[CASE_INT_LEAPFROG];
+}
+
+const char *integrate_name(const solver *s) { return integ_scheme_of(s)->name; }
+
+void integrate_check(const solver *s) {
+    const integ_scheme *q = integ_scheme_of(s);
+    if (s->cs.cfl > q->cfl_max)
+        log_warn("%s: [numerics] integrator = %s: cfl %.3g is above %.4g, its measured "
+                 "stability limit (%s)",
+                 s->case_path, q->name, s->cs.cfl, q->cfl_max, q->above);
+}
+
 int integrate_step(solver *s) {
     if (grid_sort(s) || wall_of(s)->update(s)) return -1;
-    int rc;
-    switch (s->cs.integrator) {
-    case CASE_INT_EULER: rc = integ_euler(s); break;
-    case CASE_INT_HEUN: rc = integ_heun(s); break;
-    default: rc = integ_leapfrog(s); break;
-    }
+    int rc = integ_scheme_of(s)->step(s);
     if (rc) return rc;
     sol_stream_rebalance(s);
     s->first_step = 0;

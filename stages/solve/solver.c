@@ -98,14 +98,7 @@ int sol_setup(solver *s) {
         s->fb[a] = a < s->dim ? c->body_force[a] : 0;
     }
     kern_init(&s->k, c->kernel == CASE_KERNEL_WENDLAND ? KERN_WENDLAND : KERN_CUBIC, s->dim, s->h);
-    /* largest stable cfl measured by the stress bench (bench/cases/60_stress.sh): euler 0.0375
-     * (still tank) / 0.075 (dam break), heun 0.4 / 0.45, leapfrog 0.8 / 0.85 */
-    if (c->integrator == CASE_INT_EULER && c->cfl > 0.0375)
-        log_warn("%s: [numerics] integrator = euler is only conditionally stable: cfl %.3g > 0.0375 "
-                 "(the 2D still tank goes wrong at 0.05, the dam break at 0.1)", s->case_path, c->cfl);
-    if (c->integrator == CASE_INT_HEUN && c->cfl > 0.4)
-        log_warn("%s: [numerics] integrator = heun: cfl %.3g > 0.4, above its measured stability "
-                 "limit (the 2D still tank goes wrong at 0.45)", s->case_path, c->cfl);
+    integrate_check(s);
     s->n_ids = s->ps.n;
     if (grid_setup(s) || grid_bin_faces(s)) return -1;
     s->wall_kind = SOL_WALL_SA;
@@ -124,9 +117,7 @@ int sol_setup(solver *s) {
     if (flood_setup(s, scene) || monitor_setup(s, scene)) return -1;
     log_info("%zu particles, %zu faces, dx %.4g m, h %.4g m, c0 %.4g m/s, %s kernel, %s", s->ps.n,
              s->bnd.nf, s->dx, s->h, s->c0, s->k.type == KERN_CUBIC ? "cubic" : "Wendland",
-             c->integrator == CASE_INT_LEAPFROG ? "leapfrog"
-             : c->integrator == CASE_INT_EULER  ? "euler"
-                                                : "heun");
+             integrate_name(s));
     return 0;
 }
 

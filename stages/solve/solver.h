@@ -275,8 +275,12 @@ double interact_same_state(solver *s, int flags);
 int interact_alloc(solver *s);
 void interact_free(solver *s);
 
-/* integrate.c */
+/* integrate.c: one step of the case's integrator (sort, boundary terms, passes, update,
+ * drift); 0 or -1 after log_error. integrate_name() is the integrator's case-file name;
+ * integrate_check() warns when cfl is above its measured stability limit. */
 int integrate_step(solver *s);
+const char *integrate_name(const solver *s);
+void integrate_check(const solver *s);
 
 /* output.c */
 int out_snapshot(solver *s);
