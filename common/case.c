@@ -1,12 +1,19 @@
 /* case: the INI case file, parsed with libinih. See case.h and docs/case-file.md.
  *
  * How the parse works:
+ * - Every section is described by one key table (key_row): each row names a key, its type, where
+ *   its value goes in the section's struct (offsetof), its range, its default as the docs state
+ *   it, and a one-line meaning. One parser serves all the tables; a new key is one row. The rows
+ *   are also the source of the docs check (case_key_info_at, tests/unit/test_case_docs.c).
+ * - A "preset" default is the text of the row, parsed by the key's own parser when the section is
+ *   reset, so the default the docs state is the value the code uses. Other defaults are zero, or
+ *   derived once the whole file is read (the per-section check functions).
  * - A custom line reader feeds ini_parse_stream(), so the current line number is known in the
  *   handler (the Debian libinih is built without INI_HANDLER_LINENO), section headers are seen
  *   even for empty sections (unknown/duplicate sections are errors at their line), overlong lines
  *   are an error instead of being split silently, and indented "key = value" lines are handed to
  *   inih de-indented (inih would read them as a continuation of the previous key).
- * - Only number lists (polyline, face) may continue over indented lines.
+ * - Only coordinate lists (polyline, face) may continue over indented lines.
  * - The first error stops the parse; it is kept and printed once, so the message always names the
  *   earliest bad line (a malformed line found by inih, whose line number ini_parse returns, or a
  *   key the handler rejected).
@@ -15,11 +22,11 @@
 #include "case.h"
 
 #include <ctype.h>
-#include <stddef.h>
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,232 +35,403 @@
 
 #include "log.h"
 
-enum sec_kind {
-    SEC_NONE = 0, SEC_DOMAIN, SEC_FLUID, SEC_NUMERICS, SEC_RUN, SEC_WALL, SEC_BLOCK,
-    /* georeferenced sections, parsed from the tables below (GEO_*) */
-    SEC_TERRAIN, SEC_PERIMETER, SEC_WATER, SEC_REGION, SEC_DAM, SEC_STRUCTURE,
-    SEC_OUTPUTS, SEC_SECTION, SEC_DAMAGE
-};
-static const char *const sec_names[] = {"", "domain", "fluid", "numerics", "run"};
+/* ---------------------------------------------------------------- key tables: the types */
 
-#define RAW_MAX 8
+enum key_type {
+    KT_NUMBER,      /* double in [lo, hi] */
+    KT_NUMBER_AUTO, /* double in [lo, hi], or 'auto' = 0 */
+    KT_INTEGER,     /* int: a whole number in [lo, hi] */
+    KT_DIM,         /* int: exactly 2 or 3 */
+    KT_WORD,        /* int: the index of the value among `words` ("a|b|c") */
+    KT_YESNO,       /* int: no = 0, yes = 1 */
+    KT_VECTOR,      /* double[3]: dim numbers, checked once dim is known */
+    KT_BOX,         /* double lo[3] at off, hi[3] at aux_off: 2 dim numbers, lo first */
+    KT_LIST,        /* double[n]: exactly n numbers */
+    KT_COORDS,      /* double[CASE_MAX_COORDS] at off, their count (int) at aux_off; continues */
+    KT_PERIODIC,    /* double lo at off, hi at aux_off: "lo hi" with hi > lo */
+    KT_SIDES,       /* int: enum case_open flags; 'top' (OPEN_TOP) resolved once dim is known */
+    KT_PATH,        /* char[CASE_PATH_MAX]: relative to the case file's folder */
+    KT_STRING,      /* char[n] */
+    KT_NTYPES
+};
+
+enum key_default {
+    DEF_PRESET,   /* `def` is a value: parsed into the field whenever the section is reset */
+    DEF_ZERO,     /* the field stays zero or empty; `def` says what that means */
+    DEF_DERIVED,  /* computed from other keys when not given (here, or by a stage); `def` says how */
+    DEF_REQUIRED  /* the key must be given; `def` is "required" */
+};
+
 typedef struct {
-    int line;            /* 0 = not given */
-    int n;               /* numbers found (may exceed RAW_MAX; only the first RAW_MAX are kept) */
-    double v[RAW_MAX];
-} rawvec;
+    const char *name;
+    int type;            /* enum key_type */
+    size_t off;          /* the value in the section's struct */
+    size_t aux_off;      /* box and periodic: the hi value; coords: the count */
+    int has_flag;        /* when the key is given, the int at flag_off is set to flag_val */
+    size_t flag_off;
+    int flag_val;
+    int n;               /* list: numbers expected; string: capacity */
+    double lo, hi;       /* number and integer range; -INFINITY/INFINITY = unbounded */
+    int lo_open, hi_open;
+    const char *words;   /* word: the keywords, '|'-separated; the value is the index */
+    int only_dim;        /* 2 or 3: the key is valid only in that dimension; 0 = in both */
+    int group;           /* keys of one nonzero group exclude each other (a wall's shape) */
+    int def_kind;        /* enum key_default */
+    const char *def;     /* the default as docs/case-file.md states it */
+    const char *meaning; /* one line */
+} key_row;
+
+#define KEY(k, t) .name = (k), .type = (t)
+#define AT(st, field) .off = offsetof(st, field)
+#define AUX(st, field) .aux_off = offsetof(st, field)
+#define FLAG(st, field, val) .has_flag = 1, .flag_off = offsetof(st, field), .flag_val = (val)
+#define ANY .lo = -INFINITY, .hi = INFINITY
+#define GE(v) .lo = (v), .hi = INFINITY
+#define GT(v) .lo = (v), .hi = INFINITY, .lo_open = 1
+#define IN(a, b) .lo = (a), .hi = (b)
+#define PRESET(text) .def_kind = DEF_PRESET, .def = (text)
+#define ZERO(text) .def_kind = DEF_ZERO, .def = (text)
+#define DERIVED(text) .def_kind = DEF_DERIVED, .def = (text)
+#define REQUIRED .def_kind = DEF_REQUIRED, .def = "required"
+#define MEANS(text) .meaning = (text)
 
 enum { OPEN_TOP = 64 }; /* "top" before dim is known */
+static const char *const side_names[] = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax", "top", "none"};
+static const int side_bits[] = {CASE_OPEN_XMIN, CASE_OPEN_XMAX, CASE_OPEN_YMIN, CASE_OPEN_YMAX,
+                                CASE_OPEN_ZMIN, CASE_OPEN_ZMAX, OPEN_TOP, 0};
+#define NSIDES ((int)(sizeof side_names / sizeof side_names[0]))
 
-enum wall_key { WK_POLYLINE, WK_BOX, WK_FACE, WK_OPEN, WK_SLIP, WK_VELOCITY, WK_N };
-static const char *const wall_keys[WK_N] = {"polyline", "box", "face", "open", "slip", "velocity"};
-enum block_key { BK_BOX, BK_LEVEL, BK_VELOCITY, BK_N };
-static const char *const block_keys[BK_N] = {"box", "level", "velocity"};
+/* ---------------------------------------------------------------- key tables: the rows */
 
-enum gkey {
-    G_DIM, G_DX, G_HOVERDX, G_PERX, G_PERY, G_PERZ, G_BOX,
-    G_OUTFLOW, G_RHO0, G_NU, G_C0, G_EOS, G_GRAVITY, G_BODY,
-    G_KERNEL, G_INTEGRATOR, G_CFL, G_CV, G_ALPHA, G_THETAP, G_THETAU, G_DELTA, G_RHOMIN,
-    G_RHOMAX, G_DTMIN, G_BREFRESH, G_BRAYS,
-    G_TEND, G_OUT, G_CKPT, G_SNAPDEFL,
-    G_N
-};
-static const struct {
-    int sec;
-    const char *name;
-} gkeys[G_N] = {
-    [G_DIM] = {SEC_DOMAIN, "dim"},
-    [G_DX] = {SEC_DOMAIN, "dx"},
-    [G_HOVERDX] = {SEC_DOMAIN, "h_over_dx"},
-    [G_PERX] = {SEC_DOMAIN, "periodic_x"},
-    [G_PERY] = {SEC_DOMAIN, "periodic_y"},
-    [G_PERZ] = {SEC_DOMAIN, "periodic_z"},
-    [G_BOX] = {SEC_DOMAIN, "box"},
-    [G_OUTFLOW] = {SEC_DOMAIN, "outflow"},
-    [G_RHO0] = {SEC_FLUID, "rho0"},
-    [G_NU] = {SEC_FLUID, "nu"},
-    [G_C0] = {SEC_FLUID, "c0"},
-    [G_EOS] = {SEC_FLUID, "eos"},
-    [G_GRAVITY] = {SEC_FLUID, "gravity"},
-    [G_BODY] = {SEC_FLUID, "body_force"},
-    [G_KERNEL] = {SEC_NUMERICS, "kernel"},
-    [G_INTEGRATOR] = {SEC_NUMERICS, "integrator"},
-    [G_CFL] = {SEC_NUMERICS, "cfl"},
-    [G_CV] = {SEC_NUMERICS, "cv"},
-    [G_ALPHA] = {SEC_NUMERICS, "alpha"},
-    [G_THETAP] = {SEC_NUMERICS, "theta_p"},
-    [G_THETAU] = {SEC_NUMERICS, "theta_u"},
-    [G_DELTA] = {SEC_NUMERICS, "delta"},
-    [G_RHOMIN] = {SEC_NUMERICS, "rho_min"},
-    [G_RHOMAX] = {SEC_NUMERICS, "rho_max"},
-    [G_DTMIN] = {SEC_NUMERICS, "dt_min"},
-    [G_BREFRESH] = {SEC_NUMERICS, "boundary_refresh"},
-    [G_BRAYS] = {SEC_NUMERICS, "boundary_rays"},
-    [G_TEND] = {SEC_RUN, "t_end"},
-    [G_OUT] = {SEC_RUN, "output_interval"},
-    [G_CKPT] = {SEC_RUN, "checkpoint_interval"},
-    [G_SNAPDEFL] = {SEC_RUN, "snapshot_deflate"},
+static const key_row domain_keys[] = {
+    {KEY("dim", KT_DIM), AT(case_t, dim), REQUIRED, MEANS("number of space dimensions")},
+    {KEY("dx", KT_NUMBER), AT(case_t, dx), GT(0), REQUIRED,
+     MEANS("particle spacing of the initial lattice (m)")},
+    {KEY("h_over_dx", KT_NUMBER), AT(case_t, h_over_dx), IN(1, 3), PRESET("1.3"),
+     MEANS("smoothing length h = h_over_dx * dx")},
+    {KEY("periodic_x", KT_PERIODIC), AT(case_t, periodic_lo[0]), AUX(case_t, periodic_hi[0]),
+     FLAG(case_t, periodic[0], 1), ZERO("not periodic"),
+     MEANS("x is periodic with period hi - lo (m); particles leaving at hi enter at lo")},
+    {KEY("periodic_y", KT_PERIODIC), AT(case_t, periodic_lo[1]), AUX(case_t, periodic_hi[1]),
+     FLAG(case_t, periodic[1], 1), ZERO("not periodic"), MEANS("same for y")},
+    {KEY("periodic_z", KT_PERIODIC), AT(case_t, periodic_lo[2]), AUX(case_t, periodic_hi[2]),
+     FLAG(case_t, periodic[2], 1), .only_dim = 3, ZERO("not periodic"), MEANS("same for z")},
+    {KEY("box", KT_BOX), AT(case_t, box_lo), AUX(case_t, box_hi), FLAG(case_t, has_box, 1),
+     DERIVED("the bounding box of the walls and the water, grown"),
+     MEANS("the domain box (m): a particle leaving it stops the run, or leaves by the outflow")},
+    {KEY("outflow", KT_YESNO), AT(case_t, outflow), DERIVED("yes with a [terrain], else no"),
+     MEANS("particles leaving the domain box are removed and counted instead of stopping the run")},
 };
 
-typedef struct {
-    int keyline[WK_N];
-    rawvec box, vel;
-    int open_raw;
-} wall_raw;
+static const key_row fluid_keys[] = {
+    {KEY("rho0", KT_NUMBER), AT(case_t, rho0), GT(0), PRESET("1000"),
+     MEANS("reference density (kg/m3)")},
+    {KEY("nu", KT_NUMBER), AT(case_t, nu), GE(0), PRESET("0"),
+     MEANS("laminar kinematic viscosity (m2/s, Morris); 0 = off, water is 1e-6")},
+    {KEY("c0", KT_NUMBER_AUTO), AT(case_t, c0), GE(0), PRESET("auto"),
+     MEANS("sound speed of the weakly compressible fluid (m/s); 0 = auto")},
+    {KEY("eos", KT_WORD), AT(case_t, eos), .words = "linear|tait", PRESET("linear"),
+     MEANS("equation of state: linear (eq. 2.8) or Tait")},
+    {KEY("gravity", KT_VECTOR), AT(case_t, gravity),
+     DERIVED("(0, -9.81) in 2D, (0, 0, -9.81) in 3D"), MEANS("gravity acceleration (m/s2)")},
+    {KEY("body_force", KT_VECTOR), AT(case_t, body_force), ZERO("0"),
+     MEANS("extra uniform acceleration (m/s2)")},
+};
 
-typedef struct {
-    int keyline[BK_N];
-    rawvec box, vel;
-} block_raw;
+static const key_row numerics_keys[] = {
+    {KEY("kernel", KT_WORD), AT(case_t, kernel), .words = "cubic|wendland", PRESET("cubic"),
+     MEANS("smoothing kernel: cubic B-spline or Wendland C2")},
+    {KEY("integrator", KT_WORD), AT(case_t, integrator), .words = "leapfrog|euler|heun",
+     PRESET("leapfrog"), MEANS("time integration scheme")},
+    {KEY("cfl", KT_NUMBER), AT(case_t, cfl), IN(0, 2), .lo_open = 1, PRESET("0.2"),
+     MEANS("CFL coefficient of the time step (eq. 5.2)")},
+    {KEY("cv", KT_NUMBER), AT(case_t, cv), IN(0, 1), .lo_open = 1, PRESET("0.05"),
+     MEANS("viscous time-step coefficient (eq. 5.2)")},
+    {KEY("alpha", KT_NUMBER), AT(case_t, alpha), GE(0), PRESET("0.02"),
+     MEANS("Monaghan artificial viscosity coefficient")},
+    {KEY("theta_p", KT_NUMBER), AT(case_t, theta_p), IN(0, 1), PRESET("0.2"),
+     MEANS("partial smoothing of pressure (SPHERA)")},
+    {KEY("theta_u", KT_NUMBER), AT(case_t, theta_u), IN(0, 1), PRESET("0.2"),
+     MEANS("partial smoothing of velocity (SPHERA)")},
+    {KEY("delta", KT_NUMBER), AT(case_t, delta), IN(0, 1), PRESET("0"),
+     MEANS("delta-SPH density diffusion coefficient (Fourtakas); 0 = off")},
+    {KEY("rho_min", KT_NUMBER), AT(case_t, rho_min), IN(0, 1), .lo_open = 1, .hi_open = 1,
+     PRESET("0.8"), MEANS("a density below rho_min rho0 stops the run as unstable")},
+    {KEY("rho_max", KT_NUMBER), AT(case_t, rho_max), GT(1), PRESET("1.2"),
+     MEANS("a density above rho_max rho0 stops the run as unstable")},
+    {KEY("dt_min", KT_NUMBER), AT(case_t, dt_min), GT(0), PRESET("1e-9"),
+     MEANS("a time step below this (s) stops the run")},
+    {KEY("boundary_refresh", KT_NUMBER), AT(case_t, boundary_refresh), IN(0, 1), PRESET("0"),
+     MEANS("reuse the ray-swept SA terms until a move of this * dx; 0 = every step")},
+    {KEY("boundary_rays", KT_INTEGER), AT(case_t, boundary_rays), IN(0, 4096), PRESET("0"),
+     MEANS("rays of the SA sweep (2D count, 3D Gauss nodes); 0 = 96 in 2D, 16 in 3D")},
+};
 
-/* ---- georeferenced sections: one key table per section kind. Each key names its type, where
- * its value goes in the section's struct (offsetof) and its checks, so one parser serves them. */
-enum geo_type { GT_PATH, GT_STR, GT_NUM, GT_LIST, GT_WORD };
-#define GEO_MAX_KEYS 12
-#define GEO_MAX_OBJ 16
+static const key_row run_keys[] = {
+    {KEY("t_end", KT_NUMBER), AT(case_t, t_end), GT(0), REQUIRED,
+     MEANS("simulated end time (s)")},
+    {KEY("output_interval", KT_NUMBER), AT(case_t, output_interval), GT(0),
+     DERIVED("t_end / 20"), MEANS("simulated time between snapshots (s)")},
+    {KEY("checkpoint_interval", KT_NUMBER), AT(case_t, checkpoint_interval), GT(0),
+     DERIVED("output_interval"), MEANS("simulated time between checkpoints (s)")},
+    {KEY("snapshot_deflate", KT_INTEGER), AT(case_t, snapshot_deflate), IN(0, 9), PRESET("0"),
+     MEANS("zlib level of the snapshots and checkpoints; 0 = uncompressed")},
+};
+
+enum { SHAPE = 1 }; /* the group of a wall's shape keys */
+static const key_row wall_keys[] = {
+    {KEY("polyline", KT_COORDS), AT(case_wall, coords), AUX(case_wall, ncoords),
+     FLAG(case_wall, shape, CASE_WALL_POLYLINE), .only_dim = 2, .group = SHAPE, ZERO(""),
+     MEANS("consecutive segments through x y points (m)")},
+    {KEY("box", KT_BOX), AT(case_wall, box_lo), AUX(case_wall, box_hi),
+     FLAG(case_wall, shape, CASE_WALL_BOX), .group = SHAPE, ZERO(""),
+     MEANS("the sides of a box (m), less the open ones")},
+    {KEY("face", KT_COORDS), AT(case_wall, coords), AUX(case_wall, ncoords),
+     FLAG(case_wall, shape, CASE_WALL_FACE), .only_dim = 3, .group = SHAPE, ZERO(""),
+     MEANS("one triangle or planar convex quad (m)")},
+    {KEY("open", KT_SIDES), AT(case_wall, open), DERIVED("top"),
+     MEANS("box walls only: the sides left out")},
+    {KEY("slip", KT_WORD), AT(case_wall, slip), .words = "free|no", PRESET("free"),
+     MEANS("free-slip or no-slip wall")},
+    {KEY("velocity", KT_VECTOR), AT(case_wall, velocity), ZERO("0"),
+     MEANS("wall velocity (m/s)")},
+};
+
+static const key_row block_keys[] = {
+    {KEY("box", KT_BOX), AT(case_block, lo), AUX(case_block, hi), REQUIRED,
+     MEANS("the water volume (m)")},
+    {KEY("level", KT_NUMBER), AT(case_block, level), ANY,
+     DERIVED("the block top (y1 in 2D, z1 in 3D)"),
+     MEANS("free-surface height of the hydrostatic initial state (m)")},
+    {KEY("velocity", KT_VECTOR), AT(case_block, velocity), ZERO("0"),
+     MEANS("initial velocity of its particles (m/s)")},
+};
+
+static const key_row terrain_keys[] = {
+    {KEY("dem", KT_PATH), AT(case_terrain, dem), REQUIRED, MEANS("any GDAL raster with a CRS")},
+    {KEY("crs", KT_STRING), AT(case_terrain, crs), .n = 256, PRESET("auto"),
+     MEANS("target CRS: auto, or anything GDAL accepts")},
+    {KEY("clip", KT_LIST), AT(case_terrain, clip), .n = 4, FLAG(case_terrain, has_clip, 1),
+     ZERO("the whole DEM"), MEANS("the study box xmin ymin xmax ymax (target CRS)")},
+    {KEY("cell", KT_NUMBER), AT(case_terrain, cell), GE(0), PRESET("0"),
+     MEANS("output cell size (m); 0 = native")},
+    {KEY("resample", KT_WORD), AT(case_terrain, resample),
+     .words = "auto|average|bilinear|cubic|nearest", PRESET("auto"),
+     MEANS("resampling of the DEM onto the output grid")},
+    {KEY("fill_distance", KT_NUMBER), AT(case_terrain, fill_distance), IN(0, 1000), PRESET("4"),
+     MEANS("NODATA holes are filled from up to this many cells away; 0 = no filling")},
+    {KEY("study_area", KT_PATH), AT(case_terrain, study_area), ZERO("the whole grid"),
+     MEANS("polygons: cells outside become no-data")},
+    {KEY("origin", KT_LIST), AT(case_terrain, origin), .n = 3, FLAG(case_terrain, has_origin, 1),
+     DERIVED("the grid's lower-left corner, z 0"),
+     MEANS("local origin x y z (map) subtracted from map coordinates")},
+};
+
+static const key_row perimeter_keys[] = {
+    {KEY("simplify", KT_NUMBER), AT(case_perimeter, simplify), GE(0), PRESET("0"),
+     MEANS("merge cells planar within this height (m) into larger faces; 0 = off")},
+    {KEY("nodata", KT_WORD), AT(case_perimeter, nodata_walls), .words = "outflow|wall",
+     PRESET("wall"), MEANS("vertical walls where the terrain meets no-data cells, or none")},
+    {KEY("wall_height", KT_NUMBER), AT(case_perimeter, wall_height), GT(0), DERIVED("10 dx"),
+     MEANS("wall tops above the highest terrain or water (m)")},
+    {KEY("slip", KT_WORD), AT(case_perimeter, slip), .words = "free|no", PRESET("free"),
+     MEANS("the terrain's slip condition")},
+};
+
+static const key_row water_keys[] = {
+    {KEY("polygons", KT_PATH), AT(case_water, polygons), REQUIRED,
+     MEANS("OGR polygons, one water body per feature")},
+    {KEY("level_attribute", KT_STRING), AT(case_water, level_attribute), .n = 64,
+     PRESET("level"), MEANS("the feature attribute holding the level")},
+    {KEY("level", KT_NUMBER), AT(case_water, level), ANY, FLAG(case_water, has_level, 1),
+     ZERO("the feature's attribute"), MEANS("water-surface elevation for every feature (m)")},
+    {KEY("mode", KT_WORD), AT(case_water, mode), .words = "level|flat_lake", PRESET("level"),
+     MEANS("flat_lake: the lake surface is found in the DEM")},
+    {KEY("lake_eps", KT_NUMBER), AT(case_water, lake_eps), GT(0), PRESET("0.05"),
+     MEANS("tolerance of the flat lake surface (m)")},
+    {KEY("bathymetry", KT_WORD), AT(case_water, bathymetry), .words = "none|thalweg",
+     PRESET("none"), MEANS("rebuild the bed under a lake whose DEM shows only its surface")},
+    {KEY("thalweg", KT_LIST), AT(case_water, thalweg), .n = 4, FLAG(case_water, has_thalweg, 1),
+     ZERO("required with bathymetry = thalweg"),
+     MEANS("x0 y0 x1 y1 (map): from the dam toe to the most upstream point of the lake")},
+    {KEY("volume", KT_NUMBER), AT(case_water, volume), GE(0), PRESET("0"),
+     MEANS("with thalweg: fit the rebuilt bed to this volume (m3); 0 = keep")},
+};
+
+static const key_row region_keys[] = {
+    {KEY("polygons", KT_PATH), AT(case_region, polygons), REQUIRED,
+     MEANS("cells whose centre is inside ...")},
+    {KEY("z", KT_NUMBER), AT(case_region, z), ANY, REQUIRED,
+     MEANS("... get this terrain elevation (m)")},
+};
+
+static const key_row dam_keys[] = {
+    {KEY("polygons", KT_PATH), AT(case_dam, polygons), REQUIRED,
+     MEANS("dam footprints: polygons, or lines buffered by width")},
+    {KEY("width", KT_NUMBER), AT(case_dam, width), GE(0), PRESET("0"),
+     MEANS("width of a line dam (m); 0 = two grid cells")},
+};
+
+static const key_row structure_keys[] = {
+    {KEY("mesh", KT_PATH), AT(case_structure, mesh), REQUIRED,
+     MEANS("a mesh Assimp reads (PLY, STL, OBJ, ...)")},
+    {KEY("position", KT_LIST), AT(case_structure, position), .n = 3, PRESET("0 0 0"),
+     MEANS("where the mesh origin goes: x y z (map)")},
+    {KEY("rotation", KT_NUMBER), AT(case_structure, rotation), IN(-360, 360), PRESET("0"),
+     MEANS("degrees counter-clockwise about the vertical")},
+    {KEY("scale", KT_NUMBER), AT(case_structure, scale), GT(0), PRESET("1"),
+     MEANS("scale factor of the mesh")},
+    {KEY("slip", KT_WORD), AT(case_structure, slip), .words = "free|no", PRESET("free"),
+     MEANS("the structure's slip condition")},
+};
+
+static const key_row outputs_keys[] = {
+    {KEY("grid_cell", KT_NUMBER), AT(case_outputs, grid_cell), GE(0), PRESET("0"),
+     MEANS("cell of run/grids.h5 (m), a whole multiple of the terrain cell; 0 = the terrain cell")},
+    {KEY("grid_interval", KT_NUMBER), AT(case_outputs, grid_interval), GT(0),
+     DERIVED("output_interval"), MEANS("time series of depth and q (s)")},
+    {KEY("threshold", KT_NUMBER), AT(case_outputs, threshold), GT(0), PRESET("0.05"),
+     MEANS("depth that counts as wet (m)")},
+    {KEY("spray_filter", KT_YESNO), AT(case_outputs, spray_filter), PRESET("no"),
+     MEANS("SPHERA's compact-column filter")},
+    {KEY("min_particles", KT_NUMBER), AT(case_outputs, min_particles), IN(1, 1000), PRESET("1"),
+     MEANS("a column with fewer particles counts as dry")},
+    {KEY("monitor_interval", KT_NUMBER), AT(case_outputs, monitor_interval), GT(0),
+     DERIVED("output_interval / 10"), MEANS("hydrographs and monitor samples (s)")},
+    {KEY("points", KT_PATH), AT(case_outputs, points), ZERO("none"), MEANS("monitor points")},
+    {KEY("lines", KT_PATH), AT(case_outputs, lines), ZERO("none"),
+     MEANS("monitor lines, sampled every dx")},
+};
+
+static const key_row section_keys[] = {
+    {KEY("lines", KT_PATH), AT(case_section, lines), REQUIRED,
+     MEANS("a flow-rate section: the vertical surface over these plan lines")},
+};
+
+static const key_row damage_keys[] = {
+    {KEY("substations", KT_PATH), AT(case_damage, substations), ZERO("none"),
+     MEANS("electrical substations (polygons)")},
+    {KEY("type_attribute", KT_STRING), AT(case_damage, type_attribute), .n = 64, PRESET("type"),
+     MEANS("the attribute holding HV / MV / LV (or 1 / 2 / 3)")},
+    {KEY("value_hv", KT_NUMBER), AT(case_damage, value[0]), GE(0), PRESET("41000"),
+     MEANS("value of an HV substation")},
+    {KEY("value_mv", KT_NUMBER), AT(case_damage, value[1]), GE(0), PRESET("16400"),
+     MEANS("value of an MV substation")},
+    {KEY("value_lv", KT_NUMBER), AT(case_damage, value[2]), GE(0), PRESET("8200"),
+     MEANS("value of an LV substation")},
+    {KEY("currency", KT_STRING), AT(case_damage, currency), .n = 64,
+     PRESET("EUR-2018 (HAZUS-MH via SPHERA)"), MEANS("unit of the values, stated in the outputs")},
+    {KEY("pos_full", KT_NUMBER), AT(case_damage, pos_full), GT(0), PRESET("0.52"),
+     MEANS("probability of an outage start is 1 at and above this depth (m)")},
+    {KEY("pos_slope", KT_NUMBER), AT(case_damage, pos_slope), GT(0), PRESET("1.92"),
+     MEANS("... and pos_slope x depth below it (1/m)")},
+    {KEY("eos_threshold", KT_NUMBER), AT(case_damage, eos_threshold), IN(0, 1), PRESET("0.49"),
+     MEANS("an outage starts when the probability exceeds it")},
+    {KEY("restoration_h", KT_NUMBER), AT(case_damage, restoration_h), GT(0), PRESET("11"),
+     MEANS("restoration window of the expected outage status (h)")},
+    {KEY("buildings", KT_PATH), AT(case_damage, buildings), ZERO("none"),
+     MEANS("buildings or land use with a class (polygons)")},
+    {KEY("class_attribute", KT_STRING), AT(case_damage, class_attribute), .n = 64,
+     PRESET("class"), MEANS("the attribute naming a curve of the curves file")},
+    {KEY("curves", KT_PATH), AT(case_damage, curves), DERIVED("data/damage/jrc_europe.csv"),
+     MEANS("depth-damage curves (CSV), chosen by spate-damage when not given")},
+};
+
+/* ---------------------------------------------------------------- sections */
+
 #define NOFLAG ((size_t)-1)
+#define NSEC_MAX 16
+#define COUNT(a) ((int)(sizeof a / sizeof a[0]))
+
+typedef struct ctx ctx;
+typedef struct sec_def sec_def;
+
+/* One object of a section kind: [domain] (the case itself), [terrain] or [wall:tank]. */
 typedef struct {
+    const sec_def *s;
+    int idx;                       /* among the section's objects */
+    char *p;                       /* its struct */
+    int line;                      /* its header line, 0 = absent */
+    char name[CASE_NAME_MAX + 16]; /* for messages: "wall:tank", "terrain" */
+} object;
+
+/* A section kind: its key table and where its objects live in case_t. */
+struct sec_def {
     const char *name;
-    int type;
-    size_t off;                 /* value in the section struct */
-    size_t has_off;             /* int flag set to 1 when given, or NOFLAG */
-    int n;                      /* GT_LIST: numbers expected; GT_STR: capacity */
-    double lo, hi;              /* GT_NUM range [lo, hi] (lo open when lo_open) */
-    int lo_open;
-    const char *words;          /* GT_WORD: '|'-separated keywords, value = index */
-    int required;
-} geo_key;
-
-static const geo_key terrain_keys[] = {
-    {"dem", GT_PATH, offsetof(case_terrain, dem), NOFLAG, 0, 0, 0, 0, NULL, 1},
-    {"crs", GT_STR, offsetof(case_terrain, crs), NOFLAG, 256, 0, 0, 0, NULL, 0},
-    {"clip", GT_LIST, offsetof(case_terrain, clip), offsetof(case_terrain, has_clip), 4, 0, 0, 0,
-     NULL, 0},
-    {"cell", GT_NUM, offsetof(case_terrain, cell), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-    {"resample", GT_WORD, offsetof(case_terrain, resample), NOFLAG, 0, 0, 0, 0,
-     "auto|average|bilinear|cubic|nearest", 0},
-    {"fill_distance", GT_NUM, offsetof(case_terrain, fill_distance), NOFLAG, 0, 0, 1000, 0, NULL,
-     0},
-    {"study_area", GT_PATH, offsetof(case_terrain, study_area), NOFLAG, 0, 0, 0, 0, NULL, 0},
-    {"origin", GT_LIST, offsetof(case_terrain, origin), offsetof(case_terrain, has_origin), 3, 0,
-     0, 0, NULL, 0},
-};
-static const geo_key perimeter_keys[] = {
-    {"simplify", GT_NUM, offsetof(case_perimeter, simplify), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-    {"nodata", GT_WORD, offsetof(case_perimeter, nodata_walls), NOFLAG, 0, 0, 0, 0,
-     "outflow|wall", 0},
-    {"wall_height", GT_NUM, offsetof(case_perimeter, wall_height), NOFLAG, 0, 0, INFINITY, 1,
-     NULL, 0},
-    {"slip", GT_WORD, offsetof(case_perimeter, slip), NOFLAG, 0, 0, 0, 0, "free|no", 0},
-};
-static const geo_key water_keys[] = {
-    {"polygons", GT_PATH, offsetof(case_water, polygons), NOFLAG, 0, 0, 0, 0, NULL, 1},
-    {"level_attribute", GT_STR, offsetof(case_water, level_attribute), NOFLAG, 64, 0, 0, 0, NULL,
-     0},
-    {"level", GT_NUM, offsetof(case_water, level), offsetof(case_water, has_level), 0, -INFINITY,
-     INFINITY, 0, NULL, 0},
-    {"mode", GT_WORD, offsetof(case_water, mode), NOFLAG, 0, 0, 0, 0, "level|flat_lake", 0},
-    {"lake_eps", GT_NUM, offsetof(case_water, lake_eps), NOFLAG, 0, 0, INFINITY, 1, NULL, 0},
-    {"bathymetry", GT_WORD, offsetof(case_water, bathymetry), NOFLAG, 0, 0, 0, 0, "none|thalweg",
-     0},
-    {"thalweg", GT_LIST, offsetof(case_water, thalweg), offsetof(case_water, has_thalweg), 4, 0, 0,
-     0, NULL, 0},
-    {"volume", GT_NUM, offsetof(case_water, volume), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-};
-static const geo_key region_keys[] = {
-    {"polygons", GT_PATH, offsetof(case_region, polygons), NOFLAG, 0, 0, 0, 0, NULL, 1},
-    {"z", GT_NUM, offsetof(case_region, z), NOFLAG, 0, -INFINITY, INFINITY, 0, NULL, 1},
-};
-static const geo_key dam_keys[] = {
-    {"polygons", GT_PATH, offsetof(case_dam, polygons), NOFLAG, 0, 0, 0, 0, NULL, 1},
-    {"width", GT_NUM, offsetof(case_dam, width), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-};
-static const geo_key structure_keys[] = {
-    {"mesh", GT_PATH, offsetof(case_structure, mesh), NOFLAG, 0, 0, 0, 0, NULL, 1},
-    {"position", GT_LIST, offsetof(case_structure, position), NOFLAG, 3, 0, 0, 0, NULL, 0},
-    {"rotation", GT_NUM, offsetof(case_structure, rotation), NOFLAG, 0, -360, 360, 0, NULL, 0},
-    {"scale", GT_NUM, offsetof(case_structure, scale), NOFLAG, 0, 0, INFINITY, 1, NULL, 0},
-    {"slip", GT_WORD, offsetof(case_structure, slip), NOFLAG, 0, 0, 0, 0, "free|no", 0},
-};
-
-static const geo_key outputs_keys[] = {
-    {"grid_cell", GT_NUM, offsetof(case_outputs, grid_cell), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-    {"grid_interval", GT_NUM, offsetof(case_outputs, grid_interval), NOFLAG, 0, 0, INFINITY, 1,
-     NULL, 0},
-    {"threshold", GT_NUM, offsetof(case_outputs, threshold), NOFLAG, 0, 0, INFINITY, 1, NULL, 0},
-    {"spray_filter", GT_WORD, offsetof(case_outputs, spray_filter), NOFLAG, 0, 0, 0, 0, "no|yes",
-     0},
-    {"min_particles", GT_NUM, offsetof(case_outputs, min_particles), NOFLAG, 0, 1, 1000, 0, NULL,
-     0},
-    {"monitor_interval", GT_NUM, offsetof(case_outputs, monitor_interval), NOFLAG, 0, 0, INFINITY,
-     1, NULL, 0},
-    {"points", GT_PATH, offsetof(case_outputs, points), NOFLAG, 0, 0, 0, 0, NULL, 0},
-    {"lines", GT_PATH, offsetof(case_outputs, lines), NOFLAG, 0, 0, 0, 0, NULL, 0},
-};
-static const geo_key section_keys[] = {
-    {"lines", GT_PATH, offsetof(case_section, lines), NOFLAG, 0, 0, 0, 0, NULL, 1},
-};
-static const geo_key damage_keys[] = {
-    {"substations", GT_PATH, offsetof(case_damage, substations), NOFLAG, 0, 0, 0, 0, NULL, 0},
-    {"type_attribute", GT_STR, offsetof(case_damage, type_attribute), NOFLAG, 64, 0, 0, 0, NULL,
-     0},
-    {"value_hv", GT_NUM, offsetof(case_damage, value[0]), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-    {"value_mv", GT_NUM, offsetof(case_damage, value[1]), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-    {"value_lv", GT_NUM, offsetof(case_damage, value[2]), NOFLAG, 0, 0, INFINITY, 0, NULL, 0},
-    {"currency", GT_STR, offsetof(case_damage, currency), NOFLAG, 64, 0, 0, 0, NULL, 0},
-    {"pos_full", GT_NUM, offsetof(case_damage, pos_full), NOFLAG, 0, 0, INFINITY, 1, NULL, 0},
-    {"pos_slope", GT_NUM, offsetof(case_damage, pos_slope), NOFLAG, 0, 0, INFINITY, 1, NULL, 0},
-    {"eos_threshold", GT_NUM, offsetof(case_damage, eos_threshold), NOFLAG, 0, 0, 1, 0, NULL, 0},
-    {"restoration_h", GT_NUM, offsetof(case_damage, restoration_h), NOFLAG, 0, 0, INFINITY, 1,
-     NULL, 0},
-    {"buildings", GT_PATH, offsetof(case_damage, buildings), NOFLAG, 0, 0, 0, 0, NULL, 0},
-    {"class_attribute", GT_STR, offsetof(case_damage, class_attribute), NOFLAG, 64, 0, 0, 0, NULL,
-     0},
-    {"curves", GT_PATH, offsetof(case_damage, curves), NOFLAG, 0, 0, 0, 0, NULL, 0},
-};
-
-/* One georeferenced section kind: its name, key table, and where its objects live in case_t. */
-typedef struct {
-    int sec;
-    const char *name;
-    const geo_key *keys;
+    const key_row *keys;
     int nkeys;
     int named;                  /* [name:OBJ] sections, else a single [name] */
-    size_t arr_off, count_off;  /* named: the array and its count in case_t; single: arr_off only */
-    size_t size, name_off, line_off;
-    int max;
-} geo_sec;
-
-#define GEO_N(a) ((int)(sizeof a / sizeof a[0]))
-static const geo_sec geo_secs[] = {
-    {SEC_TERRAIN, "terrain", terrain_keys, GEO_N(terrain_keys), 0, offsetof(case_t, terrain), 0,
-     sizeof(case_terrain), NOFLAG, offsetof(case_terrain, line), 1},
-    {SEC_PERIMETER, "perimeter", perimeter_keys, GEO_N(perimeter_keys), 0,
-     offsetof(case_t, perimeter), 0, sizeof(case_perimeter), NOFLAG,
-     offsetof(case_perimeter, line), 1},
-    {SEC_WATER, "water", water_keys, GEO_N(water_keys), 1, offsetof(case_t, water),
-     offsetof(case_t, nwater), sizeof(case_water), offsetof(case_water, name),
-     offsetof(case_water, line), CASE_MAX_WATER},
-    {SEC_REGION, "region", region_keys, GEO_N(region_keys), 1, offsetof(case_t, regions),
-     offsetof(case_t, nregions), sizeof(case_region), offsetof(case_region, name),
-     offsetof(case_region, line), CASE_MAX_REGIONS},
-    {SEC_DAM, "dam", dam_keys, GEO_N(dam_keys), 1, offsetof(case_t, dams),
-     offsetof(case_t, ndams), sizeof(case_dam), offsetof(case_dam, name),
-     offsetof(case_dam, line), CASE_MAX_DAMS},
-    {SEC_STRUCTURE, "structure", structure_keys, GEO_N(structure_keys), 1,
-     offsetof(case_t, structures), offsetof(case_t, nstructures), sizeof(case_structure),
-     offsetof(case_structure, name), offsetof(case_structure, line), CASE_MAX_STRUCTURES},
-    {SEC_OUTPUTS, "outputs", outputs_keys, GEO_N(outputs_keys), 0, offsetof(case_t, outputs), 0,
-     sizeof(case_outputs), NOFLAG, offsetof(case_outputs, line), 1},
-    {SEC_SECTION, "section", section_keys, GEO_N(section_keys), 1, offsetof(case_t, sections),
-     offsetof(case_t, nsections), sizeof(case_section), offsetof(case_section, name),
-     offsetof(case_section, line), CASE_MAX_SECTIONS},
-    {SEC_DAMAGE, "damage", damage_keys, GEO_N(damage_keys), 0, offsetof(case_t, damage), 0,
-     sizeof(case_damage), NOFLAG, offsetof(case_damage, line), 1},
+    int in_case;                /* single, its keys live in case_t itself ([domain] ... [run]) */
+    int needs_terrain;          /* a georeferenced section: only with [terrain] */
+    size_t arr_off, count_off;  /* the object (array) in case_t; named: the count */
+    size_t size, name_off, line_off; /* named: name_off; line_off NOFLAG for in_case ones */
+    int max;                    /* named: objects at most */
+    const char *example;        /* a name for the "needs a name" message */
+    const char *group_name;     /* what the group keys choose ("shape") */
+    /* cross-key checks and derived defaults, once the file is read; runs for every object of
+     * a named section and always (present or not) for a single one; 0 or -1 after fail() */
+    int (*check)(ctx *x, const object *o);
 };
-#define GEO_NSEC GEO_N(geo_secs)
 
+static int domain_check(ctx *x, const object *o);
+static int fluid_check(ctx *x, const object *o);
+static int run_check(ctx *x, const object *o);
+static int wall_check(ctx *x, const object *o);
+static int block_check(ctx *x, const object *o);
+static int terrain_check(ctx *x, const object *o);
+static int perimeter_check(ctx *x, const object *o);
+static int water_check(ctx *x, const object *o);
+static int outputs_check(ctx *x, const object *o);
+
+#define IN_CASE(nm, keys, chk) \
+    {nm, keys, COUNT(keys), 0, 1, 0, 0, 0, sizeof(case_t), NOFLAG, NOFLAG, 1, NULL, NULL, chk}
+#define SINGLE(nm, keys, st, field, chk)                                                       \
+    {nm, keys, COUNT(keys), 0, 0, 1, offsetof(case_t, field), 0, sizeof(st), NOFLAG,          \
+     offsetof(st, line), 1, NULL, NULL, chk}
+#define NAMED(nm, keys, st, arr, cnt, mx, geo, ex, chk)                                        \
+    {nm, keys, COUNT(keys), 1, 0, geo, offsetof(case_t, arr), offsetof(case_t, cnt), sizeof(st), \
+     offsetof(st, name), offsetof(st, line), mx, ex, NULL, chk}
+
+/* in the order of the "unknown section" message and of the checks after the parse */
+static const sec_def secs[] = {
+    IN_CASE("domain", domain_keys, domain_check),
+    IN_CASE("fluid", fluid_keys, fluid_check),
+    IN_CASE("numerics", numerics_keys, NULL),
+    IN_CASE("run", run_keys, run_check),
+    {"wall", wall_keys, COUNT(wall_keys), 1, 0, 0, offsetof(case_t, walls),
+     offsetof(case_t, nwalls), sizeof(case_wall), offsetof(case_wall, name),
+     offsetof(case_wall, line), CASE_MAX_WALLS, "tank", "shape", wall_check},
+    NAMED("block", block_keys, case_block, blocks, nblocks, CASE_MAX_BLOCKS, 0, "water",
+          block_check),
+    {"terrain", terrain_keys, COUNT(terrain_keys), 0, 0, 0, offsetof(case_t, terrain), 0,
+     sizeof(case_terrain), NOFLAG, offsetof(case_terrain, line), 1, NULL, NULL, terrain_check},
+    SINGLE("perimeter", perimeter_keys, case_perimeter, perimeter, perimeter_check),
+    NAMED("water", water_keys, case_water, water, nwater, CASE_MAX_WATER, 1, "main",
+          water_check),
+    NAMED("region", region_keys, case_region, regions, nregions, CASE_MAX_REGIONS, 1, "main",
+          NULL),
+    NAMED("dam", dam_keys, case_dam, dams, ndams, CASE_MAX_DAMS, 1, "main", NULL),
+    NAMED("structure", structure_keys, case_structure, structures, nstructures,
+          CASE_MAX_STRUCTURES, 1, "main", NULL),
+    SINGLE("outputs", outputs_keys, case_outputs, outputs, outputs_check),
+    NAMED("section", section_keys, case_section, sections, nsections, CASE_MAX_SECTIONS, 1,
+          "main", NULL),
+    SINGLE("damage", damage_keys, case_damage, damage, NULL),
+};
+#define NSEC COUNT(secs)
+_Static_assert(sizeof secs / sizeof secs[0] <= NSEC_MAX, "NSEC_MAX too small");
+
+/* ---------------------------------------------------------------- parse state */
+
+#define RAW_MAX 8
+/* What the file gave for one key of one object. */
 typedef struct {
+    int line;            /* 0 = not given */
+    int n;               /* vector and box: numbers found (may exceed RAW_MAX; RAW_MAX kept) */
+    double v[RAW_MAX];
+} given_key;
+
+struct ctx {
     case_t *c;
     /* reader state */
     FILE *f;
@@ -264,20 +442,15 @@ typedef struct {
     int keys_since_header;  /* a key was handled since the last section header (inih's prev_name) */
     int read_errno;         /* getline failed with this (0 = end of file) */
     /* current section */
-    int sec, idx, secline;
+    const sec_def *sec;     /* NULL before the first header */
+    int idx;
     char secname[300];
-    int sec_seen[5];        /* line of [domain] .. [run], 0 = not seen */
-    /* key lines, raw values */
-    int gline[G_N];
-    rawvec dbox, gravity, body;
-    wall_raw w[CASE_MAX_WALLS];
-    block_raw b[CASE_MAX_BLOCKS];
-    const geo_sec *geo;     /* the current georeferenced section kind, or NULL */
-    int geo_line[GEO_NSEC][GEO_MAX_OBJ][GEO_MAX_KEYS]; /* line of each key given, 0 = not */
+    int in_case_line[NSEC_MAX]; /* header line of [domain] .. [run], 0 = not seen */
+    given_key *given;       /* one per key of every possible object (given_slot) */
     /* first error */
     int err, err_line;
     char msg[1400];
-} ctx;
+};
 
 static void fail(ctx *x, int line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static void fail(ctx *x, int line, const char *fmt, ...) {
@@ -292,6 +465,51 @@ static void fail(ctx *x, int line, const char *fmt, ...) {
     va_start(ap, fmt);
     vsnprintf(x->msg + k, sizeof x->msg - k, fmt, ap);
     va_end(ap);
+}
+
+/* The number of given_key slots: every key of every object any section may have. */
+static size_t given_slots(void) {
+    size_t n = 0;
+    for (int s = 0; s < NSEC; s++) n += (size_t)secs[s].max * (size_t)secs[s].nkeys;
+    return n;
+}
+
+/* The slot of key k of object idx of section s. */
+static given_key *given_slot(ctx *x, const sec_def *s, int idx, int k) {
+    size_t base = 0;
+    for (const sec_def *t = secs; t < s; t++) base += (size_t)t->max * (size_t)t->nkeys;
+    return &x->given[base + (size_t)idx * (size_t)s->nkeys + (size_t)k];
+}
+
+/* The row of key `name` in section s, or -1. */
+static int key_index(const sec_def *s, const char *name) {
+    for (int k = 0; k < s->nkeys; k++)
+        if (strcmp(s->keys[k].name, name) == 0) return k;
+    return -1;
+}
+
+/* The line where object o got key `name`, 0 if it did not (name must be in o's table). */
+static int given_line(ctx *x, const object *o, const char *name) {
+    return given_slot(x, o->s, o->idx, key_index(o->s, name))->line;
+}
+
+static char *object_ptr(case_t *c, const sec_def *s, int idx) {
+    return (char *)c + s->arr_off + (size_t)idx * s->size;
+}
+
+/* The number of objects of section s in the case (in_case and single: 1, present or not). */
+static int object_count(const case_t *c, const sec_def *s) {
+    return s->named ? *(const int *)((const char *)c + s->count_off) : 1;
+}
+
+/* Fills *o with object idx of section s: its struct, header line and name for messages. */
+static void object_at(ctx *x, const sec_def *s, int idx, object *o) {
+    o->s = s;
+    o->idx = idx;
+    o->p = object_ptr(x->c, s, idx);
+    o->line = s->line_off == NOFLAG ? x->in_case_line[s - secs] : *(int *)(o->p + s->line_off);
+    if (s->named) snprintf(o->name, sizeof o->name, "%s:%s", s->name, o->p + s->name_off);
+    else snprintf(o->name, sizeof o->name, "%s", s->name);
 }
 
 /* ---------------------------------------------------------------- values */
@@ -322,6 +540,7 @@ static void trim_copy(char *dst, size_t cap, const char *s) {
     dst[n] = 0;
 }
 
+/* One number into *v, or -1 after fail() ("missing value" or "expected a number"). */
 static int get_num(ctx *x, int line, const char *key, const char *value, double *v) {
     char t[256];
     trim_copy(t, sizeof t, value);
@@ -354,67 +573,223 @@ static int get_list(ctx *x, int line, const char *key, const char *value, double
     return 0;
 }
 
-static int get_raw(ctx *x, int line, const char *key, const char *value, rawvec *r) {
-    r->line = line;
-    r->n = 0;
-    if (get_list(x, line, key, value, r->v, RAW_MAX, &r->n) < 0) return -1;
-    if (r->n == 0) {
-        fail(x, line, "[%s] %s: missing value (expected numbers)", x->secname, key);
-        return -1;
+/* The numeric range of row K as the docs write it: "> 0", ">= 0", "[1, 3]", "(0, 1)", or ""
+ * when unbounded. `in` gets "in " for a bracketed range, as messages say it. */
+static void numeric_range(const key_row *K, char *out, size_t cap, const char **in) {
+    *in = "";
+    if (!isfinite(K->lo) && !isfinite(K->hi)) snprintf(out, cap, "%s", "");
+    else if (!isfinite(K->hi)) snprintf(out, cap, "%s %g", K->lo_open ? ">" : ">=", K->lo);
+    else {
+        snprintf(out, cap, "%c%g, %g%c", K->lo_open ? '(' : '[', K->lo, K->hi,
+                 K->hi_open ? ')' : ']');
+        *in = "in ";
     }
-    return 0;
 }
 
-/* range checks: *_ok return 0 when v passes */
-static int need_gt(ctx *x, int line, const char *key, double v, double lo) {
-    if (v > lo) return 0;
-    fail(x, line, "[%s] %s: must be > %g, got %g", x->secname, key, lo, v);
-    return -1;
-}
-static int need_ge(ctx *x, int line, const char *key, double v, double lo) {
-    if (v >= lo) return 0;
-    fail(x, line, "[%s] %s: must be >= %g, got %g", x->secname, key, lo, v);
-    return -1;
-}
-/* closed [lo, hi] unless lo_open / hi_open */
-static int need_in(ctx *x, int line, const char *key, double v, double lo, int lo_open, double hi,
-                   int hi_open) {
-    int ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+/* v in the range of row K (0), or -1 after fail() "must be > 0, got -1". */
+static int need_range(ctx *x, int line, const key_row *K, double v) {
+    int ok = (K->lo_open ? v > K->lo : v >= K->lo) && (K->hi_open ? v < K->hi : v <= K->hi);
     if (ok) return 0;
-    fail(x, line, "[%s] %s: must be in %c%g, %g%c, got %g", x->secname, key, lo_open ? '(' : '[',
-         lo, hi, hi_open ? ')' : ']', v);
+    char r[64];
+    const char *in;
+    numeric_range(K, r, sizeof r, &in);
+    fail(x, line, "[%s] %s: must be %s%s, got %g", x->secname, K->name, in, r, v);
     return -1;
 }
 
-/* an integer value in [lo, hi] into *out (0), or -1 after fail() */
-static int get_int_in(ctx *x, int line, const char *key, const char *value, int lo, int hi,
-                      int *out) {
-    double v;
-    if (get_num(x, line, key, value, &v) < 0 || need_in(x, line, key, v, lo, 0, hi, 0) < 0)
-        return -1;
-    if (v != (int)v) {
-        fail(x, line, "[%s] %s: must be an integer, got %s", x->secname, key, value);
-        return -1;
+/* Word i of a '|'-separated list into buf; 0, or -1 past the last. */
+static int word_at(const char *words, int i, char *buf, size_t cap) {
+    const char *p = words;
+    for (int j = 0; j < i; j++) {
+        p = strchr(p, '|');
+        if (!p) return -1;
+        p++;
     }
-    *out = (int)v;
+    size_t n = strcspn(p, "|");
+    if (n >= cap) n = cap - 1;
+    memcpy(buf, p, n);
+    buf[n] = 0;
     return 0;
 }
 
-/* a keyword among `names` (case-insensitive); returns its index or -1 after fail() */
-static int get_word(ctx *x, int line, const char *key, const char *value, const char *const *names,
-                    int n, const char *expect) {
-    char t[128];
+/* The words of a '|'-separated list joined as "a, b or c", each wrapped in q ("'" or ""). */
+static void words_text(const char *words, const char *q, char *out, size_t cap) {
+    int n = 0;
+    char w[64];
+    while (word_at(words, n, w, sizeof w) == 0) n++;
+    out[0] = 0;
+    for (int i = 0; i < n; i++) {
+        word_at(words, i, w, sizeof w);
+        size_t len = strlen(out);
+        snprintf(out + len, cap - len, "%s%s%s%s", i == 0 ? "" : i == n - 1 ? " or " : ", ", q, w,
+                 q);
+    }
+}
+
+/* ---------------------------------------------------------------- one parser per type */
+
+/* Each parser reads `value` for row K of the current object (struct at obj, what the file gave
+ * in *g) and returns 0, or -1 after fail() naming the line, the section and the key. */
+typedef int key_parser(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                       given_key *g);
+
+static int parse_number(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                        given_key *g) {
+    (void)g;
+    double v;
+    if (get_num(x, line, K->name, value, &v) < 0 || need_range(x, line, K, v) < 0) return -1;
+    *(double *)(obj + K->off) = v;
+    return 0;
+}
+
+static int parse_number_auto(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                             given_key *g) {
+    (void)g;
+    char t[64];
+    double v;
     trim_copy(t, sizeof t, value);
-    for (int i = 0; i < n; i++)
-        if (strcasecmp(t, names[i]) == 0) return i;
+    if (strcasecmp(t, "auto") == 0) {
+        *(double *)(obj + K->off) = 0;
+        return 0;
+    }
+    if (num_token(t, strlen(t), &v) < 0) {
+        fail(x, line, "[%s] %s: expected a number or 'auto', got '%s'", x->secname, K->name, t);
+        return -1;
+    }
+    if (need_range(x, line, K, v) < 0) return -1;
+    *(double *)(obj + K->off) = v;
+    return 0;
+}
+
+static int parse_integer(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                         given_key *g) {
+    (void)g;
+    double v;
+    if (get_num(x, line, K->name, value, &v) < 0 || need_range(x, line, K, v) < 0) return -1;
+    if (v != (int)v) {
+        fail(x, line, "[%s] %s: must be an integer, got %s", x->secname, K->name, value);
+        return -1;
+    }
+    *(int *)(obj + K->off) = (int)v;
+    return 0;
+}
+
+static int parse_dim(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                     given_key *g) {
+    (void)g;
+    char t[64];
+    trim_copy(t, sizeof t, value);
+    if (strcmp(t, "2") != 0 && strcmp(t, "3") != 0) {
+        fail(x, line, "[%s] %s: must be 2 or 3, got '%s'", x->secname, K->name, t);
+        return -1;
+    }
+    *(int *)(obj + K->off) = t[0] - '0';
+    return 0;
+}
+
+/* The index of the (trimmed, case-insensitive) value among `words`, or -1 after fail(). */
+static int get_word(ctx *x, int line, const char *key, const char *value, const char *words,
+                    const char *expect_words) {
+    char t[128], w[64];
+    trim_copy(t, sizeof t, value);
+    for (int i = 0; word_at(words, i, w, sizeof w) == 0; i++)
+        if (strcasecmp(t, w) == 0) return i;
+    char expect[256];
+    words_text(expect_words, "'", expect, sizeof expect);
     fail(x, line, "[%s] %s: expected %s, got '%s'", x->secname, key, expect, t);
     return -1;
 }
 
-static int get_open(ctx *x, int line, const char *key, const char *value, int *flags) {
-    static const char *const names[] = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax", "top", "none"};
-    static const int bits[] = {CASE_OPEN_XMIN, CASE_OPEN_XMAX, CASE_OPEN_YMIN, CASE_OPEN_YMAX,
-                               CASE_OPEN_ZMIN, CASE_OPEN_ZMAX, OPEN_TOP, 0};
+static int parse_word(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                      given_key *g) {
+    (void)g;
+    int w = get_word(x, line, K->name, value, K->words, K->words);
+    if (w < 0) return -1;
+    *(int *)(obj + K->off) = w;
+    return 0;
+}
+
+static int parse_yesno(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                       given_key *g) {
+    (void)g;
+    int w = get_word(x, line, K->name, value, "no|yes", "yes|no");
+    if (w < 0) return -1;
+    *(int *)(obj + K->off) = w;
+    return 0;
+}
+
+/* vector and box: the numbers are kept raw in *g until dim is known (check_dim_counts) */
+static int parse_raw(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                     given_key *g) {
+    (void)obj;
+    g->n = 0;
+    if (get_list(x, line, K->name, value, g->v, RAW_MAX, &g->n) < 0) return -1;
+    if (g->n == 0) {
+        fail(x, line, "[%s] %s: missing value (expected numbers)", x->secname, K->name);
+        return -1;
+    }
+    return 0;
+}
+
+static int parse_list(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                      given_key *g) {
+    (void)g;
+    double t[16];
+    int n = 0;
+    if (get_list(x, line, K->name, value, t, 16, &n) < 0) return -1;
+    if (n != K->n) {
+        fail(x, line, "[%s] %s: expected %d numbers, got %d", x->secname, K->name, K->n, n);
+        return -1;
+    }
+    memcpy(obj + K->off, t, sizeof(double) * (size_t)n);
+    return 0;
+}
+
+/* coords: appends (the first line and every continuation line) to the object's list */
+static int parse_coords(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                        given_key *g) {
+    (void)g;
+    int *n = (int *)(obj + K->aux_off);
+    if (get_list(x, line, K->name, value, (double *)(obj + K->off), CASE_MAX_COORDS, n) < 0)
+        return -1;
+    if (*n > CASE_MAX_COORDS) {
+        fail(x, line, "[%s] %s: too many numbers (%d, at most %d)", x->secname, K->name, *n,
+             CASE_MAX_COORDS);
+        return -1;
+    }
+    return 0;
+}
+
+static int parse_periodic(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                          given_key *g) {
+    (void)g;
+    double v[2];
+    int n = 0;
+    if (get_list(x, line, K->name, value, v, 2, &n) < 0) return -1;
+    if (n != 2) {
+        fail(x, line, "[%s] %s: expected 2 numbers (lo hi), got %d", x->secname, K->name, n);
+        return -1;
+    }
+    if (!(v[1] > v[0])) {
+        fail(x, line, "[%s] %s: hi must be > lo, got lo %g, hi %g", x->secname, K->name, v[0],
+             v[1]);
+        return -1;
+    }
+    *(double *)(obj + K->off) = v[0];
+    *(double *)(obj + K->aux_off) = v[1];
+    return 0;
+}
+
+/* The index of side word s[0..len) in side_names, or -1. */
+static int side_index(const char *s, size_t len) {
+    for (int i = 0; i < NSIDES; i++)
+        if (strlen(side_names[i]) == len && strncasecmp(s, side_names[i], len) == 0) return i;
+    return -1;
+}
+
+static int parse_sides(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                       given_key *g) {
+    (void)g;
     int f = 0, words = 0, none = 0;
     const char *s = value;
     for (;;) {
@@ -422,43 +797,110 @@ static int get_open(ctx *x, int line, const char *key, const char *value, int *f
         if (!*s) break;
         const char *e = s;
         while (*e && !is_sep(*e)) e++;
-        int k = -1;
-        for (int i = 0; i < 8; i++)
-            if (strlen(names[i]) == (size_t)(e - s) && strncasecmp(s, names[i], e - s) == 0) k = i;
+        int k = side_index(s, (size_t)(e - s));
         if (k < 0) {
             fail(x, line,
                  "[%s] %s: unknown side '%.*s' (expected xmin, xmax, ymin, ymax, zmin, zmax, top or "
                  "none)",
-                 x->secname, key, (int)(e - s) > 40 ? 40 : (int)(e - s), s);
+                 x->secname, K->name, (int)(e - s) > 40 ? 40 : (int)(e - s), s);
             return -1;
         }
-        if (k == 7) none = 1;
-        f |= bits[k];
+        if (side_bits[k] == 0) none = 1;
+        f |= side_bits[k];
         words++;
         s = e;
     }
     if (words == 0) {
         fail(x, line, "[%s] %s: missing value (expected sides such as 'top', or 'none')",
-             x->secname, key);
+             x->secname, K->name);
         return -1;
     }
     if (none && words > 1) {
-        fail(x, line, "[%s] %s: 'none' cannot be combined with other sides", x->secname, key);
+        fail(x, line, "[%s] %s: 'none' cannot be combined with other sides", x->secname, K->name);
         return -1;
     }
-    *flags = f;
+    *(int *)(obj + K->off) = f;
     return 0;
 }
 
-/* ---------------------------------------------------------------- keys */
-
-/* Index of `name` in the key table of a named section, or -1 after an "unknown key" error. */
-static int section_key_index(ctx *x, int line, const char *name, const char *const *names, int n) {
-    for (int i = 0; i < n; i++)
-        if (strcmp(name, names[i]) == 0) return i;
-    fail(x, line, "unknown key '%s' in [%s]", name, x->secname);
-    return -1;
+/* A path from the case file, relative to the case file's folder unless absolute. */
+static int parse_path(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                      given_key *g) {
+    (void)g;
+    char t[CASE_PATH_MAX];
+    trim_copy(t, sizeof t, value);
+    if (!*t) {
+        fail(x, line, "[%s] %s: missing value (expected a file name)", x->secname, K->name);
+        return -1;
+    }
+    const char *slash = strrchr(x->c->path, '/');
+    int dirlen = t[0] == '/' || !slash ? 0 : (int)(slash - x->c->path) + 1;
+    if ((size_t)dirlen + strlen(t) >= CASE_PATH_MAX) {
+        fail(x, line, "[%s] %s: path too long", x->secname, K->name);
+        return -1;
+    }
+    char *out = obj + K->off;
+    memcpy(out, x->c->path, (size_t)dirlen);
+    memcpy(out + dirlen, t, strlen(t) + 1);
+    return 0;
 }
+
+static int parse_string(ctx *x, int line, const key_row *K, const char *value, char *obj,
+                        given_key *g) {
+    (void)g;
+    char t[CASE_PATH_MAX];
+    trim_copy(t, sizeof t, value);
+    if (!*t || strlen(t) >= (size_t)K->n) {
+        fail(x, line, "[%s] %s: %s", x->secname, K->name, *t ? "value too long" : "missing value");
+        return -1;
+    }
+    memcpy(obj + K->off, t, strlen(t) + 1);
+    return 0;
+}
+
+static const struct {
+    const char *name; /* as case_key_info shows it */
+    key_parser *parse;
+} key_types[KT_NTYPES] = {
+    [KT_NUMBER] = {"number", parse_number},
+    [KT_NUMBER_AUTO] = {"number or auto", parse_number_auto},
+    [KT_INTEGER] = {"integer", parse_integer},
+    [KT_DIM] = {"integer", parse_dim},
+    [KT_WORD] = {"word", parse_word},
+    [KT_YESNO] = {"yes or no", parse_yesno},
+    [KT_VECTOR] = {"vector", parse_raw},
+    [KT_BOX] = {"box", parse_raw},
+    [KT_LIST] = {"numbers", parse_list},
+    [KT_COORDS] = {"coordinates", parse_coords},
+    [KT_PERIODIC] = {"lo hi", parse_periodic},
+    [KT_SIDES] = {"sides", parse_sides},
+    [KT_PATH] = {"file", parse_path},
+    [KT_STRING] = {"text", parse_string},
+};
+
+/* The accepted values of row K as docs/case-file.md writes them in the range column. */
+static void range_text(const key_row *K, char *out, size_t cap) {
+    const char *in;
+    out[0] = 0;
+    switch (K->type) {
+    case KT_NUMBER:
+    case KT_NUMBER_AUTO:
+    case KT_INTEGER: numeric_range(K, out, cap, &in); break;
+    case KT_DIM: snprintf(out, cap, "2 or 3"); break;
+    case KT_WORD: words_text(K->words, "", out, cap); break;
+    case KT_YESNO: snprintf(out, cap, "yes or no"); break;
+    case KT_PERIODIC: snprintf(out, cap, "lo < hi"); break;
+    case KT_BOX: snprintf(out, cap, "hi > lo on every axis"); break;
+    case KT_SIDES: words_text("xmin|xmax|ymin|ymax|zmin|zmax|top|none", "", out, cap); break;
+    default: break;
+    }
+    if (K->only_dim) {
+        size_t len = strlen(out);
+        snprintf(out + len, cap - len, "%s%dD only", len ? ", " : "", K->only_dim);
+    }
+}
+
+/* ---------------------------------------------------------------- keys */
 
 /* The error for an indented line that would continue a key other than polyline or face. */
 static int fail_continuation(ctx *x, int line, const char *name) {
@@ -469,636 +911,199 @@ static int fail_continuation(ctx *x, int line, const char *name) {
     return -1;
 }
 
-static int wall_key(ctx *x, int line, const char *name, const char *value, int cont) {
-    case_wall *w = &x->c->walls[x->idx];
-    wall_raw *r = &x->w[x->idx];
-    int k = section_key_index(x, line, name, wall_keys, WK_N);
+/* The row of key `name` in the current section, or -1 after "unknown key" listing the known. */
+static int current_key(ctx *x, int line, const char *name) {
+    const sec_def *s = x->sec;
+    int k = key_index(s, name);
+    if (k >= 0) return k;
+    char known[300] = "";
+    for (int i = 0; i < s->nkeys; i++)
+        snprintf(known + strlen(known), sizeof known - strlen(known), "%s%s", i ? ", " : "",
+                 s->keys[i].name);
+    fail(x, line, "unknown key '%s' in [%s] (known: %s)", name, x->secname, known);
+    return -1;
+}
+
+/* 0 when no other key of K's group was given to the current object, else -1 after fail(). */
+static int need_group_free(ctx *x, int line, const key_row *K) {
+    const sec_def *s = x->sec;
+    for (int j = 0; j < s->nkeys; j++) {
+        const given_key *o = given_slot(x, s, x->idx, j);
+        if (s->keys[j].group == K->group && o->line) {
+            fail(x, line, "[%s] %s: a %s has one %s, but %s is set on line %d", x->secname,
+                 K->name, s->name, s->group_name, s->keys[j].name, o->line);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* One "key = value" line (or, cont, a continuation line) of the current object. */
+static int set_key(ctx *x, int line, const char *name, const char *value, int cont) {
+    int k = current_key(x, line, name);
     if (k < 0) return -1;
+    const key_row *K = &x->sec->keys[k];
+    char *obj = object_ptr(x->c, x->sec, x->idx);
+    given_key *g = given_slot(x, x->sec, x->idx, k);
     if (cont) {
-        if (k != WK_POLYLINE && k != WK_FACE) {
-            return fail_continuation(x, line, name);
-        }
-        if (get_list(x, line, name, value, w->coords, CASE_MAX_COORDS, &w->ncoords) < 0) return -1;
-        goto check_coords;
+        if (K->type != KT_COORDS) return fail_continuation(x, line, name);
+        return parse_coords(x, line, K, value, obj, g);
     }
-    if (r->keyline[k]) {
-        fail(x, line, "[%s] %s: set twice (first on line %d)", x->secname, name, r->keyline[k]);
+    if (g->line) {
+        fail(x, line, "[%s] %s: set twice (first on line %d)", x->secname, name, g->line);
         return -1;
     }
-    if (k == WK_POLYLINE || k == WK_BOX || k == WK_FACE) {
-        for (int j = WK_POLYLINE; j <= WK_FACE; j++)
-            if (r->keyline[j]) {
-                fail(x, line, "[%s] %s: a wall has one shape, but %s is set on line %d", x->secname,
-                     name, wall_keys[j], r->keyline[j]);
-                return -1;
-            }
-    }
-    r->keyline[k] = line;
-    switch (k) {
-    case WK_POLYLINE:
-    case WK_FACE:
-        w->shape = k == WK_POLYLINE ? CASE_WALL_POLYLINE : CASE_WALL_FACE;
-        w->ncoords = 0;
-        if (get_list(x, line, name, value, w->coords, CASE_MAX_COORDS, &w->ncoords) < 0) return -1;
-        goto check_coords;
-    case WK_BOX:
-        w->shape = CASE_WALL_BOX;
-        return get_raw(x, line, name, value, &r->box);
-    case WK_OPEN:
-        return get_open(x, line, name, value, &r->open_raw);
-    case WK_SLIP: {
-        static const char *const s[] = {"free", "no"};
-        int v = get_word(x, line, name, value, s, 2, "'free' or 'no'");
-        if (v < 0) return -1;
-        w->slip = v == 0 ? CASE_SLIP_FREE : CASE_SLIP_NO;
-        return 0;
-    }
-    case WK_VELOCITY:
-        return get_raw(x, line, name, value, &r->vel);
-    }
-    return 0;
-check_coords:
-    if (w->ncoords > CASE_MAX_COORDS) {
-        fail(x, line, "[%s] %s: too many numbers (%d, at most %d)", x->secname, name, w->ncoords,
-             CASE_MAX_COORDS);
-        return -1;
-    }
-    return 0;
-}
-
-static int block_key(ctx *x, int line, const char *name, const char *value, int cont) {
-    case_block *b = &x->c->blocks[x->idx];
-    block_raw *r = &x->b[x->idx];
-    int k = section_key_index(x, line, name, block_keys, BK_N);
-    if (k < 0) return -1;
-    if (cont) {
-        return fail_continuation(x, line, name);
-    }
-    if (r->keyline[k]) {
-        fail(x, line, "[%s] %s: set twice (first on line %d)", x->secname, name, r->keyline[k]);
-        return -1;
-    }
-    r->keyline[k] = line;
-    switch (k) {
-    case BK_BOX:
-        return get_raw(x, line, name, value, &r->box);
-    case BK_LEVEL:
-        return get_num(x, line, name, value, &b->level);
-    case BK_VELOCITY:
-        return get_raw(x, line, name, value, &r->vel);
-    }
-    return 0;
-}
-
-static int get_periodic(ctx *x, int line, const char *key, const char *value, int axis) {
-    case_t *c = x->c;
-    double v[2];
-    int n = 0;
-    if (get_list(x, line, key, value, v, 2, &n) < 0) return -1;
-    if (n != 2) {
-        fail(x, line, "[%s] %s: expected 2 numbers (lo hi), got %d", x->secname, key, n);
-        return -1;
-    }
-    if (!(v[1] > v[0])) {
-        fail(x, line, "[%s] %s: hi must be > lo, got lo %g, hi %g", x->secname, key, v[0], v[1]);
-        return -1;
-    }
-    c->periodic[axis] = 1;
-    c->periodic_lo[axis] = v[0];
-    c->periodic_hi[axis] = v[1];
-    return 0;
-}
-
-static int global_key(ctx *x, int line, const char *name, const char *value, int cont) {
-    case_t *c = x->c;
-    int k = -1;
-    for (int i = 0; i < G_N; i++)
-        if (gkeys[i].sec == x->sec && strcmp(gkeys[i].name, name) == 0) k = i;
-    if (k < 0) {
-        fail(x, line, "unknown key '%s' in [%s]", name, x->secname);
-        return -1;
-    }
-    if (cont) {
-        return fail_continuation(x, line, name);
-    }
-    if (x->gline[k]) {
-        fail(x, line, "[%s] %s: set twice (first on line %d)", x->secname, name, x->gline[k]);
-        return -1;
-    }
-    x->gline[k] = line;
-    double v = 0;
-    switch (k) {
-    case G_DIM: {
-        char t[64];
-        trim_copy(t, sizeof t, value);
-        if (strcmp(t, "2") != 0 && strcmp(t, "3") != 0) {
-            fail(x, line, "[%s] %s: must be 2 or 3, got '%s'", x->secname, name, t);
-            return -1;
-        }
-        c->dim = t[0] - '0';
-        return 0;
-    }
-    case G_DX:
-        if (get_num(x, line, name, value, &v) < 0 || need_gt(x, line, name, v, 0) < 0) return -1;
-        c->dx = v;
-        return 0;
-    case G_HOVERDX:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 1, 0, 3, 0) < 0)
-            return -1;
-        c->h_over_dx = v;
-        return 0;
-    case G_PERX:
-    case G_PERY:
-    case G_PERZ:
-        return get_periodic(x, line, name, value, k - G_PERX);
-    case G_OUTFLOW: {
-        static const char *const s[] = {"no", "yes"};
-        int e = get_word(x, line, name, value, s, 2, "'yes' or 'no'");
-        if (e < 0) return -1;
-        c->outflow = e;
-        return 0;
-    }
-    case G_BOX:
-        c->has_box = 1;
-        return get_raw(x, line, name, value, &x->dbox);
-    case G_RHO0:
-        if (get_num(x, line, name, value, &v) < 0 || need_gt(x, line, name, v, 0) < 0) return -1;
-        c->rho0 = v;
-        return 0;
-    case G_NU:
-        if (get_num(x, line, name, value, &v) < 0 || need_ge(x, line, name, v, 0) < 0) return -1;
-        c->nu = v;
-        return 0;
-    case G_C0: {
-        char t[64];
-        trim_copy(t, sizeof t, value);
-        if (strcasecmp(t, "auto") == 0) {
-            c->c0 = 0;
-            return 0;
-        }
-        if (num_token(t, strlen(t), &v) < 0) {
-            fail(x, line, "[%s] %s: expected a number or 'auto', got '%s'", x->secname, name, t);
-            return -1;
-        }
-        if (need_ge(x, line, name, v, 0) < 0) return -1;
-        c->c0 = v;
-        return 0;
-    }
-    case G_EOS: {
-        static const char *const s[] = {"linear", "tait"};
-        int e = get_word(x, line, name, value, s, 2, "'linear' or 'tait'");
-        if (e < 0) return -1;
-        c->eos = e == 0 ? CASE_EOS_LINEAR : CASE_EOS_TAIT;
-        return 0;
-    }
-    case G_GRAVITY:
-        return get_raw(x, line, name, value, &x->gravity);
-    case G_BODY:
-        return get_raw(x, line, name, value, &x->body);
-    case G_KERNEL: {
-        static const char *const s[] = {"cubic", "wendland"};
-        int e = get_word(x, line, name, value, s, 2, "'cubic' or 'wendland'");
-        if (e < 0) return -1;
-        c->kernel = e == 0 ? CASE_KERNEL_CUBIC : CASE_KERNEL_WENDLAND;
-        return 0;
-    }
-    case G_INTEGRATOR: {
-        static const char *const s[] = {"leapfrog", "euler", "heun"};
-        static const int m[] = {CASE_INT_LEAPFROG, CASE_INT_EULER, CASE_INT_HEUN};
-        int e = get_word(x, line, name, value, s, 3, "'leapfrog', 'euler' or 'heun'");
-        if (e < 0) return -1;
-        c->integrator = m[e];
-        return 0;
-    }
-    case G_CFL:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 1, 2, 0) < 0)
-            return -1;
-        c->cfl = v;
-        return 0;
-    case G_CV:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 1, 1, 0) < 0)
-            return -1;
-        c->cv = v;
-        return 0;
-    case G_ALPHA:
-        if (get_num(x, line, name, value, &v) < 0 || need_ge(x, line, name, v, 0) < 0) return -1;
-        c->alpha = v;
-        return 0;
-    case G_THETAP:
-    case G_THETAU:
-    case G_DELTA:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 0, 1, 0) < 0)
-            return -1;
-        if (k == G_THETAP) c->theta_p = v;
-        else if (k == G_THETAU) c->theta_u = v;
-        else c->delta = v;
-        return 0;
-    case G_RHOMIN:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 1, 1, 1) < 0)
-            return -1;
-        c->rho_min = v;
-        return 0;
-    case G_RHOMAX:
-        if (get_num(x, line, name, value, &v) < 0 || need_gt(x, line, name, v, 1) < 0) return -1;
-        c->rho_max = v;
-        return 0;
-    case G_BREFRESH:
-        if (get_num(x, line, name, value, &v) < 0 || need_in(x, line, name, v, 0, 0, 1, 0) < 0)
-            return -1;
-        c->boundary_refresh = v;
-        return 0;
-    case G_BRAYS: return get_int_in(x, line, name, value, 0, 4096, &c->boundary_rays);
-    case G_SNAPDEFL: return get_int_in(x, line, name, value, 0, 9, &c->snapshot_deflate);
-    case G_DTMIN:
-    case G_TEND:
-    case G_OUT:
-    case G_CKPT:
-        if (get_num(x, line, name, value, &v) < 0 || need_gt(x, line, name, v, 0) < 0) return -1;
-        if (k == G_DTMIN) c->dt_min = v;
-        else if (k == G_TEND) c->t_end = v;
-        else if (k == G_OUT) c->output_interval = v;
-        else c->checkpoint_interval = v;
-        return 0;
-    }
-    return 0;
-}
-
-/* ---------------------------------------------------------------- georeferenced sections */
-
-/* SPHERA's substation model defaults (notes/sphera-chain.md) and the JRC curves file. */
-static void case_damage_defaults(case_damage *d) {
-    memset(d, 0, sizeof *d);
-    snprintf(d->type_attribute, sizeof d->type_attribute, "type");
-    snprintf(d->class_attribute, sizeof d->class_attribute, "class");
-    d->value[0] = 41000;
-    d->value[1] = 16400;
-    d->value[2] = 8200;
-    snprintf(d->currency, sizeof d->currency, "EUR-2018 (HAZUS-MH via SPHERA)");
-    d->pos_full = 0.52;
-    d->pos_slope = 1.92;
-    d->eos_threshold = 0.49;
-    d->restoration_h = 11;
-}
-
-static void *geo_obj(ctx *x, const geo_sec *g, int idx) {
-    return (char *)x->c + g->arr_off + (size_t)idx * g->size;
-}
-
-/* Defaults of a fresh georeferenced section object (everything else is 0). */
-static void geo_defaults(const geo_sec *g, void *obj) {
-    memset(obj, 0, g->size);
-    if (g->sec == SEC_TERRAIN) {
-        case_terrain *t = obj;
-        snprintf(t->crs, sizeof t->crs, "auto");
-        t->fill_distance = 4;
-    } else if (g->sec == SEC_PERIMETER) {
-        ((case_perimeter *)obj)->nodata_walls = 1;
-    } else if (g->sec == SEC_WATER) {
-        case_water *w = obj;
-        snprintf(w->level_attribute, sizeof w->level_attribute, "level");
-        w->lake_eps = 0.05;
-    } else if (g->sec == SEC_STRUCTURE) {
-        ((case_structure *)obj)->scale = 1;
-    } else if (g->sec == SEC_OUTPUTS) {
-        ((case_outputs *)obj)->threshold = 0.05;
-        ((case_outputs *)obj)->min_particles = 1;
-    } else if (g->sec == SEC_DAMAGE) {
-        case_damage_defaults(obj);
-    }
-}
-
-/* A path from the case file, relative to the case file's folder unless absolute. */
-static int resolve_path(ctx *x, int line, const char *key, const char *value, char *out) {
-    char t[CASE_PATH_MAX];
-    trim_copy(t, sizeof t, value);
-    if (!*t) {
-        fail(x, line, "[%s] %s: missing value (expected a file name)", x->secname, key);
-        return -1;
-    }
-    const char *slash = strrchr(x->c->path, '/');
-    int dirlen = t[0] == '/' || !slash ? 0 : (int)(slash - x->c->path) + 1;
-    if ((size_t)dirlen + strlen(t) >= CASE_PATH_MAX) {
-        fail(x, line, "[%s] %s: path too long", x->secname, key);
-        return -1;
-    }
-    memcpy(out, x->c->path, (size_t)dirlen);
-    memcpy(out + dirlen, t, strlen(t) + 1);
-    return 0;
-}
-
-/* The value of a GT_WORD key: the index of the word among K->words ("a|b|c"). */
-static int geo_word(ctx *x, int line, const geo_key *K, const char *value) {
-    const char *names[8];
-    char buf[128], expect[160];
-    snprintf(buf, sizeof buf, "%s", K->words);
-    int n = 0;
-    for (char *p = strtok(buf, "|"); p && n < 8; p = strtok(NULL, "|")) names[n++] = p;
-    expect[0] = 0;
-    for (int i = 0; i < n; i++)
-        snprintf(expect + strlen(expect), sizeof expect - strlen(expect), "%s'%s'",
-                 i == 0 ? "" : i == n - 1 ? " or " : ", ", names[i]);
-    return get_word(x, line, K->name, value, names, n, expect);
-}
-
-static int geo_key_handler(ctx *x, int line, const char *name, const char *value, int cont) {
-    const geo_sec *g = x->geo;
-    int k = -1;
-    for (int i = 0; i < g->nkeys; i++)
-        if (strcmp(name, g->keys[i].name) == 0) k = i;
-    if (k < 0) {
-        char known[300] = "";
-        for (int i = 0; i < g->nkeys; i++)
-            snprintf(known + strlen(known), sizeof known - strlen(known), "%s%s", i ? ", " : "",
-                     g->keys[i].name);
-        fail(x, line, "unknown key '%s' in [%s] (known: %s)", name, x->secname, known);
-        return -1;
-    }
-    if (cont) return fail_continuation(x, line, name);
-    int *kl = &x->geo_line[g - geo_secs][x->idx][k];
-    if (*kl) {
-        fail(x, line, "[%s] %s: set twice (first on line %d)", x->secname, name, *kl);
-        return -1;
-    }
-    *kl = line;
-    const geo_key *K = &g->keys[k];
-    char *obj = geo_obj(x, g, x->idx);
-    if (K->has_off != NOFLAG) *(int *)(obj + K->has_off) = 1;
-    double v;
-    switch (K->type) {
-    case GT_PATH:
-        return resolve_path(x, line, name, value, obj + K->off);
-    case GT_STR: {
-        char t[CASE_PATH_MAX];
-        trim_copy(t, sizeof t, value);
-        if (!*t || strlen(t) >= (size_t)K->n) {
-            fail(x, line, "[%s] %s: %s", x->secname, name,
-                 *t ? "value too long" : "missing value");
-            return -1;
-        }
-        memcpy(obj + K->off, t, strlen(t) + 1);
-        return 0;
-    }
-    case GT_NUM:
-        if (get_num(x, line, name, value, &v) < 0) return -1;
-        if (isfinite(K->hi) || isfinite(K->lo)) {
-            if (!isfinite(K->hi) ? (K->lo_open ? need_gt(x, line, name, v, K->lo)
-                                               : need_ge(x, line, name, v, K->lo))
-                                 : need_in(x, line, name, v, K->lo, K->lo_open, K->hi, 0))
-                return -1;
-        }
-        *(double *)(obj + K->off) = v;
-        return 0;
-    case GT_LIST: {
-        double t[16];
-        int n = 0;
-        if (get_list(x, line, name, value, t, 16, &n) < 0) return -1;
-        if (n != K->n) {
-            fail(x, line, "[%s] %s: expected %d numbers, got %d", x->secname, name, K->n, n);
-            return -1;
-        }
-        memcpy(obj + K->off, t, sizeof(double) * (size_t)n);
-        return 0;
-    }
-    case GT_WORD: {
-        int w = geo_word(x, line, K, value);
-        if (w < 0) return -1;
-        *(int *)(obj + K->off) = w;
-        return 0;
-    }
-    }
-    return 0;
-}
-
-/* The georeferenced section kind called `kind` (the part before ':'), or NULL. */
-static const geo_sec *geo_find(const char *kind, size_t len) {
-    for (int i = 0; i < GEO_NSEC; i++)
-        if (strlen(geo_secs[i].name) == len && strncmp(kind, geo_secs[i].name, len) == 0)
-            return &geo_secs[i];
-    return NULL;
-}
-
-/* Enters [terrain]/[perimeter] or a named [water:OBJ] ... section (obj "" for single ones). */
-static int geo_enter(ctx *x, const geo_sec *g, const char *obj, int line) {
-    case_t *c = x->c;
-    x->geo = g;
-    x->sec = g->sec;
-    x->secline = line;
-    if (!g->named) {
-        void *o = geo_obj(x, g, 0);
-        int *ln = (int *)((char *)o + g->line_off);
-        if (*ln) {
-            fail(x, line, "duplicate section [%s] (first on line %d)", g->name, *ln);
-            return -1;
-        }
-        geo_defaults(g, o);
-        *(int *)((char *)o + g->line_off) = line;
-        x->idx = 0;
-        snprintf(x->secname, sizeof x->secname, "%s", g->name);
-        return 0;
-    }
-    int *count = (int *)((char *)c + g->count_off);
-    for (int i = 0; i < *count; i++) {
-        char *o = geo_obj(x, g, i);
-        if (strcmp(o + g->name_off, obj) == 0) {
-            fail(x, line, "duplicate section [%s:%s] (first on line %d)", g->name, obj,
-                 *(int *)(o + g->line_off));
-            return -1;
-        }
-    }
-    if (*count >= g->max || *count >= GEO_MAX_OBJ) {
-        fail(x, line, "[%s:%s]: too many %s sections (at most %d)", g->name, obj, g->name, g->max);
-        return -1;
-    }
-    x->idx = (*count)++;
-    char *o = geo_obj(x, g, x->idx);
-    geo_defaults(g, o);
-    memcpy(o + g->name_off, obj, strlen(obj) + 1);
-    *(int *)(o + g->line_off) = line;
-    snprintf(x->secname, sizeof x->secname, "%s:%s", g->name, obj);
-    return 0;
-}
-
-/* Checks of the georeferenced sections once the file is read: required keys, [terrain] needed by
- * the others and only in 3D, a thalweg for bathymetry = thalweg; then the defaults that depend on
- * other sections (outflow, wall_height). */
-static int geo_finish(ctx *x) {
-    case_t *c = x->c;
-    int any = 0;
-    for (int s = 0; s < GEO_NSEC; s++) {
-        const geo_sec *g = &geo_secs[s];
-        int n = g->named ? *(int *)((char *)c + g->count_off) : 1;
-        for (int i = 0; i < n; i++) {
-            char *o = geo_obj(x, g, i);
-            int line = *(int *)(o + g->line_off);
-            if (!line) continue;
-            if (g->sec != SEC_TERRAIN) any = line;
-            char sec[CASE_NAME_MAX + 16];
-            if (g->named) snprintf(sec, sizeof sec, "%s:%s", g->name, o + g->name_off);
-            else snprintf(sec, sizeof sec, "%s", g->name);
-            for (int k = 0; k < g->nkeys; k++)
-                if (g->keys[k].required && !x->geo_line[s][i][k]) {
-                    fail(x, line, "[%s] needs %s = ...", sec, g->keys[k].name);
-                    return -1;
-                }
-        }
-    }
-    if (any && !c->terrain.line) {
-        fail(x, any, "this section needs a [terrain] section (dem = FILE)");
-        return -1;
-    }
-    if (c->terrain.line && c->dim != 3) {
-        fail(x, c->terrain.line, "[terrain]: a terrain study is 3D; set [domain] dim = 3");
-        return -1;
-    }
-    const case_terrain *t = &c->terrain;
-    if (t->has_clip && !(t->clip[2] > t->clip[0] && t->clip[3] > t->clip[1])) {
-        fail(x, t->line, "[terrain] clip: expected xmin ymin xmax ymax with xmax > xmin and "
-                         "ymax > ymin");
-        return -1;
-    }
-    for (int i = 0; i < c->nwater; i++) {
-        const case_water *w = &c->water[i];
-        if (w->bathymetry == CASE_BATHY_THALWEG && !w->has_thalweg) {
-            fail(x, w->line, "[water:%s] bathymetry = thalweg needs thalweg = x0 y0 x1 y1 (from "
-                             "the dam toe to the most upstream point of the lake)", w->name);
-            return -1;
-        }
-        if (w->volume > 0 && w->bathymetry != CASE_BATHY_THALWEG) {
-            fail(x, w->line, "[water:%s] volume: only with bathymetry = thalweg", w->name);
-            return -1;
-        }
-    }
-    if (!x->gline[G_OUTFLOW]) c->outflow = c->terrain.line != 0;
-    if (c->perimeter.wall_height <= 0) c->perimeter.wall_height = 10 * c->dx;
-    if (!c->perimeter.line) c->perimeter.nodata_walls = 1;
-    return 0;
+    if (K->group && need_group_free(x, line, K) < 0) return -1;
+    g->line = line;
+    if (K->has_flag) *(int *)(obj + K->flag_off) = K->flag_val;
+    return key_types[K->type].parse(x, line, K, value, obj, g);
 }
 
 static int handler(void *user, const char *section, const char *name, const char *value) {
     (void)section; /* the reader tracks sections itself (inih truncates long names) */
     ctx *x = user;
     if (x->err) return 1;
-    int line = x->lineno;
-    int cont = x->cont;
     x->keys_since_header = 1;
-    int rc;
-    if (x->sec == SEC_NONE) {
-        fail(x, line, "key '%s' before any [section]", name);
-        rc = -1;
-    } else if (x->sec == SEC_WALL) {
-        rc = wall_key(x, line, name, value, cont);
-    } else if (x->sec == SEC_BLOCK) {
-        rc = block_key(x, line, name, value, cont);
-    } else if (x->geo) {
-        rc = geo_key_handler(x, line, name, value, cont);
-    } else {
-        rc = global_key(x, line, name, value, cont);
+    if (!x->sec) {
+        fail(x, x->lineno, "key '%s' before any [section]", name);
+        return 0;
     }
-    return rc == 0;
+    return set_key(x, x->lineno, name, value, x->cont) == 0;
+}
+
+/* ---------------------------------------------------------------- defaults */
+
+/* Parses the preset defaults of section s into obj (zeroed first unless keep): 0, or -1 after
+ * fail() when a table's default text does not parse (a mistake in the table). */
+static int apply_presets(ctx *x, const sec_def *s, char *obj) {
+    char saved[sizeof x->secname];
+    memcpy(saved, x->secname, sizeof saved);
+    snprintf(x->secname, sizeof x->secname, "%s", s->name);
+    int rc = 0;
+    for (int k = 0; k < s->nkeys && rc == 0; k++) {
+        const key_row *K = &s->keys[k];
+        given_key scratch = {0};
+        if (K->def_kind == DEF_PRESET) rc = key_types[K->type].parse(x, 0, K, K->def, obj, &scratch);
+    }
+    memcpy(x->secname, saved, sizeof saved);
+    return rc;
+}
+
+/* Zeroes a single or named section object and sets its preset defaults. */
+static int reset_object(ctx *x, const sec_def *s, char *obj) {
+    memset(obj, 0, s->size);
+    return apply_presets(x, s, obj);
+}
+
+/* The default gravity of c->dim: -9.81 along the vertical axis, none before dim is known. */
+static void default_gravity(case_t *c) {
+    c->gravity[0] = c->gravity[1] = c->gravity[2] = 0;
+    if (c->dim == 2) c->gravity[1] = -9.81;
+    else if (c->dim == 3) c->gravity[2] = -9.81;
 }
 
 /* ---------------------------------------------------------------- sections and lines */
 
-static int enter_section(ctx *x, const char *name, int line) {
-    case_t *c = x->c;
-    x->geo = NULL;
-    for (int s = SEC_DOMAIN; s <= SEC_RUN; s++) {
-        if (strcmp(name, sec_names[s]) == 0) {
-            if (x->sec_seen[s]) {
-                fail(x, line, "duplicate section [%s] (first on line %d)", name, x->sec_seen[s]);
-                return -1;
-            }
-            x->sec_seen[s] = line;
-            x->sec = s;
-            x->idx = -1;
-            x->secline = line;
-            memcpy(x->secname, sec_names[s], strlen(sec_names[s]) + 1);
-            return 0;
-        }
-    }
-    int kind = 0;
-    const char *rest = NULL;
-    const char *colon = strchr(name, ':');
-    const geo_sec *g = geo_find(name, colon ? (size_t)(colon - name) : strlen(name));
-    if (g && !g->named) {
-        if (colon) {
-            fail(x, line, "section [%s]: [%s] takes no name", name, g->name);
-            return -1;
-        }
-        return geo_enter(x, g, "", line);
-    }
-    if (g) {
-        kind = g->sec;
-        rest = name + strlen(g->name);
-    } else if (strncmp(name, "wall", 4) == 0 && (name[4] == ':' || name[4] == 0)) {
-        kind = SEC_WALL;
-        rest = name + 4;
-    } else if (strncmp(name, "block", 5) == 0 && (name[5] == ':' || name[5] == 0)) {
-        kind = SEC_BLOCK;
-        rest = name + 5;
-    }
-    if (!kind) {
-        fail(x, line,
-             "unknown section [%s] (known: domain, fluid, numerics, run, wall:NAME, block:NAME, "
-             "terrain, perimeter, water:NAME, region:NAME, dam:NAME, structure:NAME, outputs, "
-             "section:NAME, damage)",
-             name);
+/* The section kind called kind[0..len), or NULL. */
+static const sec_def *sec_find(const char *kind, size_t len) {
+    for (int i = 0; i < NSEC; i++)
+        if (strlen(secs[i].name) == len && strncmp(kind, secs[i].name, len) == 0) return &secs[i];
+    return NULL;
+}
+
+/* Makes object idx of s (named obj, "" for single ones) the current one. */
+static void make_current(ctx *x, const sec_def *s, int idx, const char *obj) {
+    x->sec = s;
+    x->idx = idx;
+    if (s->named) snprintf(x->secname, sizeof x->secname, "%s:%s", s->name, obj);
+    else snprintf(x->secname, sizeof x->secname, "%s", s->name);
+}
+
+/* Enters a single section at its header line: an error if it was seen before. */
+static int enter_single(ctx *x, const sec_def *s, int line) {
+    int *seen = s->in_case ? &x->in_case_line[s - secs]
+                           : (int *)(object_ptr(x->c, s, 0) + s->line_off);
+    if (*seen) {
+        fail(x, line, "duplicate section [%s] (first on line %d)", s->name, *seen);
         return -1;
     }
-    const char *what = g ? g->name : kind == SEC_WALL ? "wall" : "block";
-    char obj[256];
-    trim_copy(obj, sizeof obj, *rest == ':' ? rest + 1 : rest);
+    if (!s->in_case && reset_object(x, s, object_ptr(x->c, s, 0)) < 0) return -1;
+    *seen = line;
+    make_current(x, s, 0, "");
+    return 0;
+}
+
+/* 0 when obj is a valid object name for [kind:obj], else -1 after fail(). */
+static int need_object_name(ctx *x, const sec_def *s, const char *header, const char *obj,
+                            int line) {
     if (!obj[0]) {
-        fail(x, line, "section [%s] needs a name, e.g. [%s:%s]", name, what,
-             kind == SEC_WALL ? "tank" : kind == SEC_BLOCK ? "water" : "main");
+        fail(x, line, "section [%s] needs a name, e.g. [%s:%s]", header, s->name, s->example);
         return -1;
     }
     if (strlen(obj) >= CASE_NAME_MAX) {
-        fail(x, line, "section [%s]: name longer than %d characters", name, CASE_NAME_MAX - 1);
+        fail(x, line, "section [%s]: name longer than %d characters", header, CASE_NAME_MAX - 1);
         return -1;
     }
     for (const char *p = obj; *p; p++)
         if (isspace((unsigned char)*p) || *p == '[' || *p == ']') {
-            fail(x, line, "section [%s]: a %s name may not contain blanks or brackets", name, what);
+            fail(x, line, "section [%s]: a %s name may not contain blanks or brackets", header,
+                 s->name);
             return -1;
         }
-    if (g) return geo_enter(x, g, obj, line);
-    if (kind == SEC_WALL) {
-        for (int i = 0; i < c->nwalls; i++)
-            if (strcmp(c->walls[i].name, obj) == 0) {
-                fail(x, line, "duplicate section [wall:%s] (first on line %d)", obj,
-                     c->walls[i].line);
-                return -1;
-            }
-        if (c->nwalls >= CASE_MAX_WALLS) {
-            fail(x, line, "[wall:%s]: too many walls (at most %d)", obj, CASE_MAX_WALLS);
-            return -1;
-        }
-        x->idx = c->nwalls++;
-        case_wall *w = &c->walls[x->idx];
-        memcpy(w->name, obj, strlen(obj) + 1);
-        w->line = line;
-        w->shape = -1;
-    } else {
-        for (int i = 0; i < c->nblocks; i++)
-            if (strcmp(c->blocks[i].name, obj) == 0) {
-                fail(x, line, "duplicate section [block:%s] (first on line %d)", obj,
-                     c->blocks[i].line);
-                return -1;
-            }
-        if (c->nblocks >= CASE_MAX_BLOCKS) {
-            fail(x, line, "[block:%s]: too many blocks (at most %d)", obj, CASE_MAX_BLOCKS);
-            return -1;
-        }
-        x->idx = c->nblocks++;
-        case_block *b = &c->blocks[x->idx];
-        memcpy(b->name, obj, strlen(obj) + 1);
-        b->line = line;
-    }
-    x->sec = kind;
-    x->secline = line;
-    snprintf(x->secname, sizeof x->secname, "%s:%s", what, obj);
     return 0;
+}
+
+/* Enters a new object [kind:obj] at its header line: an error on a duplicate or one too many. */
+static int enter_named(ctx *x, const sec_def *s, const char *obj, int line) {
+    int *count = (int *)((char *)x->c + s->count_off);
+    for (int i = 0; i < *count; i++) {
+        char *o = object_ptr(x->c, s, i);
+        if (strcmp(o + s->name_off, obj) == 0) {
+            fail(x, line, "duplicate section [%s:%s] (first on line %d)", s->name, obj,
+                 *(int *)(o + s->line_off));
+            return -1;
+        }
+    }
+    if (*count >= s->max) {
+        fail(x, line, "[%s:%s]: too many %s sections (at most %d)", s->name, obj, s->name, s->max);
+        return -1;
+    }
+    int idx = (*count)++;
+    char *o = object_ptr(x->c, s, idx);
+    if (reset_object(x, s, o) < 0) return -1;
+    memcpy(o + s->name_off, obj, strlen(obj) + 1);
+    *(int *)(o + s->line_off) = line;
+    make_current(x, s, idx, obj);
+    return 0;
+}
+
+static void fail_unknown_section(ctx *x, const char *name, int line) {
+    char known[400] = "";
+    for (int i = 0; i < NSEC; i++)
+        snprintf(known + strlen(known), sizeof known - strlen(known), "%s%s%s", i ? ", " : "",
+                 secs[i].name, secs[i].named ? ":NAME" : "");
+    fail(x, line, "unknown section [%s] (known: %s)", name, known);
+}
+
+/* A section header [name] (trimmed) at `line`. */
+static int enter_section(ctx *x, const char *name, int line) {
+    const char *colon = strchr(name, ':');
+    const sec_def *s = sec_find(name, colon ? (size_t)(colon - name) : strlen(name));
+    if (!s) {
+        fail_unknown_section(x, name, line);
+        return -1;
+    }
+    if (!s->named) {
+        if (colon) {
+            fail(x, line, "section [%s]: [%s] takes no name", name, s->name);
+            return -1;
+        }
+        return enter_single(x, s, line);
+    }
+    char obj[256];
+    trim_copy(obj, sizeof obj, colon ? colon + 1 : "");
+    if (need_object_name(x, s, name, obj, line) < 0) return -1;
+    return enter_named(x, s, obj, line);
 }
 
 /* "name =" or "name :" at the start of s (a key line, not a continuation) */
@@ -1107,6 +1112,28 @@ static int looks_like_key(const char *s) {
     while (isalnum((unsigned char)*s) || *s == '_') s++;
     while (*s == ' ' || *s == '\t') s++;
     return *s == '=' || *s == ':';
+}
+
+/* A section header line t ("[name]" ...): enters the section; 0, or -1 after fail(). */
+static int header_line(ctx *x, char *t, int line) {
+    char *q = strchr(t, ']');
+    if (!q) return 0; /* without ']' inih reports the line as malformed */
+    char *r = q + 1;
+    while (isspace((unsigned char)*r)) r++;
+    if (*r && *r != ';' && *r != '#') {
+        fail(x, line, "malformed section header: text after ']'");
+        return -1;
+    }
+    char name[512];
+    size_t n = (size_t)(q - (t + 1));
+    if (n >= sizeof name) n = sizeof name - 1;
+    memcpy(name, t + 1, n);
+    name[n] = 0;
+    char trimmed[512];
+    trim_copy(trimmed, sizeof trimmed, name);
+    if (enter_section(x, trimmed, line) < 0) return -1;
+    x->keys_since_header = 0;
+    return 0;
 }
 
 static char *reader(char *str, int num, void *stream) {
@@ -1141,28 +1168,9 @@ static char *reader(char *str, int num, void *stream) {
                 len = p + 1 - s;
                 break;
             }
-    } else if (*t != '[') {
-        out = t; /* a key: de-indented, so that inih does not read it as a continuation */
     } else {
-        out = t;
-        char *q = strchr(t, ']');
-        if (q) { /* without ']' inih reports the line as malformed */
-            char *r = q + 1;
-            while (isspace((unsigned char)*r)) r++;
-            if (*r && *r != ';' && *r != '#') {
-                fail(x, line, "malformed section header: text after ']'");
-                return NULL;
-            }
-            char name[512];
-            size_t n = (size_t)(q - (t + 1));
-            if (n >= sizeof name) n = sizeof name - 1;
-            memcpy(name, t + 1, n);
-            name[n] = 0;
-            char trimmed[512];
-            trim_copy(trimmed, sizeof trimmed, name);
-            if (enter_section(x, trimmed, line) < 0) return NULL;
-            x->keys_since_header = 0;
-        }
+        out = t; /* a key: de-indented, so that inih does not read it as a continuation */
+        if (*t == '[' && header_line(x, t, line) < 0) return NULL;
     }
     size_t outlen = (size_t)len - (size_t)(out - s);
     if (num < 3 || outlen + 1 > (size_t)num) {
@@ -1180,17 +1188,19 @@ static char *reader(char *str, int num, void *stream) {
 
 static const char axis_name[3] = {'x', 'y', 'z'};
 
-static int need_count(ctx *x, const char *sec, const char *key, const rawvec *r, int want,
+static int need_count(ctx *x, const object *o, const char *key, const given_key *r, int want,
                       const char *what) {
     if (r->n == want) return 0;
-    fail(x, r->line, "[%s] %s: expected %d numbers (%s) in %dD, got %d", sec, key, want, what,
+    fail(x, r->line, "[%s] %s: expected %d numbers (%s) in %dD, got %d", o->name, key, want, what,
          x->c->dim, r->n);
     return -1;
 }
 
-static int split_box(ctx *x, const char *sec, const rawvec *r, double lo[3], double hi[3]) {
+/* A box given as 2 dim numbers into lo[3], hi[3] (zero beyond dim), hi > lo on every axis. */
+static int split_box(ctx *x, const object *o, const key_row *K, const given_key *r) {
     int d = x->c->dim;
-    if (need_count(x, sec, "box", r, 2 * d, d == 2 ? "x0 y0 x1 y1" : "x0 y0 z0 x1 y1 z1") < 0)
+    double *lo = (double *)(o->p + K->off), *hi = (double *)(o->p + K->aux_off);
+    if (need_count(x, o, K->name, r, 2 * d, d == 2 ? "x0 y0 x1 y1" : "x0 y0 z0 x1 y1 z1") < 0)
         return -1;
     for (int a = 0; a < 3; a++) {
         lo[a] = a < d ? r->v[a] : 0;
@@ -1198,119 +1208,231 @@ static int split_box(ctx *x, const char *sec, const rawvec *r, double lo[3], dou
     }
     for (int a = 0; a < d; a++)
         if (!(hi[a] > lo[a])) {
-            fail(x, r->line, "[%s] box: %c1 must be > %c0, got %c0 = %g, %c1 = %g", sec,
-                 axis_name[a], axis_name[a], axis_name[a], lo[a], axis_name[a], hi[a]);
+            fail(x, r->line, "[%s] %s: %c1 must be > %c0, got %c0 = %g, %c1 = %g", o->name,
+                 K->name, axis_name[a], axis_name[a], axis_name[a], lo[a], axis_name[a], hi[a]);
             return -1;
         }
     return 0;
 }
 
-static int split_vec(ctx *x, const char *sec, const char *key, const rawvec *r, double v[3]) {
+/* A vector given as dim numbers into v[3] (zero beyond dim). */
+static int split_vec(ctx *x, const object *o, const key_row *K, const given_key *r) {
     int d = x->c->dim;
-    if (need_count(x, sec, key, r, d, d == 2 ? "x y" : "x y z") < 0) return -1;
+    double *v = (double *)(o->p + K->off);
+    if (need_count(x, o, K->name, r, d, d == 2 ? "x y" : "x y z") < 0) return -1;
     for (int a = 0; a < 3; a++) v[a] = a < d ? r->v[a] : 0;
     return 0;
 }
 
-static int finish(ctx *x) {
+/* The error for a key of the other dimension, naming the keys of its group valid in this one. */
+static int fail_only_dim(ctx *x, const object *o, const key_row *K, int line) {
+    char other[128] = "";
+    int n = 0;
+    for (int j = 0; K->group && j < o->s->nkeys; j++) {
+        const key_row *J = &o->s->keys[j];
+        if (J->group != K->group || J == K || (J->only_dim && J->only_dim != x->c->dim)) continue;
+        snprintf(other + strlen(other), sizeof other - strlen(other), "%s%s", n++ ? " or " : "; use ",
+                 J->name);
+    }
+    fail(x, line, "[%s] %s: only in %dD (dim = %d%s)", o->name, K->name, K->only_dim, x->c->dim,
+         other);
+    return -1;
+}
+
+/* The hint after "needs KEY = " for a required key of type K. */
+static const char *required_hint(const ctx *x, const key_row *K) {
+    if (K->type == KT_BOX) return x->c->dim == 2 ? "x0 y0 x1 y1" : "x0 y0 z0 x1 y1 z1";
+    if (K->type == KT_PATH) return "FILE";
+    return "...";
+}
+
+/* The checks of one present object that every table states: required keys, keys of the other
+ * dimension, the counts of vectors and boxes (which it then stores). */
+static int check_keys(ctx *x, const object *o) {
+    for (int k = 0; k < o->s->nkeys; k++) {
+        const key_row *K = &o->s->keys[k];
+        const given_key *g = given_slot(x, o->s, o->idx, k);
+        if (!g->line) {
+            if (K->def_kind == DEF_REQUIRED && !o->s->in_case) {
+                fail(x, o->line, "[%s] needs %s = %s", o->name, K->name, required_hint(x, K));
+                return -1;
+            }
+            continue;
+        }
+        if (K->only_dim && K->only_dim != x->c->dim) return fail_only_dim(x, o, K, g->line);
+        if (K->type == KT_BOX && split_box(x, o, K, g) < 0) return -1;
+        if (K->type == KT_VECTOR && split_vec(x, o, K, g) < 0) return -1;
+    }
+    return 0;
+}
+
+/* The required keys of [domain] ... [run], which need not have a header: all reported at once. */
+static int check_case_required(ctx *x) {
+    for (const sec_def *s = secs; s < secs + NSEC; s++)
+        for (int k = 0; s->in_case && k < s->nkeys; k++)
+            if (s->keys[k].def_kind == DEF_REQUIRED && !given_slot(x, s, 0, k)->line)
+                fail(x, 0, "missing required key [%s] %s", s->name, s->keys[k].name);
+    return x->err ? -1 : 0;
+}
+
+static int domain_check(ctx *x, const object *o) {
+    if (!given_line(x, o, "outflow")) x->c->outflow = x->c->terrain.line != 0;
+    return 0;
+}
+
+static int fluid_check(ctx *x, const object *o) {
+    if (!given_line(x, o, "gravity")) default_gravity(x->c);
+    return 0;
+}
+
+static int run_check(ctx *x, const object *o) {
     case_t *c = x->c;
-    if (!x->gline[G_DIM]) fail(x, 0, "missing required key [domain] dim");
-    if (!x->gline[G_DX]) fail(x, 0, "missing required key [domain] dx");
-    if (!x->gline[G_TEND]) fail(x, 0, "missing required key [run] t_end");
-    if (x->err) return -1;
-    int d = c->dim, vert = case_vertical(c);
-    double grav_default[3] = {0, 0, 0};
-    grav_default[vert] = -9.81;
-    if (d == 2 && x->gline[G_PERZ]) {
-        fail(x, x->gline[G_PERZ], "[domain] periodic_z: only in 3D (dim = 2)");
+    if (!given_line(x, o, "output_interval")) c->output_interval = c->t_end / 20;
+    if (!given_line(x, o, "checkpoint_interval")) c->checkpoint_interval = c->output_interval;
+    return 0;
+}
+
+/* A wall's shape is given and its count fits it (polyline: x y pairs, at least 2 points; face: 3
+ * or 4 vertices). */
+static int wall_shape_check(ctx *x, const object *o) {
+    const case_wall *w = (const case_wall *)o->p;
+    int d = x->c->dim;
+    if (!given_line(x, o, "polyline") && !given_line(x, o, "box") && !given_line(x, o, "face")) {
+        fail(x, w->line, "[%s] needs a shape: %s", o->name,
+             d == 2 ? "polyline = x y x y ... or box = x0 y0 x1 y1"
+                    : "box = x0 y0 z0 x1 y1 z1 or face = x y z  x y z  x y z [x y z]");
         return -1;
     }
-    if (c->has_box && split_box(x, "domain", &x->dbox, c->box_lo, c->box_hi) < 0) return -1;
-    if (x->gravity.line) {
-        if (split_vec(x, "fluid", "gravity", &x->gravity, c->gravity) < 0) return -1;
-    } else {
-        for (int a = 0; a < 3; a++) c->gravity[a] = grav_default[a];
-    }
-    if (x->body.line && split_vec(x, "fluid", "body_force", &x->body, c->body_force) < 0) return -1;
-
-    for (int i = 0; i < c->nwalls; i++) {
-        case_wall *w = &c->walls[i];
-        wall_raw *r = &x->w[i];
-        char sec[CASE_NAME_MAX + 8];
-        snprintf(sec, sizeof sec, "wall:%s", w->name);
-        if (w->shape < 0) {
-            fail(x, w->line, "[%s] needs a shape: %s", sec,
-                 d == 2 ? "polyline = x y x y ... or box = x0 y0 x1 y1"
-                        : "box = x0 y0 z0 x1 y1 z1 or face = x y z  x y z  x y z [x y z]");
+    if (w->shape == CASE_WALL_POLYLINE) {
+        int ln = given_line(x, o, "polyline");
+        if (w->ncoords % 2) {
+            fail(x, ln, "[%s] polyline: expected x y pairs, got an odd count of %d numbers",
+                 o->name, w->ncoords);
             return -1;
         }
-        if (w->shape == CASE_WALL_POLYLINE) {
-            int ln = r->keyline[WK_POLYLINE];
-            if (d != 2) {
-                fail(x, ln, "[%s] polyline: only in 2D (use box or face in 3D)", sec);
-                return -1;
-            }
-            if (w->ncoords % 2) {
-                fail(x, ln, "[%s] polyline: expected x y pairs, got an odd count of %d numbers", sec,
-                     w->ncoords);
-                return -1;
-            }
-            if (w->ncoords < 4) {
-                fail(x, ln, "[%s] polyline: needs at least 2 points, got %d", sec, w->ncoords / 2);
-                return -1;
-            }
-        } else if (w->shape == CASE_WALL_FACE) {
-            int ln = r->keyline[WK_FACE];
-            if (d != 3) {
-                fail(x, ln, "[%s] face: only in 3D (use polyline or box in 2D)", sec);
-                return -1;
-            }
-            if (w->ncoords != 9 && w->ncoords != 12) {
-                fail(x, ln, "[%s] face: expected 3 or 4 vertices (9 or 12 numbers), got %d numbers",
-                     sec, w->ncoords);
-                return -1;
-            }
-        } else {
-            if (split_box(x, sec, &r->box, w->box_lo, w->box_hi) < 0) return -1;
-        }
-        if (r->keyline[WK_OPEN]) {
-            int ln = r->keyline[WK_OPEN];
-            if (w->shape != CASE_WALL_BOX) {
-                fail(x, ln, "[%s] open: only for box walls", sec);
-                return -1;
-            }
-            if (d == 2 && (r->open_raw & (CASE_OPEN_ZMIN | CASE_OPEN_ZMAX))) {
-                fail(x, ln, "[%s] open: zmin/zmax only in 3D", sec);
-                return -1;
-            }
-            w->open = r->open_raw & ~OPEN_TOP;
-            if (r->open_raw & OPEN_TOP) w->open |= d == 2 ? CASE_OPEN_YMAX : CASE_OPEN_ZMAX;
-        } else {
-            w->open = w->shape == CASE_WALL_BOX ? (d == 2 ? CASE_OPEN_YMAX : CASE_OPEN_ZMAX) : 0;
-        }
-        if (r->vel.line && split_vec(x, sec, "velocity", &r->vel, w->velocity) < 0) return -1;
-    }
-
-    for (int i = 0; i < c->nblocks; i++) {
-        case_block *b = &c->blocks[i];
-        block_raw *r = &x->b[i];
-        char sec[CASE_NAME_MAX + 8];
-        snprintf(sec, sizeof sec, "block:%s", b->name);
-        if (!r->box.line) {
-            fail(x, b->line, "[%s] needs box = %s", sec,
-                 d == 2 ? "x0 y0 x1 y1" : "x0 y0 z0 x1 y1 z1");
+        if (w->ncoords < 4) {
+            fail(x, ln, "[%s] polyline: needs at least 2 points, got %d", o->name, w->ncoords / 2);
             return -1;
         }
-        if (split_box(x, sec, &r->box, b->lo, b->hi) < 0) return -1;
-        if (!r->keyline[BK_LEVEL]) b->level = b->hi[vert];
-        if (r->vel.line && split_vec(x, sec, "velocity", &r->vel, b->velocity) < 0) return -1;
+    } else if (w->shape == CASE_WALL_FACE && w->ncoords != 9 && w->ncoords != 12) {
+        fail(x, given_line(x, o, "face"),
+             "[%s] face: expected 3 or 4 vertices (9 or 12 numbers), got %d numbers", o->name,
+             w->ncoords);
+        return -1;
     }
+    return 0;
+}
 
-    if (geo_finish(x) < 0) return -1;
-    if (!x->gline[G_OUT]) c->output_interval = c->t_end / 20;
-    if (!x->gline[G_CKPT]) c->checkpoint_interval = c->output_interval;
+/* The open sides: only for a box, z sides only in 3D, 'top' resolved; by default the top. */
+static int wall_open_check(ctx *x, const object *o) {
+    case_wall *w = (case_wall *)o->p;
+    int d = x->c->dim, top = d == 2 ? CASE_OPEN_YMAX : CASE_OPEN_ZMAX;
+    int ln = given_line(x, o, "open");
+    if (!ln) {
+        w->open = w->shape == CASE_WALL_BOX ? top : 0;
+        return 0;
+    }
+    if (w->shape != CASE_WALL_BOX) {
+        fail(x, ln, "[%s] open: only for box walls", o->name);
+        return -1;
+    }
+    if (d == 2 && (w->open & (CASE_OPEN_ZMIN | CASE_OPEN_ZMAX))) {
+        fail(x, ln, "[%s] open: zmin/zmax only in 3D", o->name);
+        return -1;
+    }
+    if (w->open & OPEN_TOP) w->open = (w->open & ~OPEN_TOP) | top;
+    return 0;
+}
+
+static int wall_check(ctx *x, const object *o) {
+    if (wall_shape_check(x, o) < 0) return -1;
+    return wall_open_check(x, o);
+}
+
+static int block_check(ctx *x, const object *o) {
+    case_block *b = (case_block *)o->p;
+    if (!given_line(x, o, "level")) b->level = b->hi[case_vertical(x->c)];
+    return 0;
+}
+
+/* The header line of the last georeferenced object that needs a [terrain], 0 if none. */
+static int last_terrain_user(ctx *x) {
+    int line = 0;
+    for (const sec_def *s = secs; s < secs + NSEC; s++)
+        for (int i = 0; s->needs_terrain && i < object_count(x->c, s); i++) {
+            object o;
+            object_at(x, s, i, &o);
+            if (o.line) line = o.line;
+        }
+    return line;
+}
+
+/* A terrain study: [terrain] present when another georeferenced section is, 3D, a valid clip. */
+static int terrain_check(ctx *x, const object *o) {
+    (void)o;
+    case_t *c = x->c;
+    const case_terrain *t = &c->terrain;
+    int user = last_terrain_user(x);
+    if (user && !t->line) {
+        fail(x, user, "this section needs a [terrain] section (dem = FILE)");
+        return -1;
+    }
+    if (t->line && c->dim != 3) {
+        fail(x, t->line, "[terrain]: a terrain study is 3D; set [domain] dim = 3");
+        return -1;
+    }
+    if (t->has_clip && !(t->clip[2] > t->clip[0] && t->clip[3] > t->clip[1])) {
+        fail(x, t->line, "[terrain] clip: expected xmin ymin xmax ymax with xmax > xmin and "
+                         "ymax > ymin");
+        return -1;
+    }
+    return 0;
+}
+
+static int perimeter_check(ctx *x, const object *o) {
+    (void)o;
+    if (x->c->perimeter.wall_height <= 0) x->c->perimeter.wall_height = 10 * x->c->dx;
+    return 0;
+}
+
+static int water_check(ctx *x, const object *o) {
+    const case_water *w = (const case_water *)o->p;
+    if (w->bathymetry == CASE_BATHY_THALWEG && !w->has_thalweg) {
+        fail(x, w->line, "[%s] bathymetry = thalweg needs thalweg = x0 y0 x1 y1 (from the dam toe "
+                         "to the most upstream point of the lake)", o->name);
+        return -1;
+    }
+    if (w->volume > 0 && w->bathymetry != CASE_BATHY_THALWEG) {
+        fail(x, w->line, "[%s] volume: only with bathymetry = thalweg", o->name);
+        return -1;
+    }
+    return 0;
+}
+
+static int outputs_check(ctx *x, const object *o) {
+    (void)o;
+    case_t *c = x->c;
     if (!(c->outputs.grid_interval > 0)) c->outputs.grid_interval = c->output_interval;
     if (!(c->outputs.monitor_interval > 0)) c->outputs.monitor_interval = c->output_interval / 10;
+    return 0;
+}
+
+/* Once the file is read: the required keys of the case, then every table's own checks for each
+ * present object, then each section's cross-key checks and derived defaults, in table order. */
+static int finish(ctx *x) {
+    if (check_case_required(x) < 0) return -1;
+    for (const sec_def *s = secs; s < secs + NSEC; s++)
+        for (int i = 0; i < object_count(x->c, s); i++) {
+            object o;
+            object_at(x, s, i, &o);
+            if ((o.line || s->in_case) && check_keys(x, &o) < 0) return -1;
+        }
+    for (const sec_def *s = secs; s < secs + NSEC; s++)
+        for (int i = 0; s->check && i < object_count(x->c, s); i++) {
+            object o;
+            object_at(x, s, i, &o);
+            if (s->check(x, &o) < 0) return -1;
+        }
     return 0;
 }
 
@@ -1334,42 +1456,45 @@ static void line_text(const char *path, int n, char *out, size_t cap) {
 
 void case_defaults(case_t *c) {
     memset(c, 0, sizeof *c);
-    c->dim = 0;
-    c->dx = 0;
-    c->h_over_dx = 1.3;
-    c->rho0 = 1000;
-    c->nu = 0;
-    c->c0 = 0;
-    c->eos = CASE_EOS_LINEAR;
-    c->kernel = CASE_KERNEL_CUBIC;
-    c->integrator = CASE_INT_LEAPFROG;
-    c->cfl = 0.2;
-    c->cv = 0.05;
-    c->alpha = 0.02;
-    c->theta_p = 0.2;
-    c->theta_u = 0.2;
-    c->delta = 0;
-    c->rho_min = 0.8;
-    c->rho_max = 1.2;
-    c->dt_min = 1e-9;
-    c->t_end = 0;
-    c->output_interval = 0;
-    c->checkpoint_interval = 0;
-    c->nwalls = 0;
-    c->nblocks = 0;
-    c->perimeter.nodata_walls = 1;
-    snprintf(c->terrain.crs, sizeof c->terrain.crs, "auto");
-    c->terrain.fill_distance = 4;
-    c->outputs.threshold = 0.05;
-    c->outputs.min_particles = 1;
-    case_damage_defaults(&c->damage);
+    ctx x = {.c = c};
+    for (const sec_def *s = secs; s < secs + NSEC; s++) {
+        if (s->named) continue;
+        if (s->in_case ? apply_presets(&x, s, (char *)c) : reset_object(&x, s, object_ptr(c, s, 0)))
+            break;
+    }
+    if (x.err) log_error("%s (a default in the key table of common/case.c)", x.msg);
 }
 
 void case_set_dim(case_t *c, int dim) {
     c->dim = dim;
-    c->gravity[0] = c->gravity[1] = c->gravity[2] = 0;
-    if (dim == 2) c->gravity[1] = -9.81;
-    else if (dim == 3) c->gravity[2] = -9.81;
+    default_gravity(c);
+}
+
+/* Reports the first problem of a parse that ini_parse_stream() ended with `ret`; 0 if none. */
+static int parse_result(ctx *x, const char *path, int ret) {
+    if (ret == -2) {
+        log_error("%s: out of memory while parsing", path);
+    } else if (ret > 0 && (!x->err || ret < x->err_line)) {
+        char t[100];
+        line_text(path, ret, t, sizeof t);
+        if (t[0] == '[')
+            log_error("%s:%d: malformed section header '%s' (expected '[name]')", path, ret, t);
+        else
+            log_error("%s:%d: malformed line '%s' (expected 'key = value', '[section]' or a "
+                      "comment)",
+                      path, ret, t);
+    } else if (x->err) {
+        log_error("%s", x->msg);
+    } else if (x->read_errno) {
+        log_error("%s: cannot read case file: %s", path, strerror(x->read_errno));
+    } else if (ret != 0) {
+        log_error("%s: cannot parse (inih returned %d)", path, ret);
+    } else if (finish(x) < 0) {
+        log_error("%s", x->msg);
+    } else {
+        return 0;
+    }
+    return -1;
 }
 
 int case_load(const char *path, case_t *c) {
@@ -1380,49 +1505,49 @@ int case_load(const char *path, case_t *c) {
     }
     snprintf(c->path, sizeof c->path, "%s", path);
     ctx *x = calloc(1, sizeof *x);
-    if (!x) {
+    given_key *given = calloc(given_slots(), sizeof *given);
+    if (!x || !given) {
         log_error("%s: out of memory", path);
+        free(x);
+        free(given);
         return -1;
     }
     x->c = c;
+    x->given = given;
     x->f = fopen(path, "r");
     if (!x->f) {
         log_error("%s: cannot open case file: %s", path, strerror(errno));
         free(x);
+        free(given);
         return -1;
     }
     int ret = ini_parse_stream(reader, x, handler, x);
     fclose(x->f);
     free(x->buf);
-    int rc = 0;
-    if (ret == -2) {
-        log_error("%s: out of memory while parsing", path);
-        rc = -1;
-    } else if (ret > 0 && (!x->err || ret < x->err_line)) {
-        char t[100];
-        line_text(path, ret, t, sizeof t);
-        if (t[0] == '[')
-            log_error("%s:%d: malformed section header '%s' (expected '[name]')", path, ret, t);
-        else
-            log_error("%s:%d: malformed line '%s' (expected 'key = value', '[section]' or a "
-                      "comment)",
-                      path, ret, t);
-        rc = -1;
-    } else if (x->err) {
-        log_error("%s", x->msg);
-        rc = -1;
-    } else if (x->read_errno) {
-        log_error("%s: cannot read case file: %s", path, strerror(x->read_errno));
-        rc = -1;
-    } else if (ret != 0) {
-        log_error("%s: cannot parse (inih returned %d)", path, ret);
-        rc = -1;
-    } else if (finish(x) < 0) {
-        log_error("%s", x->msg);
-        rc = -1;
-    }
+    int rc = parse_result(x, path, ret);
     free(x);
+    free(given);
     return rc;
+}
+
+int case_key_info_at(int i, case_key_info *info) {
+    if (i < 0) return -1;
+    for (const sec_def *s = secs; s < secs + NSEC; s++) {
+        if (i >= s->nkeys) {
+            i -= s->nkeys;
+            continue;
+        }
+        const key_row *K = &s->keys[i];
+        info->section = s->name;
+        info->named = s->named;
+        info->key = K->name;
+        info->type = key_types[K->type].name;
+        info->def = K->def;
+        range_text(K, info->range, sizeof info->range);
+        info->meaning = K->meaning;
+        return 0;
+    }
+    return -1;
 }
 
 double case_sound_speed(const case_t *c) {

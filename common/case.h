@@ -254,6 +254,23 @@ void case_set_dim(case_t *c, int dim);
  * log_error("<file>: [fluid] c0: cannot be 'auto' without gravity or flow; set it"). */
 double case_sound_speed(const case_t *c);
 
+/* One row of the key tables the parser is driven by, as docs/case-file.md states it. */
+typedef struct {
+    const char *section;   /* "domain", "wall", ...: the header without ":NAME" */
+    int named;             /* 1: a repeated [section:NAME] */
+    const char *key;
+    const char *type;      /* "number", "integer", "word", "vector", "box", "file", ... */
+    const char *def;       /* the default: a value, "required", or how it is found when not given
+                            * ("t_end / 20"); "" when there is none */
+    char range[96];        /* the accepted values ("> 0", "[0, 1]", "linear or tait", "lo < hi,
+                            * 3D only"); "" when the type is all it takes */
+    const char *meaning;   /* one line */
+} case_key_info;
+
+/* Fills *info with row i (from 0) of the key tables: sections in the order of the "unknown
+ * section" message, keys in table order. Returns 0, or -1 when i is past the last row. */
+int case_key_info_at(int i, case_key_info *info);
+
 /* Index of the vertical axis (1 in 2D, 2 in 3D). */
 static inline int case_vertical(const case_t *c) { return c->dim - 1; }
 
