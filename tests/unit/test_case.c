@@ -326,6 +326,12 @@ static void test_error_unknown(void **state) {
     expect_error(BASE2 "[wall:a]\nbox = 0 0 1 1\n[wall:a]\n", 8, "duplicate section [wall:a] (first on line 6)");
     expect_error(BASE2 "[domain]\n", 6, "duplicate section [domain] (first on line 1)");
     expect_error(BASE2 "[fluid]\nrho0 = 1\nrho0 = 2\n", 8, "[fluid] rho0: set twice (first on line 7)");
+    /* every section's unknown-key message lists its keys */
+    expect_error("[domain]\ndim = 2\n[fluid]\nfoo = 1\n", 4,
+                 "in [fluid] (known: rho0, nu, c0, eos, gravity, body_force)");
+    expect_error(BASE2 "[block:b]\nheight = 3\n", 7, "in [block:b] (known: box, level, velocity)");
+    expect_error(BASE2 "[wall:a]\nbox = 0 0 1 1\n[wall:b]\nbox = 0 0 1 1\n[wall:a]\n", 10,
+                 "duplicate section [wall:a] (first on line 6)");
 }
 
 static void test_error_missing(void **state) {
@@ -430,7 +436,8 @@ static void test_error_dim_dependent(void **state) {
     expect_error(BASE2 "[block:b]\nbox = 2 0 1 1\n", 7, "[block:b] box: x1 must be > x0");
     expect_error(BASE2 "[wall:t]\npolyline = 0 0\n", 7, "[wall:t] polyline: needs at least 2 points, got 1");
     expect_error(BASE2 "[wall:t]\npolyline = 0 0 1\n", 7, "[wall:t] polyline: expected x y pairs");
-    expect_error(BASE2 "[wall:t]\nface = 0 0 0 1 0 0 0 1 0\n", 7, "[wall:t] face: only in 3D");
+    expect_error(BASE2 "[wall:t]\nface = 0 0 0 1 0 0 0 1 0\n", 7,
+                 "[wall:t] face: only in 3D (dim = 2; use polyline or box)");
     expect_error("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 1\n[wall:t]\npolyline = 0 0 1 1\n", 7,
                  "[wall:t] polyline: only in 2D");
     expect_error("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 1\n[wall:t]\nface = 0 0 0 1 0 0\n", 7,
