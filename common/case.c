@@ -973,8 +973,8 @@ static int handler(void *user, const char *section, const char *name, const char
 
 /* ---------------------------------------------------------------- defaults */
 
-/* Parses the preset defaults of section s into obj (zeroed first unless keep): 0, or -1 after
- * fail() when a table's default text does not parse (a mistake in the table). */
+/* Parses the preset defaults of section s into obj (other fields are left as they are): 0, or
+ * -1 after fail() when a table's default text does not parse (a mistake in the table). */
 static int apply_presets(ctx *x, const sec_def *s, char *obj) {
     char saved[sizeof x->secname];
     memcpy(saved, x->secname, sizeof saved);
