@@ -34,8 +34,12 @@ build/%.o: %.c $(wildcard common/*.h stages/*/*.h) | build/.deps
 # ~5 % faster there, rounding within float32's own (docs/architecture.md, "Pair loop").
 build/stages/solve/interact.o: CFLAGS += -ffp-contract=fast
 
+# written whole under another name, then renamed: a link never reads a half-written archive
+# (nor one that an interrupted ar left behind), and members of removed sources do not linger
 build/libspate.a: $(COMMON_OBJ)
-	ar rcs $@ $^
+	@rm -f $@.tmp
+	ar rcs $@.tmp $^
+	@mv -f $@.tmp $@
 
 # one executable per stage: every .c in stages/<name>/ plus the common library
 .SECONDEXPANSION:

@@ -4,6 +4,9 @@
 # one test. Ends with the summary line "N passed, N failed"; exits non-zero if any failed.
 # Usage: tests/run.sh [PATTERN]   (only tests whose name contains PATTERN)
 cd "$(dirname "$0")/.." || exit 1
+# under `make test` (-j or not) the tests' own makes must not inherit this make's flags and
+# jobserver: the jobserver's descriptors are not passed to this script
+unset MAKEFLAGS MFLAGS MAKELEVEL
 pattern=${1:-}
 pass=0
 fail=0
