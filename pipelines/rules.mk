@@ -22,6 +22,26 @@
 # A stage depends on the sections of the case file it reads, not on the whole file: make keeps
 # one copy of those sections per stage under .spate/ and rewrites it only when they changed, so
 # a new t_end reruns only the solver, a new water level only extrude and what follows.
+# `make -jN` runs stages (and the spate build) in parallel; `make -n` prints what would run and
+# `make -q` answers whether anything would, both without writing a file.
+#
+# How (the design):
+# - The section copies are refreshed while make reads this file, before it looks at any mtime:
+#   a $(shell) of pipelines/sections.sh rewrites .spate/<stage>.ini only when its content
+#   changed. A stage then depends on its copy as a plain file. Under -n or -q (a dry run)
+#   sections.sh only names the stages whose copy would change; those copies are given a
+#   forced rule whose recipe (the same sections.sh call) -n prints and -q counts as work, so
+#   exactly the stages that would rerun are listed, and nothing is written.
+# - The stage binaries come from one sub-make of the spate build for all the binaries the study
+#   uses (one grouped rule, forced), so under -j there is one make of spate, not one per binary
+#   racing on the same objects and archive. It is a recursive $(MAKE) line, so it shares this
+#   make's jobserver; its flags are this make's without -B (`make -B solve` reruns the
+#   stages, not the compiler) and without the study's command-line variables. Make reads the
+#   binaries' mtimes again after it, so a stage reruns only when its binary really changed.
+# - In a dry run the sub-make is not run as a build: `make -q` of spate decides, while the
+#   makefile is read, whether the binaries are up to date; if not, -n runs the sub-make with -n
+#   (it prints the compiles) and the stages that use the binaries are listed as out of date,
+#   and -q exits 1.
 
 SPATE ?= ../..
 BIN   := $(SPATE)/bin
@@ -48,10 +68,45 @@ endif
 solve: $(RUN)/summary.txt
 particles: particles.h5
 
-# the stages themselves are products of the spate build (without this make's flags: `make -B`
-# in a study reruns the study's stages, it does not rebuild spate)
-$(BIN)/spate-%: FORCE
-	@MAKEFLAGS= $(MAKE) --no-print-directory -C $(SPATE) bin/spate-$*
+# the stage binaries the study uses (all but damage and points are used by every terrain study)
+ifneq ($(strip $(DEM)),)
+SPATE_STAGES := dem extrude perimeter particles solve maxfields \
+                $(if $(strip $(ASSETS)),damage) $(if $(strip $(POINTS)),points)
+else
+SPATE_STAGES := particles solve
+endif
+SPATE_STAGES += $(if $(filter maxfields maxfields/%,$(MAKECMDGOALS)),maxfields) \
+                $(if $(filter damage damage/%,$(MAKECMDGOALS)),damage) \
+                $(if $(filter points points.csv,$(MAKECMDGOALS)),points)
+SPATE_STAGES := $(sort $(SPATE_STAGES))
+SPATE_BINS   := $(SPATE_STAGES:%=$(BIN)/spate-%)
+
+# a dry run: -n or -q among make's one-letter flags (the first word of MAKEFLAGS, when it has any)
+DRY_RUN := $(findstring n,$(firstword -$(MAKEFLAGS)))$(findstring q,$(firstword -$(MAKEFLAGS)))
+
+# the sub-make's flags: this make's (jobserver included) without -B; the study's command-line
+# variables stay out too (MAKEOVERRIDES, which MAKEFLAGS refers to, emptied for these targets)
+spate_letters   = $(firstword -$(MAKEFLAGS))
+SPATE_MAKEFLAGS = $(strip $(subst B,,$(patsubst -%,%,$(spate_letters))) \
+                  $(wordlist $(if $(filter-out -,$(spate_letters)),2,1),$(words $(MAKEFLAGS)),$(MAKEFLAGS)))
+SPATE_MAKE      = MAKEFLAGS='$(subst ','\'',$(SPATE_MAKEFLAGS))' $(MAKE) --no-print-directory \
+                  -C $(SPATE) $(SPATE_STAGES:%=bin/spate-%)
+$(SPATE_BINS): MAKEOVERRIDES :=
+
+ifeq ($(DRY_RUN),)
+$(SPATE_BINS) &: FORCE
+	+@$(SPATE_MAKE)
+else ifneq ($(shell MAKEFLAGS= $(MAKE) -q --no-print-directory -C $(SPATE) \
+                $(SPATE_STAGES:%=bin/spate-%) >/dev/null 2>&1 || echo stale),)
+# spate is out of date: -n prints the sub-make's compiles (spate-dry-run); each binary's line,
+# not recursive, marks it as remade for the stages that use it, and is what -q finds to do (not
+# a grouped rule: make 4.3 does not pass that mark on to the stages from one)
+.PHONY: spate-dry-run
+spate-dry-run:
+	$(if $(findstring n,$(DRY_RUN)),+@$(SPATE_MAKE))
+$(SPATE_BINS): spate-dry-run
+	@: the spate build above would remake $@
+endif
 FORCE:
 
 # .spate/<stage>.ini: the case sections a stage reads (section names as awk regexps), without
@@ -63,13 +118,21 @@ SECTIONS_particles := domain|fluid|terrain|water:.*|region:.*|dam:.*|perimeter|s
 SECTIONS_damage    := domain|terrain|damage
 # the solver reads every section but [damage] ("!" inverts the match)
 SECTIONS_solve     := !damage
-.spate/%.ini: $(CASE) FORCE
-	@mkdir -p .spate
-	@awk -v want='$(SECTIONS_$*)' 'BEGIN { inv = sub(/^!/, "", want); want = "^(" want ")$$" } \
-	    /^[ \t]*([;\#]|$$)/ { next } \
-	    /^[ \t]*\[/ { s = $$0; gsub(/^[ \t]*\[|\][ \t]*(;.*)?$$/, "", s); on = (s ~ want) != inv } on' \
-	    $(CASE) >$@.tmp
-	@cmp -s $@.tmp $@ || mv $@.tmp $@; rm -f $@.tmp
+SECTIONS_SH        := sh $(SPATE)/pipelines/sections.sh
+CASE_STAGES        := $(filter dem extrude perimeter particles solve damage,$(SPATE_STAGES))
+
+# refreshed now (see the header); nothing to do for `make clean`. Under a dry run: the stages
+# whose copy would change
+ifneq ($(filter-out clean,$(or $(MAKECMDGOALS),all)),)
+SECTIONS_CHANGED := $(shell $(SECTIONS_SH) $(if $(DRY_RUN),-n) $(CASE) .spate \
+                        $(foreach s,$(CASE_STAGES),$s='$(SECTIONS_$s)'))
+endif
+ifneq ($(and $(DRY_RUN),$(strip $(SECTIONS_CHANGED))),)
+$(SECTIONS_CHANGED:%=.spate/%.ini): FORCE
+endif
+# what remakes a copy that is missing after that (or under -B, or in a dry run)
+.spate/%.ini: | $(CASE)
+	@$(SECTIONS_SH) $(CASE) .spate $*='$(SECTIONS_$*)' >/dev/null
 
 ifneq ($(strip $(DEM)),)
 terrain: terrain.h5
