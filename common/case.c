@@ -143,6 +143,8 @@ static const key_row numerics_keys[] = {
      MEANS("smoothing kernel: cubic B-spline or Wendland C2")},
     {KEY("integrator", KT_WORD), AT(case_t, integrator), .words = "leapfrog|euler|heun",
      PRESET("leapfrog"), MEANS("time integration scheme")},
+    {KEY("boundary", KT_WORD), AT(case_t, boundary), .words = "sa", PRESET("sa"),
+     MEANS("boundary method of the walls and the terrain")},
     {KEY("cfl", KT_NUMBER), AT(case_t, cfl), IN(0, 2), .lo_open = 1, PRESET("0.2"),
      MEANS("CFL coefficient of the time step (eq. 5.2)")},
     {KEY("cv", KT_NUMBER), AT(case_t, cv), IN(0, 1), .lo_open = 1, PRESET("0.05"),

@@ -21,6 +21,8 @@
 enum case_kernel { CASE_KERNEL_CUBIC = 0, CASE_KERNEL_WENDLAND = 1 };
 enum case_integrator { CASE_INT_LEAPFROG = 0, CASE_INT_EULER = 1, CASE_INT_HEUN = 2 };
 enum case_eos { CASE_EOS_LINEAR = 0, CASE_EOS_TAIT = 1 };
+/* the solver's boundary methods, in the order of its table (stages/solve/wall.c) */
+enum case_boundary { CASE_BOUNDARY_SA = 0 };
 enum case_wall_shape { CASE_WALL_POLYLINE = 0, CASE_WALL_BOX = 1, CASE_WALL_FACE = 2 };
 enum case_slip { CASE_SLIP_FREE = 0, CASE_SLIP_NO = 1 };
 
@@ -193,6 +195,7 @@ typedef struct {
     /* [numerics] */
     int kernel;                   /* enum case_kernel, default cubic */
     int integrator;               /* enum case_integrator, default leapfrog */
+    int boundary;                 /* enum case_boundary: the solver's boundary method, default sa */
     double cfl;                   /* default 0.2, (0, 2] */
     double cv;                    /* viscous dt coefficient of eq. 5.2, default 0.05 */
     double alpha;                 /* Monaghan artificial viscosity, default 0.02, >= 0 */

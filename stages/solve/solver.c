@@ -101,7 +101,7 @@ int sol_setup(solver *s) {
     integrate_check(s);
     s->n_ids = s->ps.n;
     if (grid_setup(s) || grid_bin_faces(s)) return -1;
-    s->wall_kind = SOL_WALL_SA;
+    s->wall_kind = c->boundary; /* enum case_boundary follows wall_methods[] */
     if (wall_of(s)->setup(s)) return -1;
     if (sol_alloc_arrays(s) || interact_alloc(s)) {
         log_error("out of memory for %zu particles", s->ps.n);
