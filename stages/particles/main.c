@@ -1,41 +1,12 @@
 /* spate-particles: options, then particles_build() and particles_write() (see particles.h).
  * Exit status: 0 written, 1 error (nothing written), 2 bad usage. */
-#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../common/cli.h"
 #include "../../common/log.h"
 #include "particles.h"
-
-static void usage(FILE *f) {
-    fprintf(f,
-            "usage: spate-particles [--particles FILE] [--boundary FILE] [--scene FILE] [--quiet]\n"
-            "                       CASE.ini\n"
-            "\n"
-            "Lab cases: fills the case's [block:NAME] water blocks with fluid particles on a\n"
-            "lattice of spacing dx (hydrostatic initial pressure and density) and turns its\n"
-            "[wall:NAME] sections into boundary faces. Both files are written atomically; on\n"
-            "any error neither is changed.\n"
-            "Terrain studies (the case has [terrain]): fills the water bodies of the scene\n"
-            "(spate-extrude) from the terrain faces of the boundary (spate-perimeter, read,\n"
-            "not written) up to each body's level; only the particle file is written.\n"
-            "\n"
-            "options:\n"
-            "  --particles FILE  particle file to write (default particles.h5)\n"
-            "  --boundary FILE   boundary file to write, or to read in a terrain study\n"
-            "                    (default boundary.h5)\n"
-            "  --scene FILE      scene file of a terrain study (default scene.h5)\n"
-            "  --quiet           no summary line (warnings and errors are still printed)\n"
-            "  --help            this text\n"
-            "\n"
-            "exit status: 0 written, 1 error, 2 bad usage\n");
-}
-
-static void short_usage(void) {
-    fprintf(stderr, "usage: spate-particles [--particles FILE] [--boundary FILE] [--quiet] CASE.ini\n"
-                    "try 'spate-particles --help'\n");
-}
 
 /* A terrain study: scene + boundary in, particles out. */
 static int terrain_main(case_t *c, const char *ppath, const char *bpath, const char *spath) {
@@ -60,52 +31,9 @@ static int terrain_main(case_t *c, const char *ppath, const char *bpath, const c
     return rc;
 }
 
-int main(int argc, char **argv) {
-    log_init("particles");
-    const char *ppath = "particles.h5", *bpath = "boundary.h5", *spath = "scene.h5";
-    static const struct option opts[] = {
-        {"particles", required_argument, NULL, 'p'},
-        {"boundary", required_argument, NULL, 'b'},
-        {"scene", required_argument, NULL, 's'},
-        {"quiet", no_argument, NULL, 'q'},
-        {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0},
-    };
-    int o;
-    opterr = 0;
-    while ((o = getopt_long(argc, argv, ":p:b:s:qh", opts, NULL)) != -1) {
-        switch (o) {
-        case 'p': ppath = optarg; break;
-        case 'b': bpath = optarg; break;
-        case 's': spath = optarg; break;
-        case 'q': log_set_quiet(1); break;
-        case 'h': usage(stdout); return 0;
-        case ':':
-            fprintf(stderr, "spate-particles: option '%s' needs a value\n", argv[optind - 1]);
-            short_usage();
-            return 2;
-        default:
-            if (optopt) fprintf(stderr, "spate-particles: unknown option '-%c'\n", optopt);
-            else fprintf(stderr, "spate-particles: unknown option '%s'\n", argv[optind - 1]);
-            short_usage();
-            return 2;
-        }
-    }
-    if (argc - optind != 1) {
-        fprintf(stderr, "spate-particles: %s\n",
-                argc - optind == 0 ? "no case file given" : "more than one case file given");
-        short_usage();
-        return 2;
-    }
-    if (!*ppath || !*bpath) {
-        fprintf(stderr, "spate-particles: empty file name\n");
-        return 2;
-    }
-    if (strcmp(ppath, bpath) == 0) {
-        fprintf(stderr, "spate-particles: --particles and --boundary name the same file '%s'\n",
-                ppath);
-        return 2;
-    }
+/* Loads the case and builds its particles (and walls, in a lab case): 0, or 1 after
+ * log_error. */
+static int run(const char *case_path, const char *ppath, const char *bpath, const char *spath) {
     case_t *c = malloc(sizeof *c);
     if (!c) {
         log_error("out of memory");
@@ -114,7 +42,7 @@ int main(int argc, char **argv) {
     part_set ps;
     bnd_set b;
     int rc = 1;
-    if (case_load(argv[optind], c) != 0) {
+    if (case_load(case_path, c) != 0) {
         rc = 1;
     } else if (c->terrain.line) {
         rc = terrain_main(c, ppath, bpath, spath);
@@ -129,4 +57,37 @@ int main(int argc, char **argv) {
     }
     free(c);
     return rc;
+}
+
+int main(int argc, char **argv) {
+    const char *ppath = "particles.h5", *bpath = "boundary.h5", *spath = "scene.h5";
+    const cli_opt opts[] = {
+        {.name = "particles", .letter = 'p', .arg = "FILE", .kind = CLI_STRING, .dest = &ppath,
+         .help = "particle file to write (default particles.h5)"},
+        {.name = "boundary", .letter = 'b', .arg = "FILE", .kind = CLI_STRING, .dest = &bpath,
+         .help = "boundary file to write, or to read in a terrain study (default boundary.h5)"},
+        {.name = "scene", .letter = 's', .arg = "FILE", .kind = CLI_STRING, .dest = &spath,
+         .help = "scene file of a terrain study (default scene.h5)"},
+        {0},
+    };
+    const cli_spec spec = {
+        .name = "particles",
+        .purpose = "Builds the initial particles of a case (and the walls of a lab case).",
+        .about = "Lab cases: fills the case's [block:NAME] water blocks with fluid particles on "
+                 "a lattice of spacing dx (hydrostatic initial pressure and density) and turns "
+                 "its [wall:NAME] sections into boundary faces. Both files are written "
+                 "atomically; on any error neither is changed.\n"
+                 "Terrain studies (the case has [terrain]): fills the water bodies of the scene "
+                 "(spate-extrude) from the terrain faces of the boundary (spate-perimeter, read, "
+                 "not written) up to each body's level; only the particle file is written.",
+        .args = CLI_CASE,
+        .quiet_help = "no summary line (warnings and errors are still printed)",
+        .opts = opts,
+    };
+    cli_args a;
+    int rc = cli_parse(&spec, argc, argv, &a);
+    if (rc != CLI_RUN) return rc;
+    if (strcmp(ppath, bpath) == 0)
+        return cli_usage_error(&spec, "--particles and --boundary name the same file '%s'", ppath);
+    return run(a.case_path, ppath, bpath, spath);
 }

@@ -2,44 +2,14 @@
  * perimeter_write() (see perimeter.h). Exit status: 0 written, 1 error (nothing written),
  * 2 bad usage. */
 #include <errno.h>
-#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../common/cli.h"
 #include "../../common/log.h"
 #include "../../common/scene.h"
 #include "perimeter.h"
-
-static void usage(FILE *f) {
-    fprintf(f,
-            "usage: spate-perimeter [--scene FILE | --terrain FILE] [--output FILE] [--report FILE]\n"
-            "                       [--quiet] CASE.ini\n"
-            "\n"
-            "Builds the fixed frontiers of a georeferenced study as boundary faces: the terrain\n"
-            "surface (two triangles per quad of valid cell centres, merged where planar with\n"
-            "[perimeter] simplify), vertical walls along NODATA cells (nodata = wall) and every\n"
-            "[structure:NAME] mesh (read with Assimp, placed, repaired and oriented outward).\n"
-            "Coordinates are local (map minus the terrain's origin). The boundary file is\n"
-            "written atomically; on any error it is not changed.\n"
-            "\n"
-            "options:\n"
-            "  --scene FILE    scene file to read: corrected terrain and water levels\n"
-            "                  (default scene.h5)\n"
-            "  --terrain FILE  read a terrain file instead (no water levels)\n"
-            "  --output FILE   boundary file to write (default boundary.h5)\n"
-            "  --report FILE   also write the report (faces, repairs per mesh) to FILE\n"
-            "  --quiet         no report on the terminal (warnings and errors are still printed)\n"
-            "  --help          this text\n"
-            "\n"
-            "exit status: 0 written, 1 error, 2 bad usage\n");
-}
-
-static void short_usage(void) {
-    fprintf(stderr, "usage: spate-perimeter [--scene FILE | --terrain FILE] [--output FILE] "
-                    "[--report FILE] [--quiet] CASE.ini\n"
-                    "try 'spate-perimeter --help'\n");
-}
 
 /* Writes the report to `path` through a tmp file renamed only once the boundary is written:
  * *tmp receives the tmp name. 0 or -1 after log_error. */
@@ -115,54 +85,36 @@ out:
 }
 
 int main(int argc, char **argv) {
-    log_init("perimeter");
     const char *scene = NULL, *terrain = NULL, *out = "boundary.h5", *report = NULL;
-    static const struct option opts[] = {
-        {"scene", required_argument, NULL, 's'},  {"terrain", required_argument, NULL, 't'},
-        {"output", required_argument, NULL, 'o'}, {"report", required_argument, NULL, 'r'},
-        {"quiet", no_argument, NULL, 'q'},        {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0},
+    const cli_opt opts[] = {
+        {.name = "scene", .letter = 's', .arg = "FILE", .kind = CLI_STRING, .dest = &scene,
+         .help = "scene file to read: corrected terrain and water levels (default scene.h5)"},
+        {.name = "terrain", .letter = 't', .arg = "FILE", .kind = CLI_STRING, .dest = &terrain,
+         .flags = CLI_OR_PREVIOUS, .help = "read a terrain file instead (no water levels)"},
+        {.name = "output", .letter = 'o', .arg = "FILE", .kind = CLI_STRING, .dest = &out,
+         .help = "boundary file to write (default boundary.h5)"},
+        {.name = "report", .letter = 'r', .arg = "FILE", .kind = CLI_STRING, .dest = &report,
+         .help = "also write the report (faces, repairs per mesh) to FILE"},
+        {0},
     };
-    int o;
-    opterr = 0;
-    while ((o = getopt_long(argc, argv, ":s:t:o:r:qh", opts, NULL)) != -1) {
-        switch (o) {
-        case 's': scene = optarg; break;
-        case 't': terrain = optarg; break;
-        case 'o': out = optarg; break;
-        case 'r': report = optarg; break;
-        case 'q': log_set_quiet(1); break;
-        case 'h': usage(stdout); return 0;
-        case ':':
-            fprintf(stderr, "spate-perimeter: option '%s' needs a value\n", argv[optind - 1]);
-            short_usage();
-            return 2;
-        default:
-            if (optopt) fprintf(stderr, "spate-perimeter: unknown option '-%c'\n", optopt);
-            else fprintf(stderr, "spate-perimeter: unknown option '%s'\n", argv[optind - 1]);
-            short_usage();
-            return 2;
-        }
-    }
-    if (argc - optind != 1) {
-        fprintf(stderr, "spate-perimeter: %s\n",
-                argc - optind == 0 ? "no case file given" : "more than one case file given");
-        short_usage();
-        return 2;
-    }
-    if (scene && terrain) {
-        fprintf(stderr, "spate-perimeter: give --scene or --terrain, not both\n");
-        short_usage();
-        return 2;
-    }
-    if (!*out || (scene && !*scene) || (terrain && !*terrain) || (report && !*report)) {
-        fprintf(stderr, "spate-perimeter: empty file name\n");
-        return 2;
-    }
+    const cli_spec spec = {
+        .name = "perimeter",
+        .purpose = "Builds the fixed frontiers of a georeferenced study as boundary faces.",
+        .about = "The terrain surface (two triangles per quad of valid cell centres, merged "
+                 "where planar with [perimeter] simplify), vertical walls along NODATA cells "
+                 "(nodata = wall) and every [structure:NAME] mesh (read with Assimp, placed, "
+                 "repaired and oriented outward). Coordinates are local (map minus the terrain's "
+                 "origin). The boundary file is written atomically; on any error it is not "
+                 "changed.",
+        .args = CLI_CASE,
+        .quiet_help = "no report on the terminal (warnings and errors are still printed)",
+        .opts = opts,
+    };
+    cli_args a;
+    int rc = cli_parse(&spec, argc, argv, &a);
+    if (rc != CLI_RUN) return rc;
     const char *in = terrain ? terrain : scene ? scene : "scene.h5";
-    if (strcmp(in, out) == 0 || (report && (strcmp(report, out) == 0 || strcmp(report, in) == 0))) {
-        fprintf(stderr, "spate-perimeter: the input, --output and --report must be different files\n");
-        return 2;
-    }
-    return run(argv[optind], terrain ? "terrain" : "scene", in, out, report) == 0 ? 0 : 1;
+    if (strcmp(in, out) == 0 || (report && (strcmp(report, out) == 0 || strcmp(report, in) == 0)))
+        return cli_usage_error(&spec, "the input, --output and --report must be different files");
+    return run(a.case_path, terrain ? "terrain" : "scene", in, out, report) == 0 ? 0 : 1;
 }

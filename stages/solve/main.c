@@ -1,33 +1,12 @@
 /* spate-solve: runs the SPH solver on particles.h5 + boundary.h5 as the case file says. */
-#include <getopt.h>
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "log.h"
 #include "solver.h"
-
-static void usage(FILE *f) {
-    fprintf(f,
-            "usage: spate-solve [options] CASE.ini\n"
-            "Runs the weakly compressible SPH solver (SA-SPH walls) of a case.\n"
-            "  --particles FILE   initial particles (default particles.h5)\n"
-            "  --boundary FILE    fixed frontiers (default boundary.h5)\n"
-            "  --run DIR          output directory (default run): snap_NNNNN.h5, particles.xdmf,\n"
-            "                     checkpoint.h5, summary.txt (and grids.h5 on a terrain)\n"
-            "  --restart          resume from DIR/checkpoint.h5\n"
-            "  --scene FILE       terrain studies: the scene (default scene.h5), for the flood\n"
-            "                     grids DIR/grids.h5\n"
-            "  --threads N        OpenMP threads (default: OMP_NUM_THREADS or all cores)\n"
-            "  --max-steps N      stop after N steps (a checkpoint is written)\n"
-            "  --quiet            no progress or info lines\n"
-            "Idle threads spin briefly, then sleep (GOMP_SPINCOUNT=30000) unless OMP_WAIT_POLICY\n"
-            "or GOMP_SPINCOUNT is set; on a busy machine OMP_WAIT_POLICY=passive is faster.\n"
-            "  --help             this text\n"
-            "Exit status: 0 done, 1 error or instability (last good snapshot/checkpoint kept), 2 usage.\n");
-}
 
 /* libgomp reads its wait policy once, before main. By default idle threads spin for about
  * 300,000 rounds at every barrier, which on a machine busy with other work made a run 10-20
@@ -42,61 +21,59 @@ static void main_wait_policy(char **argv) {
     /* no /proc: carry on with the default policy */
 }
 
+/* Sets the solver up from its files and runs it, fresh or from the checkpoint: 0, or 1 after
+ * log_error (an error or an instability). */
+static int run(solver *s, int restart) {
+    if (!s->threads) s->threads = omp_get_max_threads();
+    int rc = sol_setup(s);
+    if (!rc)
+        rc = restart ? out_restart(s) || flood_restart(s) || monitor_restart(s)
+                     : out_clean_run(s);
+    if (!rc) rc = sol_run(s);
+    sol_free(s);
+    return rc ? 1 : 0;
+}
+
 int main(int argc, char **argv) {
     main_wait_policy(argv);
-    log_init("solve");
     static solver s;
     s.part_path = "particles.h5";
     s.bnd_path = "boundary.h5";
     s.run_dir = "run";
     int restart = 0;
-    static const struct option opts[] = {
-        {"particles", required_argument, 0, 'p'}, {"boundary", required_argument, 0, 'b'},
-        {"run", required_argument, 0, 'r'},       {"restart", no_argument, 0, 'R'},
-        {"threads", required_argument, 0, 't'},   {"max-steps", required_argument, 0, 'm'},
-        {"quiet", no_argument, 0, 'q'},           {"help", no_argument, 0, 'h'},
-        {"scene", required_argument, 0, 's'},
-        {0, 0, 0, 0}};
-    int o;
-    while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        char *end;
-        switch (o) {
-        case 'p': s.part_path = optarg; break;
-        case 'b': s.bnd_path = optarg; break;
-        case 'r': s.run_dir = optarg; break;
-        case 'R': restart = 1; break;
-        case 's': s.scene_path = optarg; break;
-        case 't':
-            s.threads = (int)strtol(optarg, &end, 10);
-            if (*end || s.threads < 1) {
-                log_error("--threads: expected a positive integer, got '%s'", optarg);
-                return 2;
-            }
-            omp_set_num_threads(s.threads);
-            break;
-        case 'm':
-            s.max_steps = strtol(optarg, &end, 10);
-            if (*end || s.max_steps < 1) {
-                log_error("--max-steps: expected a positive integer, got '%s'", optarg);
-                return 2;
-            }
-            break;
-        case 'q': log_set_quiet(1); break;
-        case 'h': usage(stdout); return 0;
-        default: usage(stderr); return 2;
-        }
-    }
-    if (optind != argc - 1) {
-        usage(stderr);
-        return 2;
-    }
-    s.case_path = argv[optind];
-    if (!s.threads) s.threads = omp_get_max_threads();
-    int rc = sol_setup(&s);
-    if (!rc)
-        rc = restart ? out_restart(&s) || flood_restart(&s) || monitor_restart(&s)
-                     : out_clean_run(&s);
-    if (!rc) rc = sol_run(&s);
-    sol_free(&s);
-    return rc ? 1 : 0;
+    const cli_opt opts[] = {
+        {.name = "particles", .arg = "FILE", .kind = CLI_STRING, .dest = &s.part_path,
+         .help = "initial particles (default particles.h5)"},
+        {.name = "boundary", .arg = "FILE", .kind = CLI_STRING, .dest = &s.bnd_path,
+         .help = "fixed frontiers (default boundary.h5)"},
+        {.name = "run", .arg = "DIR", .kind = CLI_STRING, .dest = &s.run_dir,
+         .help = "output directory (default run): snap_NNNNN.h5, particles.xdmf, checkpoint.h5, "
+                 "summary.txt (and grids.h5 on a terrain)"},
+        {.name = "restart", .kind = CLI_FLAG, .dest = &restart,
+         .help = "resume from DIR/checkpoint.h5"},
+        {.name = "scene", .arg = "FILE", .kind = CLI_STRING, .dest = &s.scene_path,
+         .help = "terrain studies: the scene (default scene.h5), for the flood grids DIR/grids.h5"},
+        {.name = "max-steps", .arg = "N", .kind = CLI_COUNT, .dest = &s.max_steps,
+         .help = "stop after N steps (a checkpoint is written)"},
+        {0},
+    };
+    const cli_spec spec = {
+        .name = "solve",
+        .purpose = "Runs the weakly compressible SPH solver (SA-SPH walls) of a case.",
+        .about = "Idle threads spin briefly, then sleep (GOMP_SPINCOUNT=30000) unless "
+                 "OMP_WAIT_POLICY or GOMP_SPINCOUNT is set; on a busy machine "
+                 "OMP_WAIT_POLICY=passive is faster.\n"
+                 "On an error or an instability the last good snapshot and checkpoint are kept "
+                 "(exit status 1).",
+        .args = CLI_CASE,
+        .threads = 1,
+        .quiet_help = "no progress or info lines (warnings and errors are still printed)",
+        .opts = opts,
+    };
+    cli_args a;
+    int rc = cli_parse(&spec, argc, argv, &a);
+    if (rc != CLI_RUN) return rc;
+    s.case_path = a.case_path;
+    s.threads = a.threads;
+    return run(&s, restart);
 }
