@@ -136,6 +136,8 @@ static const key_row fluid_keys[] = {
      DERIVED("(0, -9.81) in 2D, (0, 0, -9.81) in 3D"), MEANS("gravity acceleration (m/s2)")},
     {KEY("body_force", KT_VECTOR), AT(case_t, body_force), ZERO("0"),
      MEANS("extra uniform acceleration (m/s2)")},
+    {KEY("wall_drag", KT_NUMBER), AT(case_t, wall_drag), IN(0, 1), PRESET("0"),
+     MEANS("quadratic drag coefficient C_f of every frontier: tau = rho C_f |u_t| u_t; 0 = off")},
 };
 
 static const key_row numerics_keys[] = {

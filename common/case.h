@@ -192,6 +192,7 @@ typedef struct {
     int eos;                      /* enum case_eos, default linear (eq. 2.8) */
     double gravity[3];            /* default (0,-9.81) in 2D, (0,0,-9.81) in 3D */
     double body_force[3];         /* extra acceleration (m/s2), default 0 */
+    double wall_drag;             /* quadratic drag coefficient of the frontiers, default 0 (off) */
     /* [numerics] */
     int kernel;                   /* enum case_kernel, default cubic */
     int integrator;               /* enum case_integrator, default leapfrog */

@@ -25,6 +25,7 @@ typedef struct {
     uint8_t *bcv;             /* refresh > 0, by id: bt holds swept terms still valid near bcx */
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     double nu_art_wall;       /* the wall's laminar equivalent of Monaghan's viscosity (m2/s) */
+    double drag;              /* [fluid] wall_drag: the quadratic wall-drag coefficient C_f */
     long sweeps;              /* ray sweeps done (statistics) */
 } wall_sa_state;
 

@@ -7,6 +7,29 @@
 
 static inline int wall_sa_near(const solver *s, size_t i) { return s->sa.bt_of[i] != NULL; }
 
+/* The quadratic wall drag of a particle with velocity vi and SA terms t: a wall shear stress
+ * tau = rho C_f |u_t| u_t, u_t the velocity along the nearest face relative to the face's own,
+ * spread over the particles as the SA surface integral spreads the wall: |gv| (the norm of the
+ * boundary's kernel-gradient integral) is the integral of W over the wall surface near a plane,
+ * and the fluid particles' kernel sum at the wall is 1/2, so a_i = -2 C_f |u_t| u_t |gv| gives
+ * sum_i m_i a_i = -tau A over a wall of area A (tests/physics/wall_drag_2d.sh checks it). */
+static inline void wall_sa_drag(const solver *s, const sab_terms *t, const double vi[3],
+                                const int dim, double acc[3]) {
+    const double *uw = s->sa.sab.fvel + 3 * t->fmin, *n = t->nmin;
+    double u[3], un = 0, ut2 = 0, g2 = 0;
+    for (int a = 0; a < 3; a++) {
+        u[a] = vi[a] - uw[a];
+        un += u[a] * n[a];
+    }
+    for (int a = 0; a < dim; a++) {
+        u[a] -= un * n[a];
+        ut2 += u[a] * u[a];
+        g2 += t->gv[a] * t->gv[a];
+    }
+    double f = 2 * s->sa.drag * sqrt(ut2 * g2);
+    for (int a = 0; a < dim; a++) acc[a] -= f * u[a];
+}
+
 /* Particle i's SA terms (eq. 2.7's boundary integrals, eq. 2.6's, the smoothing's Gamma and
  * hydrostatic wall pressure) on top of its pair sums. The wall viscosity mirrors the ghost
  * velocity (no slip) or its normal part (free slip); Monaghan's viscosity enters as its
@@ -30,6 +53,7 @@ wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, 
             for (int a = 0; a < dim; a++)
                 acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
         }
+        if (s->sa.drag > 0) wall_sa_drag(s, t, vi, dim, acc);
         if (s->alpha > 0) {
             const double *uw = s->sa.sab.fvel + 3 * t->fmin;
             double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +

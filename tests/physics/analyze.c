@@ -26,6 +26,10 @@
  *       particles, u the velocity component --component, y the coordinate --axis, u_ref linearly
  *       interpolated from the CSV (first column: the coordinate; column NAME: the velocity).
  *
+ *   analyze momentum RUN_DIR
+ *       Prints "t px py pz mass" of every snapshot: the time and the fluid's total momentum
+ *       sum m v (kg m/s; per unit depth in 2D) and mass, one line per snapshot.
+ *
  *   analyze same RUN_A RUN_B
  *       The last snapshots of two runs hold bitwise identical /particles datasets (every field, in
  *       file order) and the same time and step.
@@ -811,16 +815,43 @@ static int cmd_same(int argc, char **argv) {
     return diff;
 }
 
+static int cmd_momentum(int argc, char **argv) {
+    if (argc != 3) {
+        fprintf(stderr, "usage: analyze momentum RUN_DIR\n");
+        return 2;
+    }
+    snap_list l;
+    if (list_snaps(argv[2], &l)) return 2;
+    for (int k = 0; k < l.n; k++) {
+        snap s;
+        if (read_snap(argv[2], l.num[k], &s)) {
+            free(l.num);
+            return 2;
+        }
+        double p[3] = {0, 0, 0}, m = 0;
+        for (size_t i = 0; i < s.ps.n; i++) {
+            for (int a = 0; a < s.ps.dim; a++) p[a] += s.ps.mass[i] * s.ps.v[a][i];
+            m += s.ps.mass[i];
+        }
+        printf("%.9g %.12g %.12g %.12g %.12g\n", s.t, p[0], p[1], p[2], m);
+        part_free(&s.ps);
+    }
+    free(l.num);
+    return 0;
+}
+
 int main(int argc, char **argv) {
     log_init("analyze");
     if (argc < 2) {
-        fprintf(stderr, "usage: analyze still|front|profile|same RUN_DIR ... (see the source)\n");
+        fprintf(stderr, "usage: analyze still|front|profile|same|momentum RUN_DIR ... (see the source)\n");
         return 2;
     }
     if (!strcmp(argv[1], "still")) return cmd_still(argc, argv);
     if (!strcmp(argv[1], "front")) return cmd_front(argc, argv);
     if (!strcmp(argv[1], "profile")) return cmd_profile(argc, argv);
     if (!strcmp(argv[1], "same")) return cmd_same(argc, argv);
-    fprintf(stderr, "analyze: unknown subcommand '%s' (still, front, profile, same)\n", argv[1]);
+    if (!strcmp(argv[1], "momentum")) return cmd_momentum(argc, argv);
+    fprintf(stderr, "analyze: unknown subcommand '%s' (still, front, profile, same, momentum)\n",
+            argv[1]);
     return 2;
 }
