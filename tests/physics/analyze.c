@@ -2,7 +2,7 @@
  *
  *   analyze still RUN_DIR --depth H --dx DX --dim D [--rho0 1000] [--g 9.81] [--floor 0]
  *                 [--x0 A --x1 B --y0 A --y1 B --z0 A --z1 B] --max-rms R --max-drift D
- *                 --max-speed S
+ *                 --max-speed S [--select-x0 A --select-x1 B]
  *       Water at rest in a tank. On the first and the last snapshot: RMS over the particles deeper
  *       than 3 dx below the initial free surface (floor + H) of (p - rho0 g (floor + H - z)) /
  *       (rho0 g H) (z: the vertical axis, y in 2D); free-surface drift = |mean height of the top
@@ -10,7 +10,9 @@
  *       one in the first snapshot, followed by id; max speed / sqrt(g H). Every snapshot: every
  *       particle inside the given tank bounds (axes without bounds are not checked), the same
  *       particle count and ids as the first snapshot, and every particle's mass and so the total
- *       mass bitwise identical to the first snapshot. Criteria on the last snapshot.
+ *       mass bitwise identical to the first snapshot. Criteria on the last snapshot. With
+ *       --select-x0/--select-x1, only the particles whose x in the first snapshot lies in [A, B]
+ *       are measured and bounds-checked (one of two water bodies); mass is checked on all.
  *
  *   analyze front RUN_DIR --a A --ref CSV [--ref CSV ...] [--tmax 3] [--g 9.81] [--x-wall 0]
  *                 --max-err E
@@ -321,12 +323,20 @@ typedef struct {
     size_t ndeep;
 } still_res;
 
+/* Is particle i of ps among the selected ones (sel by id; NULL: all are)? */
+static int still_selected(const part_set *ps, size_t i, const uint8_t *sel, int32_t nsel) {
+    return !sel || (ps->id[i] >= 0 && ps->id[i] < nsel && sel[ps->id[i]]);
+}
+
+/* The pressure error, top-layer height and speed of the selected particles (sel by id, NULL:
+ * all of them) into r. */
 static void still_measure(const part_set *ps, int vert, double floor_z, double H, double dx,
                           double rho0, double g, const int32_t *top_ids, size_t ntop,
-                          const id_idx *by_id, still_res *r) {
+                          const id_idx *by_id, const uint8_t *sel, int32_t nsel, still_res *r) {
     double surf = floor_z + H, pscale = rho0 * g * H, s2 = 0, mx = 0, vmax2 = 0;
     size_t nd = 0;
     for (size_t i = 0; i < ps->n; i++) {
+        if (!still_selected(ps, i, sel, nsel)) continue;
         double z = ps->x[vert][i];
         double v2 = 0;
         for (int a = 0; a < ps->dim; a++) v2 += ps->v[a][i] * ps->v[a][i];
@@ -369,7 +379,7 @@ static int cmd_still(int argc, char **argv) {
     }
     const char *dir = argv[2];
     double H = 0, dx = 0, dimd = 0, rho0 = 1000, g = 9.81, floor_z = 0, max_rms = 0, max_drift = 0,
-           max_speed = 0, b[3][2] = {{0}};
+           max_speed = 0, b[3][2] = {{0}}, sx[2] = {0, 0};
     opt o[] = {{"depth", &H, NULL, 1, 0},         {"dx", &dx, NULL, 1, 0},
                {"dim", &dimd, NULL, 1, 0},        {"rho0", &rho0, NULL, 0, 0},
                {"g", &g, NULL, 0, 0},             {"floor", &floor_z, NULL, 0, 0},
@@ -377,7 +387,8 @@ static int cmd_still(int argc, char **argv) {
                {"max-speed", &max_speed, NULL, 1, 0},
                {"x0", &b[0][0], NULL, 0, 0},      {"x1", &b[0][1], NULL, 0, 0},
                {"y0", &b[1][0], NULL, 0, 0},      {"y1", &b[1][1], NULL, 0, 0},
-               {"z0", &b[2][0], NULL, 0, 0},      {"z1", &b[2][1], NULL, 0, 0}};
+               {"z0", &b[2][0], NULL, 0, 0},      {"z1", &b[2][1], NULL, 0, 0},
+               {"select-x0", &sx[0], NULL, 0, 0}, {"select-x1", &sx[1], NULL, 0, 0}};
     int no = (int)(sizeof o / sizeof o[0]);
     if (parse_opts(argc, argv, 3, o, no, NULL, NULL, 0)) return 2;
     int dim = (int)dimd;
@@ -403,19 +414,41 @@ static int cmd_still(int argc, char **argv) {
     }
     id_idx *ref = sort_by_id(&s0.ps);
     if (!ref) return 2;
+    /* the selection, by id, from the first snapshot's x */
+    uint8_t *sel = NULL;
+    int32_t nsel = 0;
+    size_t nselected = s0.ps.n;
+    if (o[15].seen || o[16].seen) {
+        if (!(o[15].seen && o[16].seen && sx[0] <= sx[1])) {
+            fprintf(stderr, "analyze still: need both --select-x0 <= --select-x1\n");
+            return 2;
+        }
+        for (size_t i = 0; i < s0.ps.n; i++) nsel = s0.ps.id[i] >= nsel ? s0.ps.id[i] + 1 : nsel;
+        sel = calloc((size_t)nsel + 1, 1);
+        if (!sel) return 2;
+        nselected = 0;
+        for (size_t i = 0; i < s0.ps.n; i++)
+            if (s0.ps.id[i] >= 0 && s0.ps.x[0][i] >= sx[0] && s0.ps.x[0][i] <= sx[1]) {
+                sel[s0.ps.id[i]] = 1;
+                nselected++;
+            }
+    }
     /* top layer of the first snapshot */
     double ztop = -INFINITY;
-    for (size_t i = 0; i < s0.ps.n; i++) ztop = fmax(ztop, s0.ps.x[vert][i]);
+    for (size_t i = 0; i < s0.ps.n; i++)
+        if (still_selected(&s0.ps, i, sel, nsel)) ztop = fmax(ztop, s0.ps.x[vert][i]);
     size_t ntop = 0;
     int32_t *top = malloc((s0.ps.n ? s0.ps.n : 1) * sizeof *top);
     if (!top) return 2;
     for (size_t k = 0; k < s0.ps.n; k++)
-        if (s0.ps.x[vert][ref[k].i] >= ztop - 0.5 * dx) top[ntop++] = ref[k].id; /* ascending */
+        if (still_selected(&s0.ps, ref[k].i, sel, nsel) &&
+            s0.ps.x[vert][ref[k].i] >= ztop - 0.5 * dx)
+            top[ntop++] = ref[k].id; /* ascending */
     double mass0 = 0;
     for (size_t k = 0; k < s0.ps.n; k++) mass0 += s0.ps.mass[ref[k].i];
 
     still_res r0 = {0}, r1 = {0};
-    still_measure(&s0.ps, vert, floor_z, H, dx, rho0, g, top, ntop, ref, &r0);
+    still_measure(&s0.ps, vert, floor_z, H, dx, rho0, g, top, ntop, ref, sel, nsel, &r0);
     double ztop0 = r0.drift;
     r0.drift = 0;
 
@@ -431,7 +464,7 @@ static int cmd_still(int argc, char **argv) {
         const part_set *ps = &s.ps;
         /* bounds */
         for (size_t i = 0; i < ps->n; i++)
-            for (int a = 0; a < dim; a++) {
+            for (int a = 0; a < dim && still_selected(ps, i, sel, nsel); a++) {
                 double x = ps->x[a][i], d = 0;
                 if (has[a][0] && x < b[a][0]) d = b[a][0] - x;
                 if (has[a][1] && x > b[a][1]) d = x - b[a][1];
@@ -475,6 +508,7 @@ static int cmd_still(int argc, char **argv) {
             double v2 = 0;
             for (size_t i = 0; i < ps->n; i++) {
                 double w = 0;
+                if (!still_selected(ps, i, sel, nsel)) continue;
                 for (int a = 0; a < dim; a++) w += ps->v[a][i] * ps->v[a][i];
                 v2 = fmax(v2, w);
             }
@@ -490,7 +524,7 @@ static int cmd_still(int argc, char **argv) {
     } else {
         id_idx *cur = sort_by_id(&last.ps);
         if (!cur) return 2;
-        still_measure(&last.ps, vert, floor_z, H, dx, rho0, g, top, ntop, cur, &r1);
+        still_measure(&last.ps, vert, floor_z, H, dx, rho0, g, top, ntop, cur, sel, nsel, &r1);
         free(cur);
         r1.drift = fabs(r1.drift - ztop0) / dx;
     }
@@ -498,6 +532,8 @@ static int cmd_still(int argc, char **argv) {
 
     printf("still: %s: %d snapshots, %zu particles, H = %g m, dx = %g m, dim %d\n", dir, sl.n,
            s0.ps.n, H, dx, dim);
+    if (sel)
+        printf("  selected: %zu particles with %g <= x <= %g initially\n", nselected, sx[0], sx[1]);
     printf("  %-32s %14s %14s %10s\n", "", "first", "last", "limit");
     printf("  %-32s %14.6g %14.6g\n", "t", s0.t, last.t);
     printf("  %-32s %14zu %14zu\n", "particles deeper than 3 dx", r0.ndeep, r1.ndeep);
@@ -539,6 +575,7 @@ static int cmd_still(int argc, char **argv) {
         fail = 1;
     }
     printf("still: %s\n", fail ? "FAIL" : "pass");
+    free(sel);
     free(top);
     free(ref);
     part_free(&s0.ps);
