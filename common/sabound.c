@@ -1019,9 +1019,13 @@ static inline void sab_terms_clear(sab_terms *t) {
     for (size_t k = 0; k < sizeof *t / sizeof(sab_v2d); k++) p[k] = (sab_v2d){0, 0};
 }
 
+/* The faces of cand within R of x0 into near (their count returned), the nearest one's distance,
+ * index and normal into t (the rest of t cleared), and, when seen is not NULL, the near faces
+ * with the side of their plane x0 is on. */
 static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t *cand,
-                            int ncand, int32_t *near, sab_terms *t) {
+                            int ncand, int32_t *near, sab_terms *t, sab_seen *seen) {
     int nnear = 0;
+    if (seen) seen->n = 0;
     sab_terms_clear(t);
     t->dmin = INFINITY;
     t->fmin = -1;
@@ -1043,6 +1047,10 @@ static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t 
         double n[3], d = sab_face_distance(c, cand[j], x0, n);
         if (d >= c->k.R) continue;
         near[nnear++] = cand[j];
+        if (seen) {
+            seen->face[seen->n] = cand[j];
+            seen->side[seen->n++] = (int8_t)(sd > 0 ? 1 : sd < 0 ? -1 : 0);
+        }
         if (d < t->dmin) {
             t->dmin = d;
             t->fmin = cand[j];
@@ -1053,29 +1061,44 @@ static int sab_collect_near(const sab_ctx *c, const double x0[3], const int32_t 
 }
 
 static int sab_classify(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
-                        int32_t *near, sab_terms *t, int allow_plane);
+                        int32_t *near, sab_terms *t, int allow_plane, sab_seen *seen);
 
 /* The near faces go into a stack buffer, or a heap one when there are many (fine terrain). */
 static int sab_compute_mode(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
-                            sab_terms *t, int allow_plane) {
+                            sab_terms *t, int allow_plane, sab_seen *seen) {
     int32_t stackbuf[SAB_STACK_FACES], *near = stackbuf;
     if (ncand > SAB_STACK_FACES && !(near = malloc((size_t)ncand * sizeof(int32_t)))) {
         sab_terms_clear(t);
         return -1;
     }
-    int kind = sab_classify(c, x0, cand, ncand, near, t, allow_plane);
+    int kind = sab_classify(c, x0, cand, ncand, near, t, allow_plane, seen);
     if (near != stackbuf) free(near);
     return kind;
 }
 
 int sab_compute_rays(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                      sab_terms *t) {
-    return sab_compute_mode(c, x0, cand, ncand, t, 0);
+    return sab_compute_mode(c, x0, cand, ncand, t, 0, NULL);
 }
 
 int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                 sab_terms *t) {
-    return sab_compute_mode(c, x0, cand, ncand, t, 1);
+    return sab_compute_mode(c, x0, cand, ncand, t, 1, NULL);
+}
+
+int sab_compute_seen(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                     sab_terms *t, sab_seen *seen) {
+    return sab_compute_mode(c, x0, cand, ncand, t, 1, seen);
+}
+
+int sab_near_seen(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                  sab_seen *seen) {
+    int32_t stackbuf[SAB_STACK_FACES], *near = stackbuf;
+    if (ncand > SAB_STACK_FACES && !(near = malloc((size_t)ncand * sizeof(int32_t)))) return -1;
+    sab_terms t;
+    sab_collect_near(c, x0, cand, ncand, near, &t, seen);
+    if (near != stackbuf) free(near);
+    return 0;
 }
 
 /* Tolerance of the tiled-surface fast path: inside the support's chord disc (radius rho), every
@@ -1160,8 +1183,8 @@ static int sab_tiled_plane(const sab_ctx *c, const double *x0, const int32_t *ne
 }
 
 static int sab_classify(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
-                        int32_t *near, sab_terms *t, int allow_plane) {
-    int nnear = sab_collect_near(c, x0, cand, ncand, near, t);
+                        int32_t *near, sab_terms *t, int allow_plane, sab_seen *seen) {
+    int nnear = sab_collect_near(c, x0, cand, ncand, near, t, seen);
     if (!nnear) return SAB_NONE;
     if (allow_plane && nnear > 1 && sab_tiled_plane(c, x0, near, nnear, t)) {
         size_t f = (size_t)t->fmin;

@@ -109,6 +109,25 @@ enum { SAB_NONE = 0, SAB_PLANE = 1, SAB_SWEEP = 2 };
 int sab_compute(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                 sab_terms *t);
 
+/* The near faces a particle sees and the side of each one's plane it is on, for the pair
+ * loop's visibility rule (stages/solve/interact.c): face[k] a face within R of x0, side[k] +1
+ * where (x0 - v0) . n > 0 (v0 the face's first vertex, n its stored normal sab_ctx.fn), -1
+ * where < 0, 0 on the plane. The caller's arrays hold ncand entries; n is set. */
+typedef struct {
+    int32_t *face;
+    int8_t *side;
+    int n;
+} sab_seen;
+
+/* sab_compute, also listing in seen (NULL: not) the near faces and their sides. */
+int sab_compute_seen(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                     sab_terms *t, sab_seen *seen);
+
+/* Only the near faces and their sides, as sab_compute_seen lists them (terms kept elsewhere);
+ * 0, or -1 when out of memory. */
+int sab_near_seen(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
+                  sab_seen *seen);
+
 /* The same by the ray sweep only (no plane fast path): for tests. */
 int sab_compute_rays(const sab_ctx *c, const double x0[3], const int32_t *cand, int ncand,
                      sab_terms *t);

@@ -9,7 +9,10 @@
  *   (edges, corners, tiled terrain) are kept while the particle stays within refresh * dx of
  *   where they were computed (bcx), as notes/sa-sph.md suggests. A particle next to one plane
  *   gets its terms from the plane tables every step. This pool is part of the checkpoint, so a
- *   restart repeats the same refresh decisions bit for bit. */
+ *   restart repeats the same refresh decisions bit for bit.
+ * Either way, every particle notes the sides of the near faces' planes it lies on
+ * (vis_seen_note), and the cells that hold a face seen from both sides are marked for the pair
+ * loop's visibility mask (vis_mark_cells, visibility.h). */
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,7 +38,7 @@ int bterms_alloc(solver *s) {
         log_error("out of memory for boundary terms of %zu particles", n);
         return -1;
     }
-    return 0;
+    return vis_alloc(s);
 }
 
 void bterms_free(solver *s) {
@@ -58,6 +61,7 @@ void bterms_free(solver *s) {
     s->bcx = NULL;
     s->bcv = NULL;
     s->npool = 0;
+    vis_free(s);
 }
 
 /* the faces of particle i's cell, or none */
@@ -68,43 +72,69 @@ static inline int bterms_faces(const solver *s, size_t i, const int32_t **cand) 
     return (int)(g->fstart[c + 1] - g->fstart[c]);
 }
 
+/* Room for the near faces of a cell's particle (s->vis.maxlist), the sides' scratch of one
+ * thread; 0 or -1. */
+static int bterms_seen_alloc(const solver *s, sab_seen *seen) {
+    size_t k = (size_t)s->vis.maxlist + 1;
+    seen->face = malloc(k * sizeof *seen->face);
+    seen->side = malloc(k);
+    seen->n = 0;
+    return seen->face && seen->side ? 0 : -1;
+}
+
+/* the sides seen (sab_compute_seen) noted for the visibility rule */
+static inline void bterms_note(solver *s, const sab_seen *seen) {
+    for (int k = 0; k < seen->n; k++) vis_seen_note(&s->vis, seen->face[k], seen->side[k]);
+}
+
 /* boundary_refresh > 0: terms by id, swept ones reused near where they were computed */
 static int bterms_update_by_id(solver *s) {
     size_t n = s->ps.n;
     double lim2 = s->refresh * s->dx * s->refresh * s->dx;
     long sweeps = 0;
     int err = 0;
-#pragma omp parallel for schedule(static) reduction(+ : sweeps, err)
-    for (size_t i = 0; i < n; i++) {
-        const int32_t *cand;
-        int ncand = bterms_faces(s, i, &cand);
-        int32_t id = s->ps.id[i];
-        s->bt_of[i] = NULL;
-        if (ncand == 0) {
-            s->bcv[id] = 0;
-            continue;
-        }
-        double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
-        if (s->bcv[id]) {
-            const double *xr = s->bcx + 3 * (size_t)id;
-            double d2 = (x0[0] - xr[0]) * (x0[0] - xr[0]) + (x0[1] - xr[1]) * (x0[1] - xr[1]) +
-                        (x0[2] - xr[2]) * (x0[2] - xr[2]);
-            if (d2 < lim2) {
-                s->bt_of[i] = &s->bt[id];
+#pragma omp parallel reduction(+ : sweeps, err)
+    {
+        sab_seen seen;
+        if (bterms_seen_alloc(s, &seen)) err = 1;
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            const int32_t *cand;
+            int ncand = bterms_faces(s, i, &cand);
+            int32_t id = s->ps.id[i];
+            s->bt_of[i] = NULL;
+            if (ncand == 0) {
+                s->bcv[id] = 0;
                 continue;
             }
+            if (err) continue;
+            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
+            if (s->bcv[id]) {
+                const double *xr = s->bcx + 3 * (size_t)id;
+                double d2 = (x0[0] - xr[0]) * (x0[0] - xr[0]) + (x0[1] - xr[1]) * (x0[1] - xr[1]) +
+                            (x0[2] - xr[2]) * (x0[2] - xr[2]);
+                if (d2 < lim2) {
+                    s->bt_of[i] = &s->bt[id];
+                    if (sab_near_seen(&s->sab, x0, cand, ncand, &seen)) err = 1;
+                    else bterms_note(s, &seen);
+                    continue;
+                }
+            }
+            int kind = sab_compute_seen(&s->sab, x0, cand, ncand, &s->bt[id], &seen);
+            if (kind < 0) {
+                err = 1;
+                continue;
+            }
+            bterms_note(s, &seen);
+            s->bcv[id] = kind == SAB_SWEEP;
+            if (kind == SAB_SWEEP) {
+                for (int a = 0; a < 3; a++) s->bcx[3 * (size_t)id + a] = x0[a];
+                sweeps++;
+            }
+            if (kind != SAB_NONE) s->bt_of[i] = &s->bt[id];
         }
-        int kind = sab_compute(&s->sab, x0, cand, ncand, &s->bt[id]);
-        if (kind < 0) {
-            err = 1;
-            continue;
-        }
-        s->bcv[id] = kind == SAB_SWEEP;
-        if (kind == SAB_SWEEP) {
-            for (int a = 0; a < 3; a++) s->bcx[3 * (size_t)id + a] = x0[a];
-            sweeps++;
-        }
-        if (kind != SAB_NONE) s->bt_of[i] = &s->bt[id];
+        free(seen.face);
+        free(seen.side);
     }
     s->sweeps += sweeps;
     return err ? -1 : 0;
@@ -156,6 +186,8 @@ static int bterms_update_compact(solver *s) {
         int t = omp_get_thread_num();
         double w0 = omp_get_wtime();
         size_t i0, i1, k = 0;
+        sab_seen seen;
+        if (bterms_seen_alloc(s, &seen)) err = 1;
         sol_cut_range(cut, nt, n, &i0, &i1);
         memset(s->bt_of + i0, 0, (i1 - i0) * sizeof *s->bt_of);
         for (size_t q = bterms_first_fcell(g, i0); !err && q < g->nfcell; q++) {
@@ -171,14 +203,17 @@ static int bterms_update_compact(solver *s) {
                     break;
                 }
                 double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
-                int kind = sab_compute(&s->sab, x0, cand, ncand, &s->pool[t][k]);
+                int kind = sab_compute_seen(&s->sab, x0, cand, ncand, &s->pool[t][k], &seen);
                 if (kind < 0) err = 1;
+                else bterms_note(s, &seen);
                 if (kind <= 0) continue; /* SAB_NONE: no face within R after all; slot reused */
                 sweeps += kind == SAB_SWEEP;
                 s->pool_of[t][k++] = (uint32_t)i;
             }
         }
         for (size_t j = 0; j < k; j++) s->bt_of[s->pool_of[t][j]] = &s->pool[t][j];
+        free(seen.face);
+        free(seen.side);
         tm[t] = omp_get_wtime() - w0;
         done[t] = i1 - i0;
     }
@@ -188,7 +223,8 @@ static int bterms_update_compact(solver *s) {
 }
 
 int bterms_update(solver *s) {
+    vis_begin(s);
     int rc = s->refresh > 0 ? bterms_update_by_id(s) : bterms_update_compact(s);
     if (rc) log_error("out of memory in the boundary integrals");
-    return rc;
+    return rc ? rc : vis_mark_cells(s);
 }

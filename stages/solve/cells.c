@@ -987,6 +987,30 @@ static int grid_list_face_cells(sol_grid *g) {
     return 0;
 }
 
+/* The cell range of face f's bounding box grown by R (solver.h). */
+int grid_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
+    const sol_grid *g = &s->grid;
+    const bnd_set *b = &s->bnd;
+    double flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int j = 0; j < 4 && b->face[4 * f + j] >= 0; j++)
+        for (int a = 0; a < s->dim; a++) {
+            double x = b->vert[3 * b->face[4 * f + j] + a];
+            flo[a] = fmin(flo[a], x);
+            fhi[a] = fmax(fhi[a], x);
+        }
+    int skip = 0;
+    for (int a = 0; a < 3; a++) {
+        if (a >= s->dim) {
+            lo[a] = hi[a] = 0;
+            continue;
+        }
+        if (fhi[a] + s->R < g->lo[a] || flo[a] - s->R > g->hi[a]) skip = 1;
+        lo[a] = grid_axis_index(g, a, flo[a] - s->R);
+        hi[a] = grid_axis_index(g, a, fhi[a] + s->R);
+    }
+    return !skip;
+}
+
 /* Faces are binned into every cell that their bounding box, grown by R, overlaps: a particle
  * in a cell then finds every face within R among its cell's faces. Returns 0, or -1 when out of
  * memory or past the 32-bit count of the bins. */
@@ -1020,24 +1044,7 @@ int grid_bin_faces(solver *s) {
             memcpy(cursor, g->fstart, (g->ncell + 1) * sizeof(uint32_t));
         }
         for (size_t f = 0; f < b->nf; f++) {
-            double flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};
-            for (int j = 0; j < 4 && b->face[4 * f + j] >= 0; j++)
-                for (int a = 0; a < s->dim; a++) {
-                    double x = b->vert[3 * b->face[4 * f + j] + a];
-                    flo[a] = fmin(flo[a], x);
-                    fhi[a] = fmax(fhi[a], x);
-                }
-            int skip = 0;
-            for (int a = 0; a < 3; a++) {
-                if (a >= s->dim) {
-                    lo[a] = hi[a] = 0;
-                    continue;
-                }
-                if (fhi[a] + s->R < g->lo[a] || flo[a] - s->R > g->hi[a]) skip = 1;
-                lo[a] = grid_axis_index(g, a, flo[a] - s->R);
-                hi[a] = grid_axis_index(g, a, fhi[a] + s->R);
-            }
-            if (skip) continue;
+            if (!grid_face_cells(s, f, lo, hi)) continue;
             for (int k = lo[2]; k <= hi[2]; k++)
                 for (int j = lo[1]; j <= hi[1]; j++)
                     for (int i = lo[0]; i <= hi[0]; i++) {

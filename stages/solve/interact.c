@@ -34,7 +34,16 @@
  *                              + delta-SPH: 2 delta h c0 sum V_j rhoT_ji (-W'/r) (Fourtakas 2019,
  *                                rhoT the density minus its hydrostatic part)
  *   smoothing sums:       gam_i = sum V_j W_ij + gamma, sp_i = sum V_j W_ij (p_j - p_i) + rho_i g.pm,
- *                         su_i = sum V_j W_ij (v_j - v_i)  (partial smoothing, Di Monaco 2011) */
+ *                         su_i = sum V_j W_ij (v_j - v_i)  (partial smoothing, Di Monaco 2011)
+ *
+ * Walls thinner than R: candidate j is hidden from particle i when the two lie strictly on
+ * opposite sides of a face's plane and the segment between them crosses it inside the face
+ * (visibility.h). A hidden candidate's mass and volume count as zero in all of i's sums; the SA
+ * terms already treat what lies behind the face as solid. Only faces seen from both sides this
+ * evaluation can hide a pair (bterms.c lists them), and only the cells whose face lists hold one
+ * run the mask: there a pass built with PH_VIS computes each particle's mask over the cell's
+ * candidates (vis_mask) and multiplies it into m_j and V_j. A step with no such face runs the
+ * passes without PH_VIS, the code and results of a scene without thin walls unchanged. */
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -135,6 +144,9 @@ static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, flo
  * to float32 rounding (the sums fuse differently). The leapfrog's two passes come in every
  * variant; the other integrators' combined passes carry every term. */
 enum { PH_NU = 8, PH_ALPHA = 16, PH_DELTA = 32, PH_ALL = PH_NU | PH_ALPHA | PH_DELTA };
+/* The visibility mask (visibility.h) in the cells marked for it (s->vis.cell); a pass without it
+ * is the one of a scene without thin walls. */
+enum { PH_VIS = 64 };
 #define PASS_KIND(flags) ((flags) & (SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING))
 
 /* Per-thread copy of one cell's candidates: positions relative to the cell centre (float32,
@@ -146,6 +158,9 @@ typedef struct {
     size_t n, cap;
     float *x[3], *v[3], *ir, *m, *rhod, *p, *pr, *vol;
     float *block;
+    float *vk;     /* PH_VIS: one particle's mask over the candidates (vis_mask) */
+    vis_face *vf;  /* PH_VIS: the cell's two-sided faces (vis_cell_faces) */
+    size_t vkcap, vfcap;
 } pair_cands;
 
 static int cands_grow(pair_cands *c, size_t need) {
@@ -160,6 +175,31 @@ static int cands_grow(pair_cands *c, size_t need) {
                                 &c->ir,   &c->m,    &c->rhod, &c->p,    &c->pr,   &c->vol};
     for (int f = 0; f < CAND_FIELDS; f++) *arr[f] = b + (size_t)f * cap;
     return 0;
+}
+
+/* Room for a masked cell: the mask over c->n candidates and nf faces; 0 or -1. */
+static int cands_vis_room(pair_cands *c, size_t nf) {
+    if (c->vkcap < c->cap) {
+        float *k = aligned_alloc(64, c->cap * sizeof(float));
+        if (!k) return -1;
+        free(c->vk);
+        c->vk = k;
+        c->vkcap = c->cap;
+    }
+    if (c->vfcap < nf) {
+        vis_face *f = malloc(nf * sizeof *f);
+        if (!f) return -1;
+        free(c->vf);
+        c->vf = f;
+        c->vfcap = nf;
+    }
+    return 0;
+}
+
+static void cands_free(pair_cands *c) {
+    free(c->block);
+    free(c->vk);
+    free(c->vf);
 }
 
 /* Copies the candidates of ranges rg[0 .. nr) into c, with positions relative to xc, and pads
@@ -242,7 +282,8 @@ static inline __attribute__((always_inline)) float lanes_sum(const float *a) {
     return v[0];
 }
 
-/* The terms of particle i (position xi relative to the cell centre) over the candidates c. */
+/* The terms of particle i (position xi relative to the cell centre) over the candidates c; with
+ * PH_VIS, each candidate's mass and volume times its mask c->vk (vis_mask). */
 static inline __attribute__((always_inline)) void pair_terms(const solver *s, size_t i,
                                                              const float xi[3],
                                                              const pair_cands *c,
@@ -270,8 +311,10 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
         const float *restrict IR = c->ir + j0, *restrict M = c->m + j0;
         const float *restrict RD = c->rhod + j0, *restrict P = c->p + j0;
         const float *restrict PR = c->pr + j0, *restrict VOL = c->vol + j0;
-#pragma omp simd aligned(X, Y, Z, V0, V1, V2, IR, M, RD, P, PR, VOL : 64)
+        const float *restrict VK = (flags & PH_VIS ? c->vk : c->m) + j0;
+#pragma omp simd aligned(X, Y, Z, V0, V1, V2, IR, M, RD, P, PR, VOL, VK : 64)
         for (int j = 0; j < PAIR_VEC; j++) {
+            const float mj = flags & PH_VIS ? M[j] * VK[j] : M[j];
             float rx = xi0 - X[j], ry = xi1 - Y[j], rz = dim == 3 ? xi2 - Z[j] : 0;
             float r2 = rx * rx + ry * ry + rz * rz;
             float r = sqrtf(r2);
@@ -280,7 +323,7 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
             float vx = vi0 - V0[j], vy = vi1 - V1[j], vz = dim == 3 ? vi2 - V2[j] : 0;
             float vr = vx * rx + vy * ry + vz * rz;
             if (flags & SOL_MOMENTUM) {
-                float mj = M[j], f = -(pri + PR[j]);
+                float f = -(pri + PR[j]);
                 float ir2 = 1 / (r2 + eta2), irho = iri + IR[j];
                 if (flags & PH_ALPHA) {
                     /* Monaghan: approaching pairs (vr < 0), 1/rho_mean as the mean of 1/rho */
@@ -297,19 +340,19 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
                     acc[S_AY][j] += fv * vy;
                     if (dim == 3) acc[S_AZ][j] += fv * vz;
                 }
-                acc[S_NP][j] += r2 < R2 ? 1.0f : 0.0f;
+                acc[S_NP][j] += r2 < R2 ? (flags & PH_VIS ? VK[j] : 1.0f) : 0.0f;
             }
             if (flags & SOL_CONTINUITY) {
-                float d = M[j] * vr;
+                float d = mj * vr;
                 if (flags & PH_DELTA) {
                     float gr = g0 * rx + g1 * ry + (dim == 3 ? g2 * rz : 0);
                     float rhot = (RD[j] - rdi) + hyd * gr;
-                    d -= delta_c * VOL[j] * rhot;
+                    d -= delta_c * (flags & PH_VIS ? VOL[j] * VK[j] : VOL[j]) * rhot;
                 }
                 acc[S_DR][j] += dwr * d;
             }
             if (flags & SOL_SMOOTHING) {
-                float wv = sw * kern_wq_f(kt, q) * VOL[j]; /* zero for q >= 2 */
+                float wv = sw * kern_wq_f(kt, q) * (flags & PH_VIS ? VOL[j] * VK[j] : VOL[j]);
                 acc[S_GM][j] += wv;
                 acc[S_SPP][j] += wv * (P[j] - pi);
                 acc[S_SUX][j] -= wv * vx;
@@ -402,8 +445,9 @@ static size_t first_cell_after(const sol_grid *g, size_t i) {
 }
 
 /* Particles i0 .. i1 - 1, cell by cell: the cell's candidates are copied once into cand, then
- * every particle of the cell runs over them. Returns the pair interactions of a momentum pass
- * (neighbours within R, self excluded), else 0; -1 when out of memory. */
+ * every particle of the cell runs over them (with PH_VIS, in a cell marked for the mask, after
+ * its mask over them). Returns the pair interactions of a momentum pass (neighbours within R
+ * and not hidden, self excluded), else 0; -1 when out of memory. */
 static inline __attribute__((always_inline)) double pass_block(solver *s, size_t i0, size_t i1,
                                                                pair_cands *cand, const int flags,
                                                                const int dim, const int kt) {
@@ -417,11 +461,22 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
         double xc[3];
         int nr = cell_ranges(g, dim, c, rg, xc);
         if (cands_load(s, cand, rg, nr, xc, flags, dim)) return -1;
+        int nvf = 0;
+        if ((flags & PH_VIS) && s->vis.cell[c]) {
+            if (cands_vis_room(cand, (size_t)s->vis.maxlist)) return -1;
+            nvf = vis_cell_faces(s, c, xc, cand->vf);
+        }
         for (size_t i = a; i < b; i++) {
             float xi[3] = {0, 0, 0};
             for (int d = 0; d < dim; d++) xi[d] = (float)(s->ps.x[d][i] - xc[d]);
             pair_sums sum;
-            pair_terms(s, i, xi, cand, flags, dim, kt, &sum);
+            if ((flags & PH_VIS) && nvf) {
+                vis_mask(cand->vf, nvf, xi, cand->x[0], cand->x[1], cand->x[2], cand->n, dim,
+                         cand->vk);
+                pair_terms(s, i, xi, cand, flags, dim, kt, &sum);
+            } else {
+                pair_terms(s, i, xi, cand, flags & ~PH_VIS, dim, kt, &sum);
+            }
             particle_finish(s, i, flags, dim, &sum);
             if (flags & SOL_MOMENTUM) np += (double)(sum.pairs - 1);
         }
@@ -460,24 +515,26 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
                 else np += k;                                                                  \
                 done[t] += i1 - i0;                                                            \
             }                                                                                  \
-            free(cand.block);                                                                  \
+            cands_free(&cand);                                                                 \
             tm[t] = omp_get_wtime() - w0;                                                      \
         }                                                                                      \
         sol_rebalance(cut, tm, done, n, nt);                                                   \
         return err ? -1 : np;                                                                  \
     }
 
-/* the passes the integrators use, for 2D/3D and both kernels; ph: the PH_ bits in use */
-#define PAIR_DIM_KERNEL(DIM, KT, SUF)                                                          \
-    PAIR_PASS(pass_m_##SUF, SOL_MOMENTUM, DIM, KT)                                             \
-    PAIR_PASS(pass_mn_##SUF, SOL_MOMENTUM | PH_NU, DIM, KT)                                    \
-    PAIR_PASS(pass_ma_##SUF, SOL_MOMENTUM | PH_ALPHA, DIM, KT)                                 \
-    PAIR_PASS(pass_mna_##SUF, SOL_MOMENTUM | PH_NU | PH_ALPHA, DIM, KT)                        \
-    PAIR_PASS(pass_cs_##SUF, SOL_CONTINUITY | SOL_SMOOTHING, DIM, KT)                          \
-    PAIR_PASS(pass_csd_##SUF, SOL_CONTINUITY | SOL_SMOOTHING | PH_DELTA, DIM, KT)              \
-    PAIR_PASS(pass_c_##SUF, SOL_CONTINUITY | PH_ALL, DIM, KT)                                  \
-    PAIR_PASS(pass_mc_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | PH_ALL, DIM, KT)                  \
-    PAIR_PASS(pass_mcs_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING | PH_ALL, DIM, KT) \
+/* the passes the integrators use, for 2D/3D and both kernels, with the mask (VIS = PH_VIS) or
+ * without it (VIS = 0); ph: the PH_ bits in use */
+#define PAIR_DIM_KERNEL(DIM, KT, SUF, VIS)                                                     \
+    PAIR_PASS(pass_m_##SUF, SOL_MOMENTUM | VIS, DIM, KT)                                       \
+    PAIR_PASS(pass_mn_##SUF, SOL_MOMENTUM | PH_NU | VIS, DIM, KT)                              \
+    PAIR_PASS(pass_ma_##SUF, SOL_MOMENTUM | PH_ALPHA | VIS, DIM, KT)                           \
+    PAIR_PASS(pass_mna_##SUF, SOL_MOMENTUM | PH_NU | PH_ALPHA | VIS, DIM, KT)                  \
+    PAIR_PASS(pass_cs_##SUF, SOL_CONTINUITY | SOL_SMOOTHING | VIS, DIM, KT)                    \
+    PAIR_PASS(pass_csd_##SUF, SOL_CONTINUITY | SOL_SMOOTHING | PH_DELTA | VIS, DIM, KT)        \
+    PAIR_PASS(pass_c_##SUF, SOL_CONTINUITY | PH_ALL | VIS, DIM, KT)                            \
+    PAIR_PASS(pass_mc_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | PH_ALL | VIS, DIM, KT)            \
+    PAIR_PASS(pass_mcs_##SUF, SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING | PH_ALL | VIS,    \
+              DIM, KT)                                                                         \
     static double pass_##SUF(solver *s, int flags, int ph) {                                   \
         switch (flags) {                                                                       \
         case SOL_MOMENTUM:                                                                     \
@@ -496,10 +553,14 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
         }                                                                                      \
     }
 
-PAIR_DIM_KERNEL(2, KERN_CUBIC, 2c)
-PAIR_DIM_KERNEL(3, KERN_CUBIC, 3c)
-PAIR_DIM_KERNEL(2, KERN_WENDLAND, 2w)
-PAIR_DIM_KERNEL(3, KERN_WENDLAND, 3w)
+PAIR_DIM_KERNEL(2, KERN_CUBIC, 2c, 0)
+PAIR_DIM_KERNEL(3, KERN_CUBIC, 3c, 0)
+PAIR_DIM_KERNEL(2, KERN_WENDLAND, 2w, 0)
+PAIR_DIM_KERNEL(3, KERN_WENDLAND, 3w, 0)
+PAIR_DIM_KERNEL(2, KERN_CUBIC, 2cv, PH_VIS)
+PAIR_DIM_KERNEL(3, KERN_CUBIC, 3cv, PH_VIS)
+PAIR_DIM_KERNEL(2, KERN_WENDLAND, 2wv, PH_VIS)
+PAIR_DIM_KERNEL(3, KERN_WENDLAND, 3wv, PH_VIS)
 
 int interact_alloc(solver *s) {
     size_t n = s->ps.n + 1;
@@ -547,8 +608,13 @@ static double interact_passes(solver *s, int flags) {
     int wend = s->k.type == KERN_WENDLAND;
     int ph = (s->nu > 0 ? PH_NU : 0) | (s->alpha > 0 ? PH_ALPHA : 0) |
              (s->cs.delta > 0 ? PH_DELTA : 0);
-    double np = s->dim == 2 ? (wend ? pass_2w(s, flags, ph) : pass_2c(s, flags, ph))
-                            : (wend ? pass_3w(s, flags, ph) : pass_3c(s, flags, ph));
+    double np;
+    if (s->vis.non) /* a face is seen from both sides: the passes with the mask */
+        np = s->dim == 2 ? (wend ? pass_2wv(s, flags, ph) : pass_2cv(s, flags, ph))
+                         : (wend ? pass_3wv(s, flags, ph) : pass_3cv(s, flags, ph));
+    else
+        np = s->dim == 2 ? (wend ? pass_2w(s, flags, ph) : pass_2c(s, flags, ph))
+                         : (wend ? pass_3w(s, flags, ph) : pass_3c(s, flags, ph));
     if (np < 0) log_error("out of memory in the pair loop (%zu particles)", s->ps.n);
     return np;
 }

@@ -296,8 +296,10 @@ void sol_outflow(solver *s) {
 static void sol_summary(solver *s, double wall, double psteps) {
     double rate = wall > 0 ? psteps / wall : 0, prate = wall > 0 ? s->pairs_total / wall : 0;
     log_info("done: %ld steps, %zu particles, t = %.6g s, wall %.3f s, %.4g particle-steps/s, "
-             "%.4g pair interactions/s, %ld boundary sweeps, %ld wall reflections",
-             s->step, s->ps.n, s->t, wall, rate, prate, s->sweeps, s->reflections);
+             "%.4g pair interactions/s, %ld boundary sweeps, %ld wall reflections, %ld "
+             "evaluations masked behind thin walls",
+             s->step, s->ps.n, s->t, wall, rate, prate, s->sweeps, s->reflections,
+             s->vis.masked);
     if (s->cs.outflow)
         log_info("outflow: %ld particles, %.6g m3 left the domain", s->outflow_count,
                  s->outflow_volume);
@@ -308,9 +310,10 @@ static void sol_summary(solver *s, double wall, double psteps) {
     fprintf(f, "steps = %ld\nparticles = %zu\nt = %.9g\nwall_s = %.6f\nparticle_steps_per_s = %.6g\n"
                "pair_interactions_per_s = %.6g\nthreads = %d\nreflections = %ld\n"
                "outflow_particles = %ld\noutflow_volume_m3 = %.9g\noutput_wall_s = %.6f\n"
-               "first_step_wall_s = %.6f\n",
+               "first_step_wall_s = %.6f\nmasked_evaluations = %ld\n",
             s->step, s->ps.n, s->t, wall, rate, prate, s->threads, s->reflections,
-            s->outflow_count, s->outflow_volume, s->output_wall, s->first_step_wall);
+            s->outflow_count, s->outflow_volume, s->output_wall, s->first_step_wall,
+            s->vis.masked);
     fclose(f);
 }
 

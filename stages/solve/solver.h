@@ -20,6 +20,7 @@
 #include "kernel.h"
 #include "particles.h"
 #include "sabound.h"
+#include "visibility.h"
 
 /* background grid of cells of side >= R, particles sorted by cell (counting sort) */
 typedef struct {
@@ -127,6 +128,7 @@ typedef struct {
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     long sweeps;              /* ray sweeps done (statistics) */
     sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
+    sol_vis vis;              /* the faces seen from both sides, the masked cells (visibility.c) */
     sol_balance bal;          /* measured load balance (sol_cuts) */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
@@ -263,12 +265,27 @@ int grid_setup(solver *s);
 int grid_sort(solver *s);
 int grid_resume(solver *s, const int32_t *cell, size_t n);
 int grid_bin_faces(solver *s);
+/* The cells face f is binned to (grid_bin_faces: its box grown by R): lo[a] .. hi[a] on each
+ * axis; 0 where the face lies wholly outside the grid (binned nowhere), else 1. */
+int grid_face_cells(const solver *s, size_t f, int lo[3], int hi[3]);
 void grid_free(sol_grid *g);
 
 /* boundary terms for every particle near a face (bterms.c) */
 int bterms_alloc(solver *s);
 int bterms_update(solver *s);
 void bterms_free(solver *s);
+
+/* visibility.c: the pair loop's wall visibility (visibility.h states the rule).
+ * vis_alloc() sizes s->vis for the faces and the cells (after grid_bin_faces); vis_begin()
+ * starts an evaluation (before the boundary terms note the sides they see); vis_mark_cells()
+ * then marks the cells whose face lists hold a face seen from both sides (none: s->vis.non = 0,
+ * and the pair loop runs unmasked); vis_cell_faces() gives cell c's two-sided faces relative to
+ * its centre xc, at most s->vis.maxlist, and returns their count. */
+int vis_alloc(solver *s);
+void vis_free(solver *s);
+void vis_begin(solver *s);
+int vis_mark_cells(solver *s);
+int vis_cell_faces(const solver *s, size_t c, const double xc[3], vis_face *out);
 
 /* interact.c: pair loop over all particles with the given pass flags; returns the number of
  * pair interactions, or -1 (out of memory, after log_error). interact() first refreshes the
