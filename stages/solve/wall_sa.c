@@ -10,7 +10,10 @@
  *   (edges, corners, tiled terrain) are kept while the particle stays within refresh * dx of
  *   where they were computed (bcx). A particle next to one plane gets its terms from the plane
  *   tables every step. This pool is part of the checkpoint (/solver/bt, bcx, bcv), so a
- *   restart repeats the same refresh decisions bit for bit. */
+ *   restart repeats the same refresh decisions bit for bit.
+ * Either way, every particle notes the sides of the near faces' planes it lies on
+ * (vis_seen_note), and the cells that hold a face seen from both sides are marked for the pair
+ * loop's visibility mask (vis_mark_cells, visibility.h). */
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,7 +61,7 @@ static int wall_sa_alloc(solver *s) {
         log_error("out of memory for boundary terms of %zu particles", n);
         return -1;
     }
-    return 0;
+    return vis_alloc(s);
 }
 
 static void wall_sa_release(solver *s) {
@@ -76,6 +79,7 @@ static void wall_sa_release(solver *s) {
     free(w->bcv);
     sab_free(&w->sab);
     memset(w, 0, sizeof *w);
+    vis_free(s);
 }
 
 /* the faces of particle i's cell, or none */
@@ -86,6 +90,21 @@ static inline int wall_sa_faces(const solver *s, size_t i, const int32_t **cand)
     return (int)(g->fstart[c + 1] - g->fstart[c]);
 }
 
+/* Room for the near faces of a cell's particle (s->vis.maxlist), the sides' scratch of one
+ * thread; 0 or -1. */
+static int wall_sa_seen_alloc(const solver *s, sab_seen *seen) {
+    size_t k = (size_t)s->vis.maxlist + 1;
+    seen->face = malloc(k * sizeof *seen->face);
+    seen->side = malloc(k);
+    seen->n = 0;
+    return seen->face && seen->side ? 0 : -1;
+}
+
+/* the sides seen (sab_compute_seen) noted for the visibility rule */
+static inline void wall_sa_note(solver *s, const sab_seen *seen) {
+    for (int k = 0; k < seen->n; k++) vis_seen_note(&s->vis, seen->face[k], seen->side[k]);
+}
+
 /* boundary_refresh > 0: terms by id, swept ones reused near where they were computed */
 static int wall_sa_update_by_id(solver *s) {
     wall_sa_state *w = &s->sa;
@@ -93,37 +112,48 @@ static int wall_sa_update_by_id(solver *s) {
     double lim2 = w->refresh * s->dx * w->refresh * s->dx;
     long sweeps = 0;
     int err = 0;
-#pragma omp parallel for schedule(static) reduction(+ : sweeps, err)
-    for (size_t i = 0; i < n; i++) {
-        const int32_t *cand;
-        int ncand = wall_sa_faces(s, i, &cand);
-        int32_t id = s->ps.id[i];
-        w->bt_of[i] = NULL;
-        if (ncand == 0) {
-            w->bcv[id] = 0;
-            continue;
-        }
-        double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
-        if (w->bcv[id]) {
-            const double *xr = w->bcx + 3 * (size_t)id;
-            double d2 = (x0[0] - xr[0]) * (x0[0] - xr[0]) + (x0[1] - xr[1]) * (x0[1] - xr[1]) +
-                        (x0[2] - xr[2]) * (x0[2] - xr[2]);
-            if (d2 < lim2) {
-                w->bt_of[i] = &w->bt[id];
+#pragma omp parallel reduction(+ : sweeps, err)
+    {
+        sab_seen seen;
+        if (wall_sa_seen_alloc(s, &seen)) err = 1;
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            const int32_t *cand;
+            int ncand = wall_sa_faces(s, i, &cand);
+            int32_t id = s->ps.id[i];
+            w->bt_of[i] = NULL;
+            if (ncand == 0) {
+                w->bcv[id] = 0;
                 continue;
             }
+            if (err) continue;
+            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
+            if (w->bcv[id]) {
+                const double *xr = w->bcx + 3 * (size_t)id;
+                double d2 = (x0[0] - xr[0]) * (x0[0] - xr[0]) + (x0[1] - xr[1]) * (x0[1] - xr[1]) +
+                            (x0[2] - xr[2]) * (x0[2] - xr[2]);
+                if (d2 < lim2) {
+                    w->bt_of[i] = &w->bt[id];
+                    if (sab_near_seen(&w->sab, x0, cand, ncand, &seen)) err = 1;
+                    else wall_sa_note(s, &seen);
+                    continue;
+                }
+            }
+            int kind = sab_compute_seen(&w->sab, x0, cand, ncand, &w->bt[id], &seen);
+            if (kind < 0) {
+                err = 1;
+                continue;
+            }
+            wall_sa_note(s, &seen);
+            w->bcv[id] = kind == SAB_SWEEP;
+            if (kind == SAB_SWEEP) {
+                for (int a = 0; a < 3; a++) w->bcx[3 * (size_t)id + a] = x0[a];
+                sweeps++;
+            }
+            if (kind != SAB_NONE) w->bt_of[i] = &w->bt[id];
         }
-        int kind = sab_compute(&w->sab, x0, cand, ncand, &w->bt[id]);
-        if (kind < 0) {
-            err = 1;
-            continue;
-        }
-        w->bcv[id] = kind == SAB_SWEEP;
-        if (kind == SAB_SWEEP) {
-            for (int a = 0; a < 3; a++) w->bcx[3 * (size_t)id + a] = x0[a];
-            sweeps++;
-        }
-        if (kind != SAB_NONE) w->bt_of[i] = &w->bt[id];
+        free(seen.face);
+        free(seen.side);
     }
     w->sweeps += sweeps;
     return err ? -1 : 0;
@@ -176,6 +206,8 @@ static int wall_sa_update_compact(solver *s) {
         int t = omp_get_thread_num();
         double w0 = omp_get_wtime();
         size_t i0, i1, k = 0;
+        sab_seen seen;
+        if (wall_sa_seen_alloc(s, &seen)) err = 1;
         sol_cut_range(cut, nt, n, &i0, &i1);
         memset(w->bt_of + i0, 0, (i1 - i0) * sizeof *w->bt_of);
         for (size_t q = wall_sa_first_fcell(g, i0); !err && q < g->nfcell; q++) {
@@ -191,14 +223,17 @@ static int wall_sa_update_compact(solver *s) {
                     break;
                 }
                 double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
-                int kind = sab_compute(&w->sab, x0, cand, ncand, &w->pool[t][k]);
+                int kind = sab_compute_seen(&w->sab, x0, cand, ncand, &w->pool[t][k], &seen);
                 if (kind < 0) err = 1;
+                else wall_sa_note(s, &seen);
                 if (kind <= 0) continue; /* SAB_NONE: no face within R after all; slot reused */
                 sweeps += kind == SAB_SWEEP;
                 w->pool_of[t][k++] = (uint32_t)i;
             }
         }
         for (size_t j = 0; j < k; j++) w->bt_of[w->pool_of[t][j]] = &w->pool[t][j];
+        free(seen.face);
+        free(seen.side);
         tm[t] = omp_get_wtime() - w0;
         done[t] = i1 - i0;
     }
@@ -208,9 +243,10 @@ static int wall_sa_update_compact(solver *s) {
 }
 
 static int wall_sa_update(solver *s) {
+    vis_begin(s);
     int rc = s->sa.refresh > 0 ? wall_sa_update_by_id(s) : wall_sa_update_compact(s);
     if (rc) log_error("out of memory in the boundary integrals");
-    return rc;
+    return rc ? rc : vis_mark_cells(s);
 }
 
 /* With boundary_refresh > 0 the reused terms are state: /solver/bt (raw bytes, by id), bcx,

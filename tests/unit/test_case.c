@@ -328,7 +328,7 @@ static void test_error_unknown(void **state) {
     expect_error(BASE2 "[fluid]\nrho0 = 1\nrho0 = 2\n", 8, "[fluid] rho0: set twice (first on line 7)");
     /* every section's unknown-key message lists its keys */
     expect_error("[domain]\ndim = 2\n[fluid]\nfoo = 1\n", 4,
-                 "in [fluid] (known: rho0, nu, c0, eos, gravity, body_force)");
+                 "in [fluid] (known: rho0, nu, c0, eos, gravity, body_force, wall_drag)");
     expect_error(BASE2 "[block:b]\nheight = 3\n", 7, "in [block:b] (known: box, level, velocity)");
     expect_error(BASE2 "[wall:a]\nbox = 0 0 1 1\n[wall:b]\nbox = 0 0 1 1\n[wall:a]\n", 10,
                  "duplicate section [wall:a] (first on line 6)");

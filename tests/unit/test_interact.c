@@ -16,6 +16,7 @@
 
 #include "../../stages/solve/balance.c"
 #include "../../stages/solve/cells.c"
+#include "../../stages/solve/visibility.c"
 
 static solver s; /* big */
 
