@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Analysis of the start-up channel-flow benchmark (bench/run.sh case_channel, issue 5 case 4).
+"""Analysis of the start-up channel-flow benchmark (bench/run.sh case_channel).
 
 Reads RUNS/{poiseuille,couette}_nN/run (L/dx = N) and writes to OUT:
   channel.csv                 one row per flow and resolution: cost, L2 errors at each time,

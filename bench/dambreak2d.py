@@ -11,7 +11,7 @@ Reads the runs under RUNS/adxN/run (column a x 2a, 2 threads), RUNS/adxMID/run_1
   dambreak2d_error_walltime.png  front error against wall time (the run-time/error curve)
   dambreak2d.md                the section of docs/benchmarks.md
 
-Definitions (as in notes/baselines.md): front = the largest x of any particle; Z = x/a,
+Definitions (as in docs/notes/baselines.md): front = the largest x of any particle; Z = x/a,
 T = t sqrt(2g/a); front error = RMS over the reference points with T <= 3.1 of
 (Z_sim(T) - Z_ref)/Z_ref, Z_sim interpolated linearly in T between snapshots. Residual height
 h(x=0) = the highest particle with x < 1.5 dx, plus dx/2; tau = t sqrt(g/a)."""
@@ -271,7 +271,7 @@ def main():
     md.append(
         f"Front = the largest x of any particle, Z = x/a. Front error = RMS over the reference "
         f"points with T <= {T_MAX_ERR} of (Z_sim - Z_ref)/Z_ref, Z_sim interpolated linearly in T "
-        "(the measure of notes/baselines.md). Residual height h(x=0) = the highest particle with "
+        "(the measure of docs/notes/baselines.md). Residual height h(x=0) = the highest particle with "
         "x < 1.5 dx, plus dx/2. Wall time, steps and rates are spate-solve's `summary.txt` "
         "(wall time of the time loop, snapshot writing included).\n")
     md.append("### Measured\n")
@@ -314,15 +314,15 @@ def main():
             f"{F(mid['other_cores'], '.2f')} cores).\n")
     r80 = next((r for r in rows if r["a_over_dx"] == 80), None)
     if r80 is None:
-        md.append("Issue 2's speed target (>= 3 M particle-steps/s at a/dx = 80 on 2 cores): "
+        md.append("The first speed target (>= 3 M particle-steps/s at a/dx = 80 on 2 cores): "
                   f"a/dx = 80 is not run in {args.mode} mode; see `make bench`.\n")
     elif r80["status"] != "ok":
-        md.append("Issue 2's speed target (>= 3 M particle-steps/s at a/dx = 80 on 2 cores): "
+        md.append("The first speed target (>= 3 M particle-steps/s at a/dx = 80 on 2 cores): "
                   "the a/dx = 80 run FAILED.\n")
     else:
         met = r80["particle_steps_per_s"] >= 3e6 and r80["threads"] == 2
         md.append(
-            "Issue 2's speed target (>= 3 M particle-steps/s at a/dx = 80 on 2 cores): measured "
+            "The first speed target (>= 3 M particle-steps/s at a/dx = 80 on 2 cores): measured "
             f"{r80['particle_steps_per_s'] / 1e6:.2f} M on {r80['threads']} threads: "
             + ("**met**." if met else f"**not met** ({r80['particle_steps_per_s'] / 3e6:.0%} of "
                                      "the target).") + "\n")

@@ -221,8 +221,9 @@ def main():
         "a roof does not count; water over an air cavity does not either).\n")
     md.append(
         "**No experimental data**: there is no SPHERIC Test 2 (Kleefsman et al. 2005) data file in "
-        "`../shared/reference/` (nor in `data/reference/`), so the series are plotted without "
-        "the measurements; only the convergence across resolutions can be judged here.\n")
+        "`data/reference/` (the validation data copied into the repository), so the series are "
+        "plotted without the measurements; only the convergence across resolutions can be "
+        "judged here.\n")
     md.append("### Measured\n")
     md.append("| N = W/dx | particles | steps | wall (s) | particle-steps/s "
               "| pair interactions/s | surge at P1, t (s) "

@@ -237,9 +237,10 @@ def main():
         "a roof does not count; water over an air cavity does not either). Units: T = t sqrt(g/H), p/(rho0 g H), h/H.\n")
     md.append(
         "**No experimental data**: there is no Lobovsky et al. (2014) data file in "
-        "`../shared/reference/` (nor in `data/reference/`), so the series are plotted without "
-        "the measurements and only the convergence across resolutions can be judged here; the "
-        "published peak values (Lobovsky et al. 2014, J. Fluids Struct. 48) are not quoted.\n")
+        "`data/reference/` (the validation data copied into the repository), so the series are "
+        "plotted without the measurements and only the convergence across resolutions can be "
+        "judged here; the published peak values (Lobovsky et al. 2014, J. Fluids Struct. 48) are "
+        "not quoted.\n")
     md.append("### Measured\n")
     md.append("| H/dx | particles | steps | wall (s) | particle-steps/s | front at wall, T "
               "| peak p/(rho0 g H) at 3 mm (wall) | its T | 3 mm, h inside | its T "

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Analysis of the PySPH side-by-side benchmark (bench/cases/70_pysph.sh, issue 5 case 7).
+"""Analysis of the PySPH side-by-side benchmark (bench/cases/70_pysph.sh).
 
 Reads, per a/dx, RUNS/adxN/spate (spate-solve run and summary.txt) and RUNS/adxN/pysph (PySPH's
 dam_break_2d output: dam_break_2d_*.hdf5 and .info; exit status in pysph.load), both on PySPH's

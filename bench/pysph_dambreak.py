@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """PySPH's own dam_break_2d example (pysph.examples.dam_break_2d, Debian python3-pysph), run for
-the spate bench (bench/cases/70_pysph.sh, issue 5 case 7). Everything is the example's (geometry:
+the spate bench (bench/cases/70_pysph.sh). Everything is the example's (geometry:
 the Koshizuka & Oka tank 4 m x 4 m, column 1 m x 2 m; scheme WCSPH, Wendland quintic kernel, PEC
 integrator, adaptive time step, dummy wall particles) except two things:
 

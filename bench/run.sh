@@ -1,5 +1,5 @@
 #!/bin/bash
-# spate benchmarks: accuracy and speed side by side (DESIGN.md "Tests and benchmarks", issues 2 and 5).
+# spate benchmarks: accuracy and speed side by side (docs/architecture.md, "Tests and benchmarks").
 #
 # Usage: bench/run.sh [quick|full]      (make bench-quick / make bench)
 #
@@ -8,7 +8,7 @@
 # bench/results/NAME*.csv, NAME*.png and a Markdown section bench/results/NAME.md.
 # bench/report.py then assembles docs/benchmarks.md (machine, commit, date, the sections, the
 # plots copied to docs/img/, and the quoted peer baselines of bench/peer_baselines.md).
-# A new case (issue 5: Lobovsky, still water, Poiseuille/Couette, 3D dam break, stress tests,
+# A new case (like Lobovsky, still water, Poiseuille/Couette, 3D dam break, stress tests,
 # PySPH side by side) is one more bench/cases/ file and its analysis script.
 #
 # Environment:

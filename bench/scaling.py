@@ -1,9 +1,10 @@
-"""Analysis of the scaling case (bench/cases/90_scaling.sh, issue 6): time per particle-step
+"""Analysis of the scaling case (bench/cases/90_scaling.sh): time per particle-step
 against the particle count in 3D and 2D, 2 threads against 1, and memory per particle.
 
 Reads every bench/results/runs/scaling/*/run*/summary.txt and the peak resident set the case
 recorded beside it (RUN.rss, kB, from /usr/bin/time); writes scaling.csv, scaling.png and the
-report section scaling.md. Everything is measured; the targets quoted are issue 6's."""
+report section scaling.md. Everything is measured; the targets quoted are those of
+docs/speed.md."""
 import argparse
 import glob
 import os
@@ -121,7 +122,7 @@ def main():
         for r in rows:
             f.write(",".join("/".join(f"{x:.0f}" for x in r[k]) if isinstance(r[k], list)
                              else str(r[k]) for k in keys) + "\n")
-    md = ["## Scaling: cost per particle-step, threads and memory (issue 6)", "",
+    md = ["## Scaling: cost per particle-step, threads and memory", "",
           "The 3D SPHERIC Test 2 box (case 50's geometry) and the 2D dam break (case 10's) at "
           "several resolutions, each run from rest for a fixed number of steps with default "
           "physics (bench/cases/90_scaling.sh). Loop = wall_s - output_wall_s: the time loop "
@@ -155,13 +156,13 @@ def main():
         whole = [r["ns_per_pstep"] for r in two]
         md.append(f"{dim}D, 2 threads, {two[0]['particles']:,} to {two[-1]['particles']:,} "
                   f"particles: steady time per particle-step from {min(ns):.0f} to {max(ns):.0f} "
-                  f"ns, a spread of {spread(ns):.0f} % (issue 6: within 20 %); over the whole "
+                  f"ns, a spread of {spread(ns):.0f} % (target: within 20 %); over the whole "
                   f"loops, first step included, {min(whole):.0f} to {max(whole):.0f} ns "
                   f"({spread(whole):.0f} %).")
         if all(r["rss"] for r in (two[0], two[-1])):
             slope = (two[-1]["rss"] - two[0]["rss"]) / (two[-1]["particles"] - two[0]["particles"])
             md.append(f"{dim}D memory: {slope:.0f} bytes per particle (peak RSS slope between the "
-                      f"smallest and the largest run; issue 6: at most 300 in 3D).")
+                      f"smallest and the largest run; target: at most 300 in 3D).")
         md.append("")
     for r1 in (r for r in rows if r["run"] == "run_1t"):
         r2 = next((r for r in rows if r["case"] == r1["case"] and r["run"] == "run"), None)
@@ -170,7 +171,7 @@ def main():
         md.append(f"Threads, {r1['case']} ({r1['particles']:,} particles): 1 thread "
                   f"{r1['psteps_per_s'] / 1e6:.2f} M particle-steps/s, 2 threads "
                   f"{r2['psteps_per_s'] / 1e6:.2f} M: speed-up "
-                  f"{r1['loop_s'] / r2['loop_s']:.2f} (issue 6: at least 1.8).")
+                  f"{r1['loop_s'] / r2['loop_s']:.2f} (target: at least 1.8).")
         pins = sorted((r for r in rows if r["case"] == r1["case"] and r["run"].startswith("run_cpu")),
                       key=lambda r: r["run"])
         if len(pins) >= 2:

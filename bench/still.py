@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Analysis of the still-water benchmark (bench/run.sh case_still, issue 5 case 3).
+"""Analysis of the still-water benchmark (bench/run.sh case_still).
 
 Reads the runs RUNS/NAME/run given by --runs-list NAME:DIM:DX:T_END and writes to OUT:
   still.csv                  one row per run: cost, speed, the histories' end values, the trends

@@ -53,7 +53,7 @@ typedef struct {
 } case_block;
 
 
-/* ---- georeferenced studies (issue 3). Paths are stored resolved: a relative path in the case
+/* ---- georeferenced studies. Paths are stored resolved: a relative path in the case
  * file is relative to the case file's folder. Map coordinates are in the terrain's (target) CRS. */
 #define CASE_PATH_MAX 1024
 #define CASE_MAX_WATER 16
@@ -134,7 +134,7 @@ typedef struct {              /* [perimeter]: spate-perimeter */
 } case_perimeter;
 
 
-/* ---- flood outputs and damage (issue 4) */
+/* ---- flood outputs and damage */
 #define CASE_MAX_SECTIONS 16
 
 typedef struct {              /* [outputs]: flood grids, hydrographs, monitors (spate-solve) */

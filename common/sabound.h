@@ -1,5 +1,5 @@
 /* sab: semi-analytic (SA-SPH) boundary integrals over the part V' of a particle's kernel support
- * that lies outside the fluid (SPHERA eqs. 2.2-2.7; ../shared/notes/sa-sph.md).
+ * that lies outside the fluid (SPHERA eqs. 2.2-2.7; docs/notes/sa-sph.md).
  *
  * V' is found for any arrangement of faces: the support is swept by a fixed set of rays from
  * the particle; along each ray everything beyond the first face it meets is outside the fluid,

@@ -1,14 +1,14 @@
 #!/bin/bash
-# bench case (sourced by bench/run.sh): 2D dam break, issue 2 and issue 5 case 1.
+# bench case (sourced by bench/run.sh): 2D dam break.
 CASES_ALL+=(dambreak2d)
 
 # --- case 1: 2D dam break, column a x 2a (and a x a) against the left wall, tank 15a ---------
 # a = 1 m. Tank: [wall:tank] box 0 0 15 2.5, open top, free slip; default fluid and numerics.
 # Both modes run to t = 2.1 s: T = t sqrt(2g/a) = 9.30 (Martin & Moyce a = 2.25 in has front data
 # up to T = 9.24) and tau = t sqrt(g/a) = 6.58 (residual-height data up to tau = 6.29). Both
-# modes run a/dx = 20, 40, 80 (issue 2's table); measured on a quiet machine, 2 cores: a/dx = 80
-# is 12,800 particles x 22,574 steps in ~96 s (3.0 M particle-steps/s), the case ~2.5 min, so the
-# end time is not shortened. (a/dx = 160 to the same end time would take about 15 min:
+# modes run a/dx = 20, 40, 80 (the resolutions of the first dam-break table); measured on a
+# quiet machine, 2 cores: a/dx = 80 is 12,800 particles x 22,574 steps in ~96 s (3.0 M
+# particle-steps/s), the case ~2.5 min, so the end time is not shortened. (a/dx = 160 to the same end time would take about 15 min:
 # BENCH_DB2D_RES="20 40 80 160" adds it.)
 DB2D_T_END=2.1
 DB2D_OUT=0.01
@@ -40,7 +40,7 @@ EOF
 case_dambreak2d() {
     local mode=$1 res adx dir ok=0 mid sq
     if [ -n "${BENCH_DB2D_RES:-}" ]; then res=$BENCH_DB2D_RES
-    elif [ "$mode" = quick ]; then res="20 40 80" # issue 2's table, ~100 s at a/dx = 80
+    elif [ "$mode" = quick ]; then res="20 40 80" # the first dam-break table, ~100 s at a/dx = 80
     else res="20 40 80"; fi
     mid=40 # the square column and the 1-thread run use a/dx = 40 in both modes
     local base=$RUNS/dambreak2d

@@ -1,5 +1,5 @@
 #!/bin/bash
-# bench case (sourced by bench/run.sh): still water, issue 5 case 3.
+# bench case (sourced by bench/run.sh): still water.
 CASES_ALL+=(still)
 
 # --- case 3: water at rest in a tank, 20 s in 2D and 5 s in 3D --------------------------------

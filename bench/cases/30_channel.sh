@@ -1,5 +1,5 @@
 #!/bin/bash
-# bench case (sourced by bench/run.sh): start-up Poiseuille and Couette flow, issue 5 case 4.
+# bench case (sourced by bench/run.sh): start-up Poiseuille and Couette flow.
 CASES_ALL+=(channel)
 
 # --- case 4: start-up plane Poiseuille and Couette flow (Morris, Fox & Zhu 1997) ---------------

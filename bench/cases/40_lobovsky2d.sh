@@ -1,5 +1,5 @@
 #!/bin/bash
-# bench case (sourced by bench/run.sh): Lobovsky et al. 2014 dam break in 2D, issue 5 case 2.
+# bench case (sourced by bench/run.sh): Lobovsky et al. 2014 dam break in 2D.
 CASES_ALL+=(lobovsky2d)
 
 # Tank 1.61 m long, 0.6 m high (open top, free slip); water column 0.6 m long x H = 0.3 m high

@@ -1,6 +1,5 @@
 #!/bin/bash
-# bench case (sourced by bench/run.sh): 3D dam break on a box, SPHERIC Test 2 geometry, issue 5
-# case 5.
+# bench case (sourced by bench/run.sh): 3D dam break on a box, SPHERIC Test 2 geometry.
 CASES_ALL+=(dambreak3d)
 
 # Tank 3.22 x 1.0 x 1.0 m (closed, free slip); water against the x = 3.22 wall, 1.228 m long,

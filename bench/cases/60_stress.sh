@@ -1,5 +1,5 @@
 #!/bin/bash
-# bench case (sourced by bench/run.sh): stability stress, issue 5 case 6.
+# bench case (sourced by bench/run.sh): stability stress.
 CASES_ALL+=(stress)
 
 # --- case 6: CFL sweeps per integrator (2D dam break and 2D still tank), a randomly perturbed

@@ -1,5 +1,5 @@
 #!/bin/bash
-# bench case (sourced by bench/run.sh): issue 5 case 7, a peer side by side: PySPH.
+# bench case (sourced by bench/run.sh): a peer side by side: PySPH.
 CASES_ALL+=(pysph)
 
 # PySPH (Debian python3-pysph 1.0b1) runs its own dam_break_2d example (bench/pysph_dambreak.py:

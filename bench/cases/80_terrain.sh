@@ -1,6 +1,6 @@
 #!/bin/bash
 # bench case (sourced by bench/run.sh): dam break in the demo valley, a terrain study (3D, SA-SPH
-# on a DEM), issue 5 ("extend it as later issues add physics").
+# on a DEM): the bench grows with the physics spate adds.
 CASES_ALL+=(terrain)
 
 # The demo study of pipelines/demo/case.ini (data/demo/: valley.tif, 80 x 40 cells of 4 m; the

@@ -1,6 +1,7 @@
 #!/bin/bash
 # bench case (sourced by bench/run.sh): solver cost against particle count, threads and memory
-# (issue 6: linear cost from 10^4 to 10^6 particles, 2 threads against 1, bytes per particle).
+# (the targets of docs/speed.md: linear cost from 10^4 to 10^6 particles, 2 threads against 1,
+# bytes per particle).
 CASES_ALL+=(scaling)
 
 # The 3D SPHERIC Test 2 box of case 50 (db3d_case) at W/dx = 25, 36, 53, 78, 114 (about 1.0e4,

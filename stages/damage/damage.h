@@ -1,7 +1,7 @@
 /* spate-damage: flood damage to assets from the flood grids of a run (run/grids.h5).
  *
  * Electrical substations (polygons with a type HV/MV/LV): SPHERA's outage and damage model
- * (Amicarelli et al., SPHERA electrical_substations.f90; notes/sphera-chain.md) on the
+ * (Amicarelli et al., SPHERA electrical_substations.f90; docs/notes/sphera-chain.md) on the
  * area-weighted mean depth over the grid cells in each polygon, at each time of the depth series:
  *   Y(t) mean depth, Ymax running maximum, POS(Y) probability of an outage start, EOS(t) expected
  *   outage status within a restoration window, EOT expected outage time, Vu(Ymax) vulnerability

@@ -1,5 +1,5 @@
 /* substations: SPHERA's electrical-substation flooding model (see damage.h and
- * notes/sphera-chain.md, "Electrical-substation flooding model"). */
+ * docs/notes/sphera-chain.md, "Electrical-substation flooding model"). */
 #include <ctype.h>
 #include <math.h>
 #include <stdlib.h>

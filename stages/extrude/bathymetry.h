@@ -1,5 +1,5 @@
 /* bathymetry: the bed under a lake whose DEM shows only its flat surface, by SPHERA's DEM2xyz
- * thalweg method (../../shared/notes/sphera-chain.md "DEM handling"), with an optional
+ * thalweg method (docs/notes/sphera-chain.md "DEM handling"), with an optional
  * correction to a known volume. */
 #ifndef SPATE_EXTRUDE_BATHYMETRY_H
 #define SPATE_EXTRUDE_BATHYMETRY_H

@@ -1,4 +1,4 @@
-/* Flood grids of a terrain study (issue 4): per column of a grid aligned with the terrain, the
+/* Flood grids of a terrain study: per column of a grid aligned with the terrain, the
  * water depth, the specific flow rate q and the running maxima and times, updated every step and
  * written to run/grids.h5 (common/grids.h). Only the columns that hold particles this step are
  * visited; a dry grid costs nothing per step. */

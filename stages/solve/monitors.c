@@ -1,4 +1,4 @@
-/* Flow-rate sections and monitor points of a terrain study (issue 4), written to
+/* Flow-rate sections and monitor points of a terrain study, written to
  * run/monitors.h5 (kind "monitors") and run/sections.csv, run/monitors.csv.
  *
  * Sections: [section:NAME] names a vector file of plan lines; the section is the vertical

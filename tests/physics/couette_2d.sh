@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 5): start-up plane Couette flow, Morris, Fox & Zhu (1997) parameters.
+# Physics test: start-up plane Couette flow, Morris, Fox & Zhu (1997) parameters.
 # Channel L = 1e-3 m between no-slip SA walls (polylines at y = 0 and y = L, reaching 4 dx past
 # the periodic range x in [0, 5e-4)), the lower wall fixed, the upper wall moving at V0 = 2.5e-5
 # m/s along x from t = 0 ([wall:top] velocity), nu = 1e-6 m2/s, no body force, rho0 = 1000,

@@ -1,11 +1,11 @@
 #!/bin/bash
-# Physics test (issue 2): 2D dam break on a dry bed, surge-front position against experiments.
+# Physics test: 2D dam break on a dry bed, surge-front position against experiments.
 # Column a = 1 m wide and 2a high against the left wall of a tank 15a long and 2.5a high (box
 # wall, open top), a/dx = 20, default numerics, t_end = 0.7225 s so that T = t sqrt(2 g / a) =
 # 3.2, snapshots every 0.01 s. Front = largest x of a fluid particle; Z = x / a. RMS relative
 # error of Z over the reference points with T <= 3 below 10 % against each of: Koshizuka & Oka
 # (1996) and both Martin & Moyce (1952) n^2 = 2 series (a = 1.125 in and 2.25 in), in
-# data/reference/ (copied unchanged from shared/reference, source headers inside).
+# data/reference/ (copied unchanged from the sources named in each file's header).
 set -u
 source "$(dirname "$0")/common.bash"
 

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 2): the dam break of dambreak_2d.sh (a/dx = 20, T <= 3) with every
+# Physics test: the dam break of dambreak_2d.sh (a/dx = 20, T <= 3) with every
 # numerical option that is not the default: Wendland C2 kernel, Heun, symplectic Euler (at its
 # stable cfl 0.05), delta-SPH density diffusion (delta 0.1), the Tait EOS, and no partial
 # smoothing. Each must stay stable and keep the front within the same 10 % of Koshizuka & Oka

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 2): the instability detector stops a blowing-up run cleanly.
+# Physics test: the instability detector stops a blowing-up run cleanly.
 # Two cases, both the 2D dam break of dambreak_2d.sh (a = 1 m, a/dx = 20, 0.7225 s):
 #   cfl = 2.0   far above the stable limit of the time step (default 0.2): the run blows up;
 #   rho_max = 1.0001   a density band the hydrostatic column leaves at once (rho = 1.005 rho0

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 3, solver on terrain): with [domain] outflow = yes, particles leaving the
+# Physics test (solver on terrain): with [domain] outflow = yes, particles leaving the
 # domain box are removed and counted, not an error. Case: a 2D dam break (column 1 m x 2 m,
 # dx 0.1 m) on a 4 m floor with no right wall, 2 s: the surge runs off the end of the floor and
 # falls out of the domain box (the walls' and particles' bounding box plus 2R).

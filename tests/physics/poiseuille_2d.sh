@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 2): start-up plane Poiseuille flow, Morris, Fox & Zhu (1997) parameters.
+# Physics test: start-up plane Poiseuille flow, Morris, Fox & Zhu (1997) parameters.
 # Channel L = 1e-3 m between no-slip SA walls (polylines at y = 0 and y = L, reaching past the
 # periodic range x in [0, 2.5e-4)), nu = 1e-6 m2/s, body force F = 2e-4 m/s2 along x, rho0 =
 # 1000, c0 = 2.5e-4 m/s, no gravity, no artificial viscosity, no partial smoothing, dx = L/40.

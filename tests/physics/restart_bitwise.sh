@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 2): a run killed with SIGKILL and restarted from its checkpoint ends in the
+# Physics test: a run killed with SIGKILL and restarted from its checkpoint ends in the
 # same state as an uninterrupted run, bitwise, with one thread.
 # Case: the 2D dam break of dambreak_2d.sh at a/dx = 10, t_end = 0.4 s, checkpoints every 0.02 s
 # (snapshots every 0.05 s, so checkpoints fall between snapshots too).

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 2): water at rest in a 2D tank stays at rest.
+# Physics test: water at rest in a 2D tank stays at rest.
 # Tank 1 m wide, 0.8 m high (box wall, open top), water 0.5 m deep, dx = 0.02 m, default
 # numerics, 2 s. On the last snapshot: RMS of (p - rho0 g (H - y)) over the particles deeper than
 # 3 dx below the initial free surface < 2 % of rho0 g H, free-surface drift < 0.5 dx, max speed

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 2): water at rest in a coarse 3D box stays at rest.
+# Physics test: water at rest in a coarse 3D box stays at rest.
 # Tank 0.5 m x 0.5 m, 0.8 m high (box wall, open top), water 0.5 m deep, dx = 0.05 m, default
 # numerics, 2 s. Same criteria as still_water_2d.sh: RMS pressure error < 2 % of rho0 g H for
 # particles deeper than 3 dx, free-surface drift < 0.5 dx, max speed < 0.02 sqrt(g H), no

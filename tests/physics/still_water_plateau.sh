@@ -1,7 +1,8 @@
 #!/bin/bash
-# Physics test (issue 5 case 3, small): still water in a 2D tank settles on a plateau, it does not
-# grow. Tank 1 m wide, 0.8 m high (box wall, open top), water H = 0.5 m deep, dx = 0.02 m,
-# default numerics, 6 s, a snapshot every 0.2 s. Per snapshot (read with h5dump, summed with awk):
+# Physics test (the small version of the still-water bench case, bench/still.py): still water
+# in a 2D tank settles on a plateau, it does not grow. Tank 1 m wide, 0.8 m high (box wall,
+# open top), water H = 0.5 m deep, dx = 0.02 m, default numerics, 6 s, a snapshot every 0.2 s.
+# Per snapshot (read with h5dump, summed with awk):
 #   E(t)  = RMS of (p - rho0 g (H - y)) / (rho0 g H) over the particles with y < H - 3 dx,
 #   KE(t) = sum m |v|^2 / 2 / (M g H), M the total mass.
 # Over the last half (t >= 3 s) a least-squares line E = a + b t is fitted; the relative trend

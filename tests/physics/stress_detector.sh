@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 5 case 6, the small version of bench/stress.py): stability stress beyond
+# Physics test (the small version of bench/stress.py): stability stress beyond
 # instability_detector.sh (which checks the leapfrog at cfl = 2 and a narrow rho_max band).
 #   field_ok      field-scale 2D dam break, a = 10 m column 20 m high, tank 150 m, a/dx = 20,
 #                 leapfrog at the default cfl, to T = t sqrt(2g/a) = 3.15 (c0 = 198 m/s, fronts at

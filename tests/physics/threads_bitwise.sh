@@ -1,5 +1,5 @@
 #!/bin/bash
-# Physics test (issue 6): the solver's results do not depend on the thread count, and the
+# Physics test: the solver's results do not depend on the thread count, and the
 # snapshot compression does not change what a snapshot holds. The pair loop gathers in a fixed
 # order, the parallel counting sort is stable and gives the same order for any thread count, and
 # the pair passes and boundary terms only move their thread cuts (by measured time), never the

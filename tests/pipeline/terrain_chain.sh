@@ -1,5 +1,5 @@
 #!/bin/bash
-# Pipeline test (issue 3): the whole georeferenced chain on the demo valley (data/demo: 80 x 40
+# Pipeline test: the whole georeferenced chain on the demo valley (data/demo: 80 x 40
 # cells of 4 m, UTM 32N) clipped to its upper 200 m, coarse (dx 3 m): spate-dem, spate-extrude,
 # spate-perimeter, spate-particles, spate-solve, then spate-points. The reservoir empties down
 # the valley and out of the clipped study area's open downstream edge.

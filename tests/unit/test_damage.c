@@ -1,6 +1,6 @@
 /* Unit tests for spate-damage (the stage files but main.c, compiled in here): the substation
- * model against the check values of notes/sphera-chain.md (Vu, the outage start at 0.2552 m, EOT
- * over a series with the restoration window), the type names, the JRC curves file
+ * model against the check values of docs/notes/sphera-chain.md (Vu, the outage start at
+ * 0.2552 m, EOT over a series with the restoration window), the type names, the JRC curves file
  * (interpolation, clamping, errors with file:line), the cell weights of polygons (half cells,
  * a triangle, holes, overlapping parts, a thin polygon) and dmg_run on a tiny grid (outputs,
  * errors naming the feature, outputs unchanged after an error). */

@@ -1,6 +1,6 @@
 /* Unit tests of the SA-SPH boundary integrals (common/sabound.c) against brute-force grid
  * integration of the kernel over the region outside the fluid. Tolerance 1 % of the term's
- * scale: what notes/sa-sph.md asks of the quadrature. */
+ * scale: what docs/notes/sa-sph.md asks of the quadrature. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
