@@ -1,5 +1,5 @@
-/* Measured load balance of the solver's parallel loops (solver.h: sol_cuts, sol_stream_cut,
- * sol_span_claim). Per kind of loop, the cuts of the particle range among the threads start
+/* Measured load balance of the solver's parallel loops (solver.h: balance_cuts, balance_stream_cut,
+ * balance_span_claim). Per kind of loop, the cuts of the particle range among the threads start
  * equal and, after each loop that reports its threads' times, move halfway towards the cuts
  * that would have equalised them, from each thread's measured time per particle. Which thread
  * handles a particle never changes its result, so the balance moves work, not numbers. */
@@ -9,15 +9,15 @@
 
 #include "solver.h"
 
-int sol_threads(void) {
+int balance_threads(void) {
     int nt = omp_get_max_threads();
     return nt < SOL_MAX_THREADS ? nt : SOL_MAX_THREADS;
 }
 
-double *sol_cuts(solver *s, int kind, int nt) {
-    sol_balance *b = &s->bal;
+double *balance_cuts(solver *s, int kind, int nt) {
+    balance_set *b = &s->bal;
     if (b->nt != nt) {
-        for (int k = 0; k < SOL_BAL_N; k++) {
+        for (int k = 0; k < BALANCE_N; k++) {
             free(b->cut[k]);
             b->cut[k] = NULL;
         }
@@ -31,15 +31,15 @@ double *sol_cuts(solver *s, int kind, int nt) {
     return b->cut[kind];
 }
 
-void sol_balance_free(sol_balance *b) {
-    for (int k = 0; k < SOL_BAL_N; k++) free(b->cut[k]);
+void balance_free(balance_set *b) {
+    for (int k = 0; k < BALANCE_N; k++) free(b->cut[k]);
     free(b->stream);
     memset(b, 0, sizeof *b);
 }
 
-double *sol_stream_cut(solver *s, int nt) {
-    double *cut = sol_cuts(s, SOL_BAL_STREAM, nt);
-    sol_balance *b = &s->bal;
+double *balance_stream_cut(solver *s, int nt) {
+    double *cut = balance_cuts(s, BALANCE_STREAM, nt);
+    balance_set *b = &s->bal;
     if (cut && !b->stream) {
         b->stream = aligned_alloc(64, (size_t)SOL_MAX_THREADS * sizeof *b->stream);
         if (!b->stream) return NULL;
@@ -48,33 +48,33 @@ double *sol_stream_cut(solver *s, int nt) {
     return cut;
 }
 
-void sol_stream_add(solver *s, double tm, size_t done) {
+void balance_stream_add(solver *s, double tm, size_t done) {
     if (!s->bal.stream || omp_get_num_threads() != s->bal.nt) return;
-    sol_stream_slot *q = &s->bal.stream[omp_get_thread_num()];
+    balance_slot *q = &s->bal.stream[omp_get_thread_num()];
     q->tm += tm;
     q->done += done;
 }
 
-int sol_stream_for(solver *s, void (*fn)(solver *s, size_t i0, size_t i1, void *arg),
+int balance_stream_for(solver *s, void (*fn)(solver *s, size_t i0, size_t i1, void *arg),
                    void *arg) {
     size_t n = s->ps.n;
-    const int nt = sol_threads();
-    const double *cut = sol_stream_cut(s, nt);
+    const int nt = balance_threads();
+    const double *cut = balance_stream_cut(s, nt);
     if (!cut) return -1;
 #pragma omp parallel num_threads(nt)
     {
         double w0 = omp_get_wtime();
         size_t i0, i1;
-        sol_cut_range(cut, nt, n, &i0, &i1);
+        balance_cut_range(cut, nt, n, &i0, &i1);
         fn(s, i0, i1, arg);
-        sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
+        balance_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
     return 0;
 }
 
-void sol_stream_rebalance(solver *s) {
-    sol_balance *b = &s->bal;
-    if (!b->stream || !b->cut[SOL_BAL_STREAM]) return;
+void balance_stream_adjust(solver *s) {
+    balance_set *b = &s->bal;
+    if (!b->stream || !b->cut[BALANCE_STREAM]) return;
     double tm[SOL_MAX_THREADS];
     size_t done[SOL_MAX_THREADS], all = 0;
     for (int t = 0; t < b->nt; t++) {
@@ -84,10 +84,10 @@ void sol_stream_rebalance(solver *s) {
         b->stream[t].tm = 0;
         b->stream[t].done = 0;
     }
-    if (all > 0) sol_rebalance(b->cut[SOL_BAL_STREAM], tm, done, all, b->nt);
+    if (all > 0) balance_adjust(b->cut[BALANCE_STREAM], tm, done, all, b->nt);
 }
 
-void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, int nt) {
+void balance_adjust(double *cut, const double *tm, const size_t *done, size_t n, int nt) {
     double rate[SOL_MAX_THREADS], total = 0;
     for (int t = 0; t < nt; t++) {
         if (!(tm[t] > 0)) return;
@@ -102,19 +102,19 @@ void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, 
     }
 }
 
-enum { SOL_SPAN_MIN = 128 }; /* the smallest claim, in particles */
+enum { BALANCE_SPAN_MIN = 128 }; /* the smallest claim, in particles */
 
-void sol_spans_start(sol_span *sp, const double *cut, int nt, size_t n) {
+void balance_spans_start(balance_span *sp, const double *cut, int nt, size_t n) {
     for (int t = 0; t < nt; t++) {
-        uint64_t f = sol_cut_bound(cut, nt, n, t), b = sol_cut_bound(cut, nt, n, t + 1);
+        uint64_t f = balance_cut_bound(cut, nt, n, t), b = balance_cut_bound(cut, nt, n, t + 1);
         atomic_store_explicit(&sp[t].fb, f | b << 32, memory_order_relaxed);
     }
 }
 
 /* Claims the next particles of span sp: from the front, a quarter of the unclaimed part (a
- * thread's own block), or from the back, half of it (stealing); at least SOL_SPAN_MIN, or all
+ * thread's own block), or from the back, half of it (stealing); at least BALANCE_SPAN_MIN, or all
  * that is left. Returns 0 when nothing was left. */
-static int sol_span_take(sol_span *sp, int from_back, size_t *i0, size_t *i1) {
+static int balance_span_take(balance_span *sp, int from_back, size_t *i0, size_t *i1) {
     uint64_t v = atomic_load_explicit(&sp->fb, memory_order_relaxed);
     for (;;) {
         uint64_t f = v & 0xffffffffu, b = v >> 32;
@@ -122,7 +122,7 @@ static int sol_span_take(sol_span *sp, int from_back, size_t *i0, size_t *i1) {
         uint64_t rem = b - f;
         /* own block: a quarter of what is left; stolen: half of it */
         uint64_t k = from_back ? rem / 2 : rem / 4;
-        if (k < SOL_SPAN_MIN) k = rem < SOL_SPAN_MIN ? rem : SOL_SPAN_MIN;
+        if (k < BALANCE_SPAN_MIN) k = rem < BALANCE_SPAN_MIN ? rem : BALANCE_SPAN_MIN;
         uint64_t nv = from_back ? f | (b - k) << 32 : (f + k) | b << 32;
         if (atomic_compare_exchange_weak_explicit(&sp->fb, &v, nv, memory_order_relaxed,
                                                   memory_order_relaxed)) {
@@ -133,11 +133,11 @@ static int sol_span_take(sol_span *sp, int from_back, size_t *i0, size_t *i1) {
     }
 }
 
-int sol_span_claim(sol_span *sp, int nt, size_t *i0, size_t *i1) {
+int balance_span_claim(balance_span *sp, int nt, size_t *i0, size_t *i1) {
     /* a region with fewer than nt threads leaves blocks without an owner: they are stolen */
     int t = omp_get_thread_num();
-    if (sol_span_take(&sp[t], 0, i0, i1)) return 1;
+    if (balance_span_take(&sp[t], 0, i0, i1)) return 1;
     for (int u = 1; u < nt; u++)
-        if (sol_span_take(&sp[(t + u) % nt], 1, i0, i1)) return 1;
+        if (balance_span_take(&sp[(t + u) % nt], 1, i0, i1)) return 1;
     return 0;
 }

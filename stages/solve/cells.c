@@ -13,7 +13,7 @@
 /* domain box: the case's [domain] box, or the walls' and particles' bounding box with a margin
  * of 2R, and three times its height above it (room for run-up jets: the Lobovsky impact throws
  * water more than twice the tank height); periodic axes are exactly their period. */
-static void grid_domain(solver *s, double lo[3], double hi[3]) {
+static void cells_domain(solver *s, double lo[3], double hi[3]) {
     const case_t *c = &s->cs;
     int dim = s->dim;
     for (int a = 0; a < 3; a++) {
@@ -49,11 +49,11 @@ static void grid_domain(solver *s, double lo[3], double hi[3]) {
     for (int a = dim; a < 3; a++) lo[a] = hi[a] = 0;
 }
 
-int grid_setup(solver *s) {
-    sol_grid *g = &s->grid;
+int cells_setup(solver *s) {
+    cells_grid *g = &s->grid;
     memset(g, 0, sizeof *g);
     g->dim = s->dim;
-    grid_domain(s, g->lo, g->hi);
+    cells_domain(s, g->lo, g->hi);
     g->ncell = 1;
     for (int a = 0; a < 3; a++) {
         g->periodic[a] = a < s->dim && s->cs.periodic[a];
@@ -98,7 +98,7 @@ int grid_setup(solver *s) {
     return 0;
 }
 
-void grid_free(sol_grid *g) {
+void cells_free(cells_grid *g) {
     free(g->start);
     free(g->cell_of);
     free(g->perm);
@@ -120,8 +120,8 @@ void grid_free(sol_grid *g) {
 
 /* The per-particle double arrays the sort must carry along (the state, and Heun's stage
  * copies while they hold one), into fld; returns their count. */
-enum { GRID_FIELDS_MAX = 24 };
-static int grid_fields(solver *s, double **fld[GRID_FIELDS_MAX]) {
+enum { CELLS_FIELDS_MAX = 24 };
+static int cells_fields(solver *s, double **fld[CELLS_FIELDS_MAX]) {
     part_set *ps = &s->ps;
     int nf = 0;
     for (int a = 0; a < s->dim; a++) {
@@ -145,7 +145,7 @@ static int grid_fields(solver *s, double **fld[GRID_FIELDS_MAX]) {
 
 /* Room for need entries in the buffer *buf of *cap (grown by a quarter and kept: the sort's
  * per-thread sizes drift slowly); 0 or -1 when out of memory. */
-static int grid_u32_room(uint32_t **buf, size_t *cap, size_t need) {
+static int cells_u32_room(uint32_t **buf, size_t *cap, size_t need) {
     if (need <= *cap) return 0;
     uint32_t *b = realloc(*buf, (need + need / 4 + 16) * sizeof(uint32_t));
     if (!b) return -1;
@@ -155,7 +155,7 @@ static int grid_u32_room(uint32_t **buf, size_t *cap, size_t need) {
 }
 
 /* Room in H's lists of moved slots and their sources for a block of m particles; 0 or -1. */
-static int grid_moved_cap(struct grid_hist *H, size_t m) {
+static int cells_moved_cap(struct cells_hist *H, size_t m) {
     if (m <= H->mvcap) return 0;
     size_t cap = m + m / 4 + 16;
     uint32_t *a = realloc(H->mv, cap * sizeof *a);
@@ -168,10 +168,10 @@ static int grid_moved_cap(struct grid_hist *H, size_t m) {
 }
 
 /* Room in H's list of changes for a block of m particles; 0 or -1. */
-static int grid_change_room(struct grid_hist *H, size_t m) {
+static int cells_change_room(struct cells_hist *H, size_t m) {
     if (m <= H->chgcap) return 0;
     size_t cap = m + m / 4 + 16;
-    struct grid_change *c = realloc(H->chg, cap * sizeof *c);
+    struct cells_change *c = realloc(H->chg, cap * sizeof *c);
     if (!c) return -1;
     H->chg = c;
     H->chgcap = cap;
@@ -180,7 +180,7 @@ static int grid_change_room(struct grid_hist *H, size_t m) {
 
 /* The spare arrays, as long as the arrays they swap with (ps->cap: the sort keeps it); 0 or
  * -1 when out of memory. */
-static int grid_spares(solver *s, size_t n) {
+static int cells_spares(solver *s, size_t n) {
     size_t cap = s->ps.cap > n ? s->ps.cap : n;
     for (int k = 0; k < SOL_SPARES; k++)
         if (!s->alt_f64[k] && !(s->alt_f64[k] = malloc((cap + 1) * sizeof(double)))) return -1;
@@ -192,16 +192,16 @@ static int grid_spares(solver *s, size_t n) {
 
 /* whether the nf fields of H's moved particles fit in its block's part of the spares, len
  * slots: SOL_SPARES fields side by side and the rest in rows after them */
-static inline int grid_moves_fit_spares(const struct grid_hist *H, size_t len, int nf) {
+static inline int cells_moves_fit_spares(const struct cells_hist *H, size_t len, int nf) {
     return H->nmv * (size_t)((nf + SOL_SPARES - 1) / SOL_SPARES) <= len;
 }
 
 /* Room for H's moved particles' nf fields where its part of the spares (len slots) is too
  * small: its own buffer (the local sort, which never permutes whole arrays); 0 or -1 when out
  * of memory. */
-static int grid_moved_room(struct grid_hist *H, size_t len, int nf) {
+static int cells_moved_room(struct cells_hist *H, size_t len, int nf) {
     size_t need = H->nmv * (size_t)nf;
-    if (grid_moves_fit_spares(H, len, nf) || need <= H->bufcap) return 0;
+    if (cells_moves_fit_spares(H, len, nf) || need <= H->bufcap) return 0;
     double *b = realloc(H->buf, (need + need / 4 + 16) * sizeof *b);
     if (!b) return -1;
     H->buf = b;
@@ -210,26 +210,26 @@ static int grid_moved_room(struct grid_hist *H, size_t len, int nf) {
 }
 
 /* Where thread H (block i0 .. i0 + len - 1) keeps field f of its m moved particles: in its
- * block's part of the spares when they fit there (grid_moves_fit_spares), else in H->buf
- * (grid_moved_room). */
-static inline double *grid_moved_slot(solver *s, const struct grid_hist *H, size_t i0,
+ * block's part of the spares when they fit there (cells_moves_fit_spares), else in H->buf
+ * (cells_moved_room). */
+static inline double *cells_moved_slot(solver *s, const struct cells_hist *H, size_t i0,
                                       size_t len, int nf, int f) {
     size_t m = H->nmv;
-    if (!grid_moves_fit_spares(H, len, nf)) return H->buf + (size_t)f * m;
+    if (!cells_moves_fit_spares(H, len, nf)) return H->buf + (size_t)f * m;
     return s->alt_f64[f % SOL_SPARES] + i0 + (size_t)(f / SOL_SPARES) * m;
 }
 
 /* The moved particles' state, gathered from their old slots H->src[k] into the scratch; nothing
  * is written in place, so every thread gathers before any puts back. src[k] then holds the
- * cell of the particle that slot mv[k] takes, for grid_moved_put to keep cell_of in slot
+ * cell of the particle that slot mv[k] takes, for cells_moved_put to keep cell_of in slot
  * order. */
-static void grid_moved_gather(solver *s, const struct grid_hist *H, size_t i0, size_t len,
+static void cells_moved_gather(solver *s, const struct cells_hist *H, size_t i0, size_t len,
                               double **const *fld, int nf) {
     uint32_t *src = H->src;
     size_t m = H->nmv;
     for (int f = 0; f < nf; f++) {
         const double *S = *fld[f];
-        double *D = grid_moved_slot(s, H, i0, len, nf, f);
+        double *D = cells_moved_slot(s, H, i0, len, nf, f);
         for (size_t k = 0; k < m; k++) D[k] = S[src[k]];
     }
     int32_t *vid = s->alt_id + i0;
@@ -242,13 +242,13 @@ static void grid_moved_gather(solver *s, const struct grid_hist *H, size_t i0, s
 }
 
 /* ... and written to their new slots (after every thread's gather) */
-static void grid_moved_put(solver *s, const struct grid_hist *H, size_t i0, size_t len,
+static void cells_moved_put(solver *s, const struct cells_hist *H, size_t i0, size_t len,
                            double **const *fld, int nf) {
     const uint32_t *mv = H->mv;
     size_t m = H->nmv;
     for (int f = 0; f < nf; f++) {
         double *D = *fld[f];
-        const double *S = grid_moved_slot(s, H, i0, len, nf, f);
+        const double *S = cells_moved_slot(s, H, i0, len, nf, f);
         for (size_t k = 0; k < m; k++) D[mv[k]] = S[k];
     }
     const int32_t *vid = s->alt_id + i0;
@@ -266,17 +266,17 @@ static void grid_moved_put(solver *s, const struct grid_hist *H, size_t i0, size
  * fields in a row are independent, so they run without a barrier between them; a barrier
  * comes only before a spare is reused (after every SOL_SPARES fields: each thread must have
  * read the old array first). 8 bytes per particle per spare (and 5 for id and kind) of
- * scratch rather than a second copy of the whole state (grid_sort has made sure of the spares
+ * scratch rather than a second copy of the whole state (cells_sort has made sure of the spares
  * and listed the fields fld[0 .. nf)). All of it runs in one parallel region
  * with the same static partition as the other particle loops (each thread's particles land
  * in its own core's cache). */
-static void grid_permute_all(solver *s, const uint32_t *perm, size_t n, double **const *fld,
+static void cells_permute_all(solver *s, const uint32_t *perm, size_t n, double **const *fld,
                              int nf) {
     part_set *ps = &s->ps;
     /* field f is gathered from src[f] into dst[f]; the array it leaves is the spare of field
      * f + SOL_SPARES */
-    const double *src[GRID_FIELDS_MAX];
-    double *dst[GRID_FIELDS_MAX];
+    const double *src[CELLS_FIELDS_MAX];
+    double *dst[CELLS_FIELDS_MAX];
     for (int f = 0; f < nf; f++) {
         src[f] = *fld[f];
         dst[f] = f < SOL_SPARES ? s->alt_f64[f] : *fld[f - SOL_SPARES];
@@ -288,7 +288,7 @@ static void grid_permute_all(solver *s, const uint32_t *perm, size_t n, double *
 #pragma omp parallel
     {
         size_t i0, i1;
-        sol_static_range(n, &i0, &i1);
+        balance_static_range(n, &i0, &i1);
         for (int f = 0; f < nf; f++) {
             if (f > 0 && f % SOL_SPARES == 0) {
 #pragma omp barrier
@@ -314,7 +314,7 @@ static void grid_permute_all(solver *s, const uint32_t *perm, size_t n, double *
 /* Cells below the particles' lowest cell start at 0 and those above their highest at n, so only
  * the cells in between (the active range lo .. hi) are counted and summed each step; the rest of
  * start[] is rewritten only where the active range moved, or everywhere when n changed. */
-static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
+static void cells_fill_outside(cells_grid *g, size_t lo, size_t hi, size_t n) {
     if (n != g->act_n) {
         for (size_t c = 0; c < lo; c++) g->start[c] = 0;
         for (size_t c = hi + 1; c <= g->ncell; c++) g->start[c] = n;
@@ -328,10 +328,10 @@ static void grid_fill_outside(sol_grid *g, size_t lo, size_t hi, size_t n) {
     g->act_n = n;
 }
 
-/* out[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 (one loop per dimension: no branch
+/* out[i] = cells_cell_of(i) for the particles i0 .. i1 - 1 (one loop per dimension: no branch
  * in the loop); with check, returns 1 when a cell index differs by more than M from old[i]
  * (the particle's cell in the last sort), else 0 */
-static inline __attribute__((always_inline)) int grid_cells_loop(sol_grid *g, int dim,
+static inline __attribute__((always_inline)) int cells_cells_loop(cells_grid *g, int dim,
                                                                  double *const x[3], size_t i0,
                                                                  size_t i1, uint32_t *out,
                                                                  const uint32_t *old,
@@ -344,19 +344,19 @@ static inline __attribute__((always_inline)) int grid_cells_loop(sol_grid *g, in
     uint32_t far = 0;
 #pragma omp simd reduction(| : far)
     for (size_t i = i0; i < i1; i++) {
-        uint32_t c = (uint32_t)grid_index_clamp((x2[i] - l2) * s2, n2) * nxy +
-                     (uint32_t)grid_index_clamp((x1[i] - l1) * s1, n1) * nx +
-                     (uint32_t)grid_index_clamp((x0[i] - l0) * s0, n0);
+        uint32_t c = (uint32_t)cells_index_clamp((x2[i] - l2) * s2, n2) * nxy +
+                     (uint32_t)cells_index_clamp((x1[i] - l1) * s1, n1) * nx +
+                     (uint32_t)cells_index_clamp((x0[i] - l0) * s0, n0);
         if (check) far |= (c > old[i] + M) | (old[i] > c + M);
         out[i] = c;
     }
     return far != 0;
 }
 
-/* cell_of[i] = grid_cell_of(i) for the particles i0 .. i1 - 1 */
-SPATE_HOT static void grid_cells_of(sol_grid *g, int dim, double *const x[3], size_t i0,
+/* cell_of[i] = cells_cell_of(i) for the particles i0 .. i1 - 1 */
+SPATE_HOT static void cells_cells_of(cells_grid *g, int dim, double *const x[3], size_t i0,
                                     size_t i1) {
-    grid_cells_loop(g, dim, x, i0, i1, g->cell_of, NULL, 0, 0);
+    cells_cells_loop(g, dim, x, i0, i1, g->cell_of, NULL, 0, 0);
 }
 
 /* The local sort's first pass, over the old slots i0 .. i1 - 1 of one thread: each particle's
@@ -365,34 +365,34 @@ SPATE_HOT static void grid_cells_of(sol_grid *g, int dim, double *const x[3], si
  * cell per step). Returns 1 when one moved further than M cells in index, else 0: the local
  * sort cannot place it on every thread count, so the global sort runs, on any thread count,
  * for the same order; -1 when out of memory. */
-SPATE_HOT static int grid_cells_changed(sol_grid *g, int dim, double *const x[3], size_t i0,
+SPATE_HOT static int cells_cells_changed(cells_grid *g, int dim, double *const x[3], size_t i0,
                                         size_t i1, const uint32_t *restrict old, uint32_t M,
-                                        struct grid_hist *H) {
+                                        struct cells_hist *H) {
     const uint32_t *restrict nw = g->cell_of;
-    int far = grid_cells_loop(g, dim, x, i0, i1, g->cell_of, old, 1, M);
+    int far = cells_cells_loop(g, dim, x, i0, i1, g->cell_of, old, 1, M);
     size_t k = 0;
     for (size_t i = i0; i < i1; i++) /* a branch: faster here than a store every time */
         if (nw[i] != old[i]) {
-            if (k == H->chgcap && grid_change_room(H, k + 1)) return -1;
-            H->chg[k++] = (struct grid_change){(uint32_t)i, old[i], nw[i]};
+            if (k == H->chgcap && cells_change_room(H, k + 1)) return -1;
+            H->chg[k++] = (struct cells_change){(uint32_t)i, old[i], nw[i]};
         }
     H->nchg = k;
     return far;
 }
 
 /* After a sort that permuted whole arrays: cell_of[i] = the cell of slot i, from the starts
- * (after a sort, cell_of always holds each slot's cell: grid_cells_changed compares). */
-static void grid_cells_from_starts(sol_grid *g) {
+ * (after a sort, cell_of always holds each slot's cell: cells_cells_changed compares). */
+static void cells_cells_from_starts(cells_grid *g) {
     for (size_t c = g->act_lo; c <= g->act_hi && c < g->ncell; c++)
         for (size_t j = g->start[c]; j < g->start[c + 1]; j++) g->cell_of[j] = (uint32_t)c;
 }
 
 /* Room in H's histogram for len cells; 0 or -1. */
-static int grid_hist_room(struct grid_hist *H, size_t len) { return grid_u32_room(&H->h, &H->cap, len); }
+static int cells_hist_room(struct cells_hist *H, size_t len) { return cells_u32_room(&H->h, &H->cap, len); }
 
 /* The end of the run of particles from i (before i1) that share cell[i]: the particles are still
  * in the last step's cell order, so both sorts' passes go one run of one cell at a time. */
-static inline size_t grid_run_end(const uint32_t *cell, size_t i, size_t i1) {
+static inline size_t cells_run_end(const uint32_t *cell, size_t i, size_t i1) {
     size_t j = i + 1;
     while (j < i1 && cell[j] == cell[i]) j++;
     return j;
@@ -402,13 +402,13 @@ static inline size_t grid_run_end(const uint32_t *cell, size_t i, size_t i1) {
  * into h[c - lo], a run of one cell at a time (the particles are still in the last step's cell
  * order); returns how many it counted, and the lowest and highest of their cells in *clo, *chi
  * (left as they are when none). */
-static size_t grid_count_runs(const sol_grid *g, uint32_t *h, size_t i0, size_t i1, size_t lo,
+static size_t cells_count_runs(const cells_grid *g, uint32_t *h, size_t i0, size_t i1, size_t lo,
                               size_t len, size_t *clo, size_t *chi) {
     const uint32_t *cell = g->cell_of;
     size_t cnt = 0;
     for (size_t i = i0; i < i1;) {
         uint32_t c = cell[i];
-        size_t j = grid_run_end(cell, i, i1);
+        size_t j = cells_run_end(cell, i, i1);
         if ((size_t)c - lo < len) {
             h[c - lo] += (uint32_t)(j - i);
             cnt += j - i;
@@ -423,7 +423,7 @@ static size_t grid_count_runs(const sol_grid *g, uint32_t *h, size_t i0, size_t 
 /* Thread t's histogram for the global sort: the cells of its particles i0 .. i1 - 1 (already
  * in cell_of), counted over the slice of cells they occupy. Returns 0 or -1 when out of
  * memory. */
-static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i1) {
+static int cells_hist_count(cells_grid *g, struct cells_hist *H, size_t i0, size_t i1) {
     const uint32_t *cell = g->cell_of;
     uint32_t lo = UINT32_MAX, hi = 0;
 #pragma omp simd reduction(min : lo) reduction(max : hi)
@@ -435,24 +435,24 @@ static int grid_hist_count(sol_grid *g, struct grid_hist *H, size_t i0, size_t i
     H->hi = hi;
     if (i0 >= i1) return 0; /* hi < lo: empty */
     size_t len = (size_t)hi - lo + 1, clo = lo, chi = hi;
-    if (grid_hist_room(H, len)) return -1;
+    if (cells_hist_room(H, len)) return -1;
     memset(H->h, 0, len * sizeof(uint32_t));
-    grid_count_runs(g, H->h, i0, i1, lo, len, &clo, &chi);
+    cells_count_runs(g, H->h, i0, i1, lo, len, &clo, &chi);
     return 0;
 }
 
 /* Slots for the particles i0 .. i1 - 1 whose cell is one of lo .. lo + len - 1, from the
  * cursors h[c - lo] (each cell's next slot), into perm, a run of one cell at a time; the slots
  * whose particle changes are listed in H->mv, and where it comes from in H->src
- * (grid_moves_apply). */
-static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i0, size_t i1,
+ * (cells_moves_apply). */
+static void cells_scatter(cells_grid *g, struct cells_hist *H, uint32_t *h, size_t i0, size_t i1,
                          size_t lo, size_t len) {
     const uint32_t *cell = g->cell_of;
     uint32_t *perm = g->perm, *mv = H->mv, *src = H->src;
     size_t k = 0;
     for (size_t i = i0; i < i1;) {
         uint32_t c = cell[i];
-        size_t j = grid_run_end(cell, i, i1);
+        size_t j = cells_run_end(cell, i, i1);
         if ((size_t)c - lo < len) {
             uint32_t dst = h[c - lo];
             for (; i < j; i++, dst++) {
@@ -469,35 +469,35 @@ static void grid_scatter(sol_grid *g, struct grid_hist *H, uint32_t *h, size_t i
 }
 
 /* The local sort's scratch of one thread over the cells L .. L + len - 1 of its window, in
- * chunks of GRID_CHUNK cells. Most cells are empty, or untouched by any particle that changed
+ * chunks of CELLS_CHUNK cells. Most cells are empty, or untouched by any particle that changed
  * cell and not shifted: a chunk of those is passed over whole, and only the others get a
  * record (the scratch takes a few bytes per particle, not 12 per cell of the window). */
-enum { GRID_CHUNK = 16 };
-struct grid_chunk {
-    uint32_t os[GRID_CHUNK + 1]; /* the old starts of its cells, and of the cell after them */
-    uint32_t ar[GRID_CHUNK];     /* the count of particles arriving in each cell, then the
+enum { CELLS_CHUNK = 16 };
+struct cells_chunk {
+    uint32_t os[CELLS_CHUNK + 1]; /* the old starts of its cells, and of the cell after them */
+    uint32_t ar[CELLS_CHUNK];     /* the count of particles arriving in each cell, then the
                                     first of its arrivals in H->arr */
-    uint32_t cur[GRID_CHUNK];    /* the net change of each cell's count, then the end of its
+    uint32_t cur[CELLS_CHUNK];    /* the net change of each cell's count, then the end of its
                                     arrivals in H->arr */
 };
 typedef struct {
     uint32_t *rec_of; /* per chunk: 0, or 1 + the index of its record in H->rec */
     size_t nch;
     uint32_t next; /* the old start of cell L + len (the next thread's first) */
-} grid_window;
+} cells_window;
 
 /* chunk k's record in H, made (cleared) when it has none; NULL when out of memory. A pointer
  * into H->rec holds only until the next record is made. */
-static struct grid_chunk *grid_chunk_rec(struct grid_hist *H, grid_window *w, size_t k) {
+static struct cells_chunk *cells_chunk_rec(struct cells_hist *H, cells_window *w, size_t k) {
     if (w->rec_of[k]) return &H->rec[w->rec_of[k] - 1];
     if (H->nrec == H->reccap) {
         size_t cap = H->reccap + H->reccap / 4 + 16;
-        struct grid_chunk *r = realloc(H->rec, cap * sizeof *r);
+        struct cells_chunk *r = realloc(H->rec, cap * sizeof *r);
         if (!r) return NULL;
         H->rec = r;
         H->reccap = cap;
     }
-    struct grid_chunk *r = &H->rec[H->nrec++];
+    struct cells_chunk *r = &H->rec[H->nrec++];
     memset(r, 0, sizeof *r);
     w->rec_of[k] = (uint32_t)H->nrec;
     return r;
@@ -512,40 +512,40 @@ static struct grid_chunk *grid_chunk_rec(struct grid_hist *H, grid_window *w, si
  * out of memory. The chunks to be placed get a record with their old starts; the slots of the
  * particles arriving in their cells are listed by cell, in slot order, in H->arr. H->lo, H->hi
  * become the lowest and highest of the cells that now hold particles (hi < lo: none). */
-static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t L, size_t U,
-                                grid_window *w) {
+static long cells_starts_changed(cells_grid *g, struct cells_hist *H, int nt, size_t L, size_t U,
+                                cells_window *w) {
     size_t len = U - L, narr = 0;
     memset(w->rec_of, 0, w->nch * sizeof *w->rec_of);
     H->nrec = 0;
     long F = 0; /* at first for cell L: the crossings of its lower edge */
     for (int u = 0; u < nt; u++) {
-        const struct grid_change *chg = g->hist[u].chg;
+        const struct cells_change *chg = g->hist[u].chg;
         for (size_t k = 0, m = g->hist[u].nchg; k < m; k++) {
             size_t f = chg[k].from, to = chg[k].to;
             F += (f >= L && to < L) - (f < L && to >= L);
-            struct grid_chunk *r;
+            struct cells_chunk *r;
             if (to - L < len) {
-                if (!(r = grid_chunk_rec(H, w, (to - L) / GRID_CHUNK))) return -1;
-                r->ar[(to - L) % GRID_CHUNK]++;
-                r->cur[(to - L) % GRID_CHUNK]++;
+                if (!(r = cells_chunk_rec(H, w, (to - L) / CELLS_CHUNK))) return -1;
+                r->ar[(to - L) % CELLS_CHUNK]++;
+                r->cur[(to - L) % CELLS_CHUNK]++;
                 narr++;
             }
             if (f - L < len) {
-                if (!(r = grid_chunk_rec(H, w, (f - L) / GRID_CHUNK))) return -1;
-                r->cur[(f - L) % GRID_CHUNK]--;
+                if (!(r = cells_chunk_rec(H, w, (f - L) / CELLS_CHUNK))) return -1;
+                r->cur[(f - L) % CELLS_CHUNK]--;
             }
         }
     }
-    if (grid_u32_room(&H->arr, &H->arrcap, narr)) return -1;
+    if (cells_u32_room(&H->arr, &H->arrcap, narr)) return -1;
     uint32_t *start = g->start + L, aoff = 0;
     for (size_t k = 0; k < w->nch; k++) {
-        size_t c0 = k * GRID_CHUNK, c1 = c0 + GRID_CHUNK < len ? c0 + GRID_CHUNK : len;
+        size_t c0 = k * CELLS_CHUNK, c1 = c0 + CELLS_CHUNK < len ? c0 + CELLS_CHUNK : len;
         uint32_t oe = c1 < len ? start[c1] : w->next; /* not yet rewritten */
         if (!w->rec_of[k] && (F == 0 || oe == start[c0])) { /* unshifted, or empty: no record */
             for (size_t c = c0; F != 0 && c < c1; c++) start[c] = (uint32_t)((long)start[c] + F);
             continue;
         }
-        struct grid_chunk *r = grid_chunk_rec(H, w, k);
+        struct cells_chunk *r = cells_chunk_rec(H, w, k);
         if (!r) return -1;
         memcpy(r->os, start + c0, (c1 - c0) * sizeof *r->os);
         r->os[c1 - c0] = oe;
@@ -559,12 +559,12 @@ static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t
     }
     size_t end = (size_t)((long)w->next + F);
     for (int u = 0; u < nt; u++) {
-        const struct grid_change *chg = g->hist[u].chg;
+        const struct cells_change *chg = g->hist[u].chg;
         for (size_t k = 0, m = g->hist[u].nchg; k < m; k++) {
             size_t to = (size_t)chg[k].to - L;
             if (to >= len) continue;
-            struct grid_chunk *r = &H->rec[w->rec_of[to / GRID_CHUNK] - 1];
-            H->arr[r->cur[to % GRID_CHUNK]++] = chg[k].slot;
+            struct cells_chunk *r = &H->rec[w->rec_of[to / CELLS_CHUNK] - 1];
+            H->arr[r->cur[to % CELLS_CHUNK]++] = chg[k].slot;
         }
     }
     /* the lowest and highest cells now holding particles: a few from the window's ends */
@@ -577,7 +577,7 @@ static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t
 }
 
 /* The local sort's slots for the cells L .. U - 1 of one thread (their new starts in
- * g->start, the last one ending at slot end; the chunks with records as grid_starts_changed
+ * g->start, the last one ending at slot end; the chunks with records as cells_starts_changed
  * left them, the others keep every slot). A particle whose old slot lies among its cell's new
  * slots keeps it; the slots whose particle left (into H->mv, ascending) go to the cell's
  * other particles, in the order of their old slots (into H->src). A stable sort shifts every
@@ -587,16 +587,16 @@ static long grid_starts_changed(sol_grid *g, struct grid_hist *H, int nt, size_t
  * changed cell, are looked at. The order depends on the old order and the cells alone, not on
  * the threads. Returns 0, or -1 when a cell's slots and particles do not match (not expected:
  * the global sort runs instead). */
-static int grid_place_changed(sol_grid *g, struct grid_hist *H, size_t L, size_t U, size_t end,
-                              const grid_window *w) {
+static int cells_place_changed(cells_grid *g, struct cells_hist *H, size_t L, size_t U, size_t end,
+                              const cells_window *w) {
     const uint32_t *cell = g->cell_of, *start = g->start, *arr = H->arr;
-    const struct grid_change *dep = H->chg; /* this block's changes: the cells' departures */
+    const struct cells_change *dep = H->chg; /* this block's changes: the cells' departures */
     uint32_t *mv = H->mv, *src = H->src;
     size_t nd = H->nchg, d = 0, k = 0, m = 0;
     for (size_t ch = 0; ch < w->nch; ch++) {
         if (!w->rec_of[ch]) continue; /* every particle keeps its slot */
-        const struct grid_chunk *r = &H->rec[w->rec_of[ch] - 1];
-        size_t c0 = L + ch * GRID_CHUNK, c1 = c0 + GRID_CHUNK < U ? c0 + GRID_CHUNK : U;
+        const struct cells_chunk *r = &H->rec[w->rec_of[ch] - 1];
+        size_t c0 = L + ch * CELLS_CHUNK, c1 = c0 + CELLS_CHUNK < U ? c0 + CELLS_CHUNK : U;
         for (size_t c = c0; c < c1; c++) {
             size_t ns = start[c], ne = c + 1 < U ? start[c + 1] : end;
             if (ns == ne) continue; /* empty now (its particles, if any, all left) */
@@ -633,14 +633,14 @@ static int grid_place_changed(sol_grid *g, struct grid_hist *H, size_t L, size_t
  * barrier (every thread's gather done), put in their new slots, unless *stop was set by then
  * (the state arrays are still as they were: the gathers only read them). The time spent
  * gathering and putting (not waiting) is added to *busy. */
-static void grid_moves_apply(solver *s, struct grid_hist *H, size_t base, size_t len,
+static void cells_moves_apply(solver *s, struct cells_hist *H, size_t base, size_t len,
                              double **const *fld, int nf, int *stop, double *busy) {
     double w0 = omp_get_wtime();
-    if (grid_moved_room(H, len, nf)) {
+    if (cells_moved_room(H, len, nf)) {
 #pragma omp atomic write
         *stop = 1;
     } else {
-        grid_moved_gather(s, H, base, len, fld, nf);
+        cells_moved_gather(s, H, base, len, fld, nf);
     }
     *busy += omp_get_wtime() - w0;
 #pragma omp barrier
@@ -649,13 +649,13 @@ static void grid_moves_apply(solver *s, struct grid_hist *H, size_t base, size_t
     halt = *stop;
     if (halt) return;
     w0 = omp_get_wtime();
-    grid_moved_put(s, H, base, len, fld, nf);
+    cells_moved_put(s, H, base, len, fld, nf);
     *busy += omp_get_wtime() - w0;
 }
 
 /* Cells c0 .. c1 - 1 counted in one histogram h (of cells lo ..), the first at slot off: each
  * cell's start, and its count turned into its first slot; returns the slot after them. */
-static uint32_t grid_starts_run(uint32_t *start, uint32_t *h, size_t lo, size_t c0, size_t c1,
+static uint32_t cells_starts_run(uint32_t *start, uint32_t *h, size_t lo, size_t c0, size_t c1,
                                 uint32_t off) {
     for (size_t c = c0; c < c1; c++) {
         uint32_t v = h[c - lo];
@@ -670,13 +670,13 @@ static uint32_t grid_starts_run(uint32_t *start, uint32_t *h, size_t lo, size_t 
  * thread's first slot in the cell. The chunk is cut into runs of cells covered by the same
  * histograms: a run that no histogram covers is a fill, one covered by a single histogram (the
  * particles come in cell order, so nearly every run) a plain running sum. */
-static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32_t off) {
+static void cells_starts_chunk(cells_grid *g, int nth, size_t c0, size_t c1, uint32_t off) {
     for (size_t c = c0; c < c1;) {
-        struct grid_hist *cov[SOL_MAX_THREADS];
+        struct cells_hist *cov[SOL_MAX_THREADS];
         int ncov = 0;
         size_t e = c1; /* the run ends where a histogram begins or ends */
         for (int u = 0; u < nth; u++) {
-            struct grid_hist *U = &g->hist[u];
+            struct cells_hist *U = &g->hist[u];
             if (U->lo > U->hi || U->hi < c) continue;
             if (U->lo > c) {
                 e = U->lo < e ? U->lo : e;
@@ -689,7 +689,7 @@ static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32
         if (ncov == 0) {
             for (; c < e; c++) start[c] = off;
         } else if (ncov == 1) {
-            off = grid_starts_run(start, cov[0]->h, cov[0]->lo, c, e, off);
+            off = cells_starts_run(start, cov[0]->h, cov[0]->lo, c, e, off);
             c = e;
         } else {
             for (; c < e; c++) {
@@ -706,7 +706,7 @@ static void grid_starts_chunk(sol_grid *g, int nth, size_t c0, size_t c1, uint32
 
 /* The lowest and highest of the cells lo .. hi of the first nt threads' sort state (those with
  * hi < lo hold none), into *lo and *hi; ncell and 0 when none does. */
-static void grid_hists_range(const sol_grid *g, int nt, size_t *lo, size_t *hi) {
+static void cells_hists_range(const cells_grid *g, int nt, size_t *lo, size_t *hi) {
     *lo = g->ncell;
     *hi = 0;
     for (int u = 0; u < nt; u++)
@@ -725,18 +725,18 @@ static void grid_hists_range(const sol_grid *g, int nt, size_t *lo, size_t *hi) 
  * out of memory; *whole is set when the moved particles did not fit in the spares, and the
  * caller must permute whole arrays (perm). The order of each cell's particles is their old
  * one (the sort is stable). */
-static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int *whole) {
-    sol_grid *g = &s->grid;
+static int cells_sort_global(solver *s, int nt, double **const *fld, int nf, int *whole) {
+    cells_grid *g = &s->grid;
     size_t n = s->ps.n;
     int oom = 0;
 #pragma omp parallel num_threads(nt)
     {
         int t = omp_get_thread_num(), nth = omp_get_num_threads();
         size_t i0, i1;
-        sol_static_range(n, &i0, &i1);
-        grid_cells_of(g, s->dim, s->ps.x, i0, i1);
-        struct grid_hist *H = &g->hist[t];
-        if (grid_hist_count(g, H, i0, i1) || grid_moved_cap(H, i1 - i0)) {
+        balance_static_range(n, &i0, &i1);
+        cells_cells_of(g, s->dim, s->ps.x, i0, i1);
+        struct cells_hist *H = &g->hist[t];
+        if (cells_hist_count(g, H, i0, i1) || cells_moved_cap(H, i1 - i0)) {
 #pragma omp atomic write
             oom = 1;
         }
@@ -746,10 +746,10 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
         ok = oom;
         ok = !ok;
         size_t lo, hi;
-        grid_hists_range(g, nth, &lo, &hi);
+        cells_hists_range(g, nth, &lo, &hi);
         if (n == 0) lo = hi = 0;
 #pragma omp single nowait
-        grid_fill_outside(g, lo, hi, n);
+        cells_fill_outside(g, lo, hi, n);
         /* this thread's chunk of cells: first the particles it holds (read only), then, with
          * the chunks before it summed, each cell's start and each thread's first slot in the
          * cell (threads in order: the sort is stable), written over the counts */
@@ -758,7 +758,7 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
         size_t sum = 0;
         if (ok && nth > 1)
             for (int u = 0; u < nth; u++) {
-                const struct grid_hist *U = &g->hist[u];
+                const struct cells_hist *U = &g->hist[u];
                 size_t a = c0 > U->lo ? c0 : U->lo, b = c1 < U->hi + 1 ? c1 : U->hi + 1;
                 for (size_t c = a; c < b; c++) sum += U->h[c - U->lo];
             }
@@ -766,12 +766,12 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
 #pragma omp barrier
         uint32_t off = 0;
         for (int u = 0; u < t; u++) off += (uint32_t)g->hist[u].sum;
-        if (ok) grid_starts_chunk(g, nth, c0, c1, off);
+        if (ok) cells_starts_chunk(g, nth, c0, c1, off);
 #pragma omp barrier
         H->nmv = 0;
-        if (ok && H->lo <= H->hi) grid_scatter(g, H, H->h, i0, i1, H->lo, H->hi - H->lo + 1);
+        if (ok && H->lo <= H->hi) cells_scatter(g, H, H->h, i0, i1, H->lo, H->hi - H->lo + 1);
         double busy = 0; /* not measured: the global sort is rare */
-        if (!ok || !grid_moves_fit_spares(H, i1 - i0, nf)) {
+        if (!ok || !cells_moves_fit_spares(H, i1 - i0, nf)) {
 #pragma omp atomic write
             *whole = 1; /* the caller permutes whole arrays after the region */
         }
@@ -779,13 +779,13 @@ static int grid_sort_global(solver *s, int nt, double **const *fld, int nf, int 
         int w;
 #pragma omp atomic read
         w = *whole;
-        if (!w) grid_moves_apply(s, H, i0, i1 - i0, fld, nf, &oom, &busy);
+        if (!w) cells_moves_apply(s, H, i0, i1 - i0, fld, nf, &oom, &busy);
     }
     return oom ? -1 : 0;
 }
 
 /* the cell of particle i in the last sort (the first c with start[c + 1] > i) */
-static size_t grid_old_cell(const sol_grid *g, size_t i) {
+static size_t cells_old_cell(const cells_grid *g, size_t i) {
     size_t lo = 0, hi = g->ncell;
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
@@ -798,24 +798,24 @@ static size_t grid_old_cell(const sol_grid *g, size_t i) {
 /* The sort of a state still in the last sort's order (the same n), with no data shared between
  * the threads but their lists of changes: thread t owns the cells C[t] .. C[t + 1] - 1 that
  * held its share of the particles last step (its block of the streaming loops' cut,
- * sol_stream_cut). A particle moves less than a cell per step (CFL), so its cell index changes
+ * balance_stream_cut). A particle moves less than a cell per step (CFL), so its cell index changes
  * by at most M = 1 + nx (+ nx ny in 3D). Each thread finds the new cells of its particles and
- * lists those that changed cell (grid_cells_changed); after one barrier, it computes the new
- * starts of its own cells from the old ones and every thread's changes (grid_starts_changed),
- * picks the slots that change hands in its cells (grid_place_changed) and moves their
- * particles (grid_moves_apply: one more barrier). Returns 1 when done, 0 when a particle moved
+ * lists those that changed cell (cells_cells_changed); after one barrier, it computes the new
+ * starts of its own cells from the old ones and every thread's changes (cells_starts_changed),
+ * picks the slots that change hands in its cells (cells_place_changed) and moves their
+ * particles (cells_moves_apply: one more barrier). Returns 1 when done, 0 when a particle moved
  * further than M cells (or wrapped a periodic y or z edge), or the moved particles found no
  * room: the global sort must run; -1 when out of memory. */
-static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
-    sol_grid *g = &s->grid;
+static int cells_sort_local(solver *s, int nt, double **const *fld, int nf) {
+    cells_grid *g = &s->grid;
     size_t n = s->ps.n, nc = g->ncell;
     size_t M = 1 + (size_t)g->n[0] + (s->dim == 3 ? (size_t)g->n[0] * (size_t)g->n[1] : 0);
-    const double *cut = sol_stream_cut(s, nt);
+    const double *cut = balance_stream_cut(s, nt);
     if (!cut) return -1;
     size_t C[SOL_MAX_THREADS + 1];
     C[0] = 0;
     C[nt] = nc;
-    for (int t = 1; t < nt; t++) C[t] = grid_old_cell(g, sol_cut_bound(cut, nt, n, t));
+    for (int t = 1; t < nt; t++) C[t] = cells_old_cell(g, balance_cut_bound(cut, nt, n, t));
     /* every cell a particle can reach: the last active range and M either side */
     size_t wlo = g->act_lo > M ? g->act_lo - M : 0;
     size_t whi = g->act_hi + M + 1 < nc ? g->act_hi + M + 1 : nc;
@@ -826,7 +826,7 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
 #pragma omp parallel num_threads(nt)
     {
         int t = omp_get_thread_num();
-        struct grid_hist *H = &g->hist[t];
+        struct cells_hist *H = &g->hist[t];
         if (omp_get_num_threads() != nt) { /* the cells were split for nt threads */
 #pragma omp atomic write
             split = 0;
@@ -835,15 +835,15 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
             U = U > L ? U : L;
             size_t i0 = g->start[C[t]], i1 = g->start[C[t + 1]];
             double w0 = omp_get_wtime(), busy;
-            size_t nch = (U - L + GRID_CHUNK - 1) / GRID_CHUNK;
-            int mem = grid_hist_room(H, nch + 1) || grid_change_room(H, (i1 - i0) / 16 + 16);
-            grid_window win = {H->h, nch, 0};
+            size_t nch = (U - L + CELLS_CHUNK - 1) / CELLS_CHUNK;
+            int mem = cells_hist_room(H, nch + 1) || cells_change_room(H, (i1 - i0) / 16 + 16);
+            cells_window win = {H->h, nch, 0};
             if (mem) {
 #pragma omp atomic write
                 oom = 1;
             } else { /* the next thread's first start, read before it writes a new one */
                 win.next = g->start[U];
-                int rc = grid_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H);
+                int rc = cells_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H);
                 if (rc > 0) {
 #pragma omp atomic write
                     far = 1;
@@ -863,10 +863,10 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
             size_t off = 0;
             w0 = omp_get_wtime();
             if (!stop && !gone) { /* the same for every thread */
-                end = grid_starts_changed(g, H, nt, L, U, &win);
+                end = cells_starts_changed(g, H, nt, L, U, &win);
                 off = U > L ? g->start[L] : (size_t)(end > 0 ? end : 0);
-                int mem2 = end < 0 || grid_moved_cap(H, (size_t)end - off);
-                int odd = !mem2 && grid_place_changed(g, H, L, U, (size_t)end, &win);
+                int mem2 = end < 0 || cells_moved_cap(H, (size_t)end - off);
+                int odd = !mem2 && cells_place_changed(g, H, L, U, (size_t)end, &win);
                 if (mem2 || odd) { /* nothing to gather; nobody puts (after the barrier) */
                     H->nmv = 0;
                     end = (long)off;
@@ -878,14 +878,14 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
                     }
                 }
                 busy += omp_get_wtime() - w0;
-                grid_moves_apply(s, H, off, (size_t)end - off, fld, nf, &halt, &busy);
-                sol_stream_add(s, busy, (size_t)end - off);
+                cells_moves_apply(s, H, off, (size_t)end - off, fld, nf, &halt, &busy);
+                balance_stream_add(s, busy, (size_t)end - off);
             }
         }
     }
     if (oom) return -1;
     if (!split || far || halt) return 0;
-    grid_hists_range(g, nt, &g->act_lo, &g->act_hi);
+    cells_hists_range(g, nt, &g->act_lo, &g->act_hi);
     return 1;
 }
 
@@ -894,8 +894,8 @@ static int grid_sort_local(solver *s, int nt, double **const *fld, int nf) {
  * when it gives up) the global one (stable). Either way the order is the same on any thread
  * count, and cell_of holds each slot's cell afterwards. Returns 0 or -1 when out of memory
  * (after log_error). */
-int grid_sort(solver *s) {
-    sol_grid *g = &s->grid;
+int cells_sort(solver *s) {
+    cells_grid *g = &s->grid;
     part_set *ps = &s->ps;
     size_t n = ps->n;
     if (!g->cell_of || !g->perm) {
@@ -906,9 +906,9 @@ int grid_sort(solver *s) {
             return -1;
         }
     }
-    int nt = sol_threads();
+    int nt = balance_threads();
     if (nt > g->nhist) {
-        struct grid_hist *hs = realloc(g->hist, (size_t)nt * sizeof *hs);
+        struct cells_hist *hs = realloc(g->hist, (size_t)nt * sizeof *hs);
         if (!hs) {
             log_error("out of memory sorting %zu particles", n);
             return -1;
@@ -917,24 +917,24 @@ int grid_sort(solver *s) {
         g->hist = hs;
         g->nhist = nt;
     }
-    double **fld[GRID_FIELDS_MAX];
-    int nf = grid_fields(s, fld);
-    if (grid_spares(s, n)) {
+    double **fld[CELLS_FIELDS_MAX];
+    int nf = cells_fields(s, fld);
+    if (cells_spares(s, n)) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }
-    int whole = 0, rc = n > 0 && g->act_n == n ? grid_sort_local(s, nt, fld, nf) : 0;
+    int whole = 0, rc = n > 0 && g->act_n == n ? cells_sort_local(s, nt, fld, nf) : 0;
     if (rc == 0) {
         g->global_sorts++;
-        rc = grid_sort_global(s, nt, fld, nf, &whole);
+        rc = cells_sort_global(s, nt, fld, nf, &whole);
     }
     if (rc < 0) {
         log_error("out of memory sorting %zu particles", n);
         return -1;
     }
     if (whole) {
-        grid_permute_all(s, g->perm, n, fld, nf);
-        grid_cells_from_starts(g);
+        cells_permute_all(s, g->perm, n, fld, nf);
+        cells_cells_from_starts(g);
     }
     return 0;
 }
@@ -944,8 +944,8 @@ int grid_sort(solver *s) {
  * is in the uninterrupted run (whose order it then continues bit for bit). Returns 0, or -1
  * when the cells do not fit (not ascending, or out of the grid: the global sort runs) or out
  * of memory (after log_error). */
-int grid_resume(solver *s, const int32_t *cell, size_t n) {
-    sol_grid *g = &s->grid;
+int cells_resume(solver *s, const int32_t *cell, size_t n) {
+    cells_grid *g = &s->grid;
     g->act_n = 0; /* till they are in: the global sort */
     if (n != s->ps.n || n == 0) return -1;
     for (size_t i = 0; i < n; i++)
@@ -972,7 +972,7 @@ int grid_resume(solver *s, const int32_t *cell, size_t n) {
 }
 
 /* the cells that have faces into g->fcell, ascending; 0 or -1 when out of memory */
-static int grid_list_face_cells(sol_grid *g) {
+static int cells_list_face_cells(cells_grid *g) {
     size_t m = 0;
     for (size_t c = 0; c < g->ncell; c++) m += g->fstart[c + 1] > g->fstart[c];
     free(g->fcell);
@@ -988,8 +988,8 @@ static int grid_list_face_cells(sol_grid *g) {
 }
 
 /* The cell range of face f's bounding box grown by R (solver.h). */
-int grid_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
-    const sol_grid *g = &s->grid;
+int cells_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
+    const cells_grid *g = &s->grid;
     const bnd_set *b = &s->bnd;
     double flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int j = 0; j < 4 && b->face[4 * f + j] >= 0; j++)
@@ -1005,8 +1005,8 @@ int grid_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
             continue;
         }
         if (fhi[a] + s->R < g->lo[a] || flo[a] - s->R > g->hi[a]) skip = 1;
-        lo[a] = grid_axis_index(g, a, flo[a] - s->R);
-        hi[a] = grid_axis_index(g, a, fhi[a] + s->R);
+        lo[a] = cells_axis_index(g, a, flo[a] - s->R);
+        hi[a] = cells_axis_index(g, a, fhi[a] + s->R);
     }
     return !skip;
 }
@@ -1014,8 +1014,8 @@ int grid_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
 /* Faces are binned into every cell that their bounding box, grown by R, overlaps: a particle
  * in a cell then finds every face within R among its cell's faces. Returns 0, or -1 when out of
  * memory or past the 32-bit count of the bins. */
-int grid_bin_faces(solver *s) {
-    sol_grid *g = &s->grid;
+int cells_bin_faces(solver *s) {
+    cells_grid *g = &s->grid;
     const bnd_set *b = &s->bnd;
     int lo[3], hi[3];
     uint32_t *cursor = NULL;
@@ -1044,7 +1044,7 @@ int grid_bin_faces(solver *s) {
             memcpy(cursor, g->fstart, (g->ncell + 1) * sizeof(uint32_t));
         }
         for (size_t f = 0; f < b->nf; f++) {
-            if (!grid_face_cells(s, f, lo, hi)) continue;
+            if (!cells_face_cells(s, f, lo, hi)) continue;
             for (int k = lo[2]; k <= hi[2]; k++)
                 for (int j = lo[1]; j <= hi[1]; j++)
                     for (int i = lo[0]; i <= hi[0]; i++) {
@@ -1055,5 +1055,5 @@ int grid_bin_faces(solver *s) {
         }
     }
     free(cursor);
-    return grid_list_face_cells(g);
+    return cells_list_face_cells(g);
 }

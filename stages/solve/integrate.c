@@ -30,14 +30,14 @@ SPATE_HOT static double integ_vmax2(const solver *s, size_t i0, size_t i1) {
 
 /* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times; |u|max
  * from the last update's scan while it holds (s->scan_valid) */
-double sol_dt(const solver *s) {
+double integrate_dt(const solver *s) {
     double vmax2 = s->scan_valid ? s->scan_vmax2 : 0;
     size_t n = s->ps.n;
     if (!s->scan_valid) {
 #pragma omp parallel reduction(max : vmax2)
         {
             size_t i0, i1;
-            sol_static_range(n, &i0, &i1);
+            balance_static_range(n, &i0, &i1);
             vmax2 = integ_vmax2(s, i0, i1);
         }
     }
@@ -111,7 +111,7 @@ SPATE_HOT static void integ_pressure(solver *s, const integ_update *u, size_t i0
 static inline __attribute__((always_inline)) long
 integ_drift_one(solver *s, const double *const *xfrom, const double *const *vel, double dt,
                 int terms_here, size_t i) {
-    const sol_grid *g = &s->grid;
+    const cells_grid *g = &s->grid;
     double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
     for (int d = 0; d < s->dim; d++) {
         a[d] = xfrom[d][i];
@@ -135,7 +135,7 @@ integ_drift_one(solver *s, const double *const *xfrom, const double *const *vel,
 static inline __attribute__((always_inline)) void
 integ_drift_free_block(solver *s, const double *const *xfrom, const double *const *vel,
                        double dt, size_t i0, size_t i1, const int dim) {
-    const sol_grid *g = &s->grid;
+    const cells_grid *g = &s->grid;
     for (int d = 0; d < dim; d++) {
         const double *a = xfrom[d], *v = vel[d];
         double *x = s->ps.x[d];
@@ -173,10 +173,10 @@ static long integ_drift_range(solver *s, const double *const *xfrom, const doubl
 /* The end of every integrator's step, in one parallel region: each thread's block of
  * particles gets the pressure update and smoothing (integ_pressure_block, a vector loop), the
  * drift from xfrom with the velocity vel (integ_drift_range), and the scan of the new state
- * that the check and the next step's dt read (sol_check, sol_dt: s->scan_*). Each touches only
+ * that the check and the next step's dt read (check_state, integrate_dt: s->scan_*). Each touches only
  * its own particle, so no barrier is needed between them; they go in chunks of INTEG_CHUNK
  * particles, so that a chunk's arrays are still in the core's cache for the next part. The
- * blocks are those of the streaming cut (sol_stream_cut). Returns 0 or -1 when out of memory
+ * blocks are those of the streaming cut (balance_stream_cut). Returns 0 or -1 when out of memory
  * (after log_error). */
 enum { INTEG_CHUNK = 2048 };
 static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
@@ -187,8 +187,8 @@ static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_d
     long refl = 0;
     uint64_t flags = 0;
     double vmax2 = 0;
-    const int nt = sol_threads();
-    const double *cut = sol_stream_cut(s, nt);
+    const int nt = balance_threads();
+    const double *cut = balance_stream_cut(s, nt);
     if (!cut) {
         log_error("out of memory balancing the update of %zu particles", n);
         return -1;
@@ -197,16 +197,16 @@ static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_d
     {
         double w0 = omp_get_wtime();
         size_t i0, i1;
-        sol_cut_range(cut, nt, n, &i0, &i1);
+        balance_cut_range(cut, nt, n, &i0, &i1);
         for (size_t a = i0; a < i1; a += INTEG_CHUNK) {
             size_t b = i1 - a > INTEG_CHUNK ? a + INTEG_CHUNK : i1;
             integ_pressure(s, &u, a, b);
             refl += integ_drift_range(s, xfrom, vel, dt, terms_here, a, b);
-            flags |= sol_flags_range(s, a, b);
+            flags |= check_flags_range(s, a, b);
             double m = integ_vmax2(s, a, b);
             vmax2 = m > vmax2 ? m : vmax2;
         }
-        sol_stream_add(s, omp_get_wtime() - w0, i1 - i0);
+        balance_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
     s->reflections += refl;
     s->scan_flags = flags;
@@ -223,7 +223,7 @@ static void integ_drift(solver *s, const double *const *xfrom, const double *con
 #pragma omp parallel reduction(+ : refl)
     {
         size_t i0, i1;
-        sol_static_range(n, &i0, &i1);
+        balance_static_range(n, &i0, &i1);
         refl += integ_drift_range(s, xfrom, vel, dt, terms_here, i0, i1);
     }
     s->reflections += refl;
@@ -234,7 +234,7 @@ static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
 }
 
 /* v^(n+1/2) = v^(n-1/2) + kick a^n for particles i0 .. i1 - 1 (*arg: kick), and the next
- * pass's pair data of v (only v changes in between); a streaming loop, sol_stream_for */
+ * pass's pair data of v (only v changes in between); a streaming loop, balance_stream_for */
 SPATE_HOT static void integ_kick_range(solver *s, size_t i0, size_t i1, void *arg) {
     const double kick = *(const double *)arg;
     for (int a = 0; a < s->dim; a++) {
@@ -253,10 +253,10 @@ static int integ_leapfrog(solver *s) {
     double np = interact(s, SOL_MOMENTUM);
     if (np < 0) return -1;
     s->pairs_total += np;
-    double dt = sol_dt(s);
+    double dt = integrate_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
-    if (sol_stream_for(s, integ_kick_range, &kick)) {
+    if (balance_stream_for(s, integ_kick_range, &kick)) {
         log_error("out of memory balancing the kick of %zu particles", s->ps.n);
         return -1;
     }
@@ -276,7 +276,7 @@ static int integ_euler(solver *s) {
     double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
     s->pairs_total += np;
-    double dt = sol_dt(s);
+    double dt = integrate_dt(s);
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {
         for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += dt * s->a[a][i];
@@ -297,7 +297,7 @@ static int integ_heun(solver *s) {
     double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY);
     if (np < 0) return -1;
     s->pairs_total += np;
-    double dt = sol_dt(s);
+    double dt = integrate_dt(s);
     s->stage_live = 1;
     integ_copy(s->x0, s->ps.x, dim, n);
     integ_copy(s->v0, s->ps.v, dim, n);
@@ -312,7 +312,7 @@ static int integ_heun(solver *s) {
     }
     integ_drift(s, (const double *const *)s->x0, (const double *const *)s->v0, dt,
                 1);
-    if (grid_sort(s) || wall_of(s)->update(s)) return -1;
+    if (cells_sort(s) || wall_of(s)->update(s)) return -1;
     np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
     s->pairs_total += np;
@@ -372,10 +372,10 @@ void integrate_check(const solver *s) {
 }
 
 int integrate_step(solver *s) {
-    if (grid_sort(s) || wall_of(s)->update(s)) return -1;
+    if (cells_sort(s) || wall_of(s)->update(s)) return -1;
     int rc = integ_scheme_of(s)->step(s);
     if (rc) return rc;
-    sol_stream_rebalance(s);
+    balance_stream_adjust(s);
     s->first_step = 0;
     s->dt_prev = s->dt;
     return 0;

@@ -65,7 +65,7 @@ typedef struct {
 /* The candidate ranges of cell c: one per stencil row along x (3 rows in 2D, 9 in 3D), split
  * into single cells where the row wraps a periodic x edge. Rows outside a non-periodic grid are
  * left out. Also gives the cell's centre xc. Returns the number of ranges (at most 27). */
-static int cell_ranges(const sol_grid *g, int dim, size_t c, nb_range r[27], double xc[3]) {
+static int cell_ranges(const cells_grid *g, int dim, size_t c, nb_range r[27], double xc[3]) {
     int ci[3] = {(int)(c % (size_t)g->n[0]), (int)((c / (size_t)g->n[0]) % (size_t)g->n[1]),
                  (int)(c / ((size_t)g->n[0] * g->n[1]))};
     for (int a = 0; a < 3; a++) xc[a] = a < dim ? g->lo[a] + (ci[a] + 0.5) * g->cs[a] : 0;
@@ -403,7 +403,7 @@ static inline __attribute__((always_inline)) void particle_finish(solver *s, siz
 }
 
 /* the first cell whose particles reach past index i (start[c + 1] > i) */
-static size_t first_cell_after(const sol_grid *g, size_t i) {
+static size_t first_cell_after(const cells_grid *g, size_t i) {
     size_t lo = 0, hi = g->ncell; /* start[hi] = n > i */
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
@@ -420,7 +420,7 @@ static size_t first_cell_after(const sol_grid *g, size_t i) {
 static inline __attribute__((always_inline)) double pass_block(solver *s, size_t i0, size_t i1,
                                                                pair_cands *cand, const int flags,
                                                                const int dim, const int kt) {
-    const sol_grid *g = &s->grid;
+    const cells_grid *g = &s->grid;
     double np = 0;
     nb_range rg[27];
     for (size_t c = first_cell_after(g, i0); c < g->ncell && g->start[c] < i1; c++) {
@@ -454,10 +454,10 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
 }
 
 /* One function per (flags, dimension, kernel), cloned per instruction set. Threads take
- * contiguous blocks of particles, cut by measured time (sol_cuts: a near-wall particle adds its
+ * contiguous blocks of particles, cut by measured time (balance_cuts: a near-wall particle adds its
  * SA terms and one at the free surface has fewer candidates, so equal counts are not equal
  * work, 10 % apart on the 2D dam break), and claim them in chunks, so that a thread done early
- * takes over the end of another's block (sol_span_claim). A dynamic schedule over the whole
+ * takes over the end of another's block (balance_span_claim). A dynamic schedule over the whole
  * range moved particle data between the cores' caches every pass and was measured no faster
  * on 2 threads than on 1. */
 #define PAIR_PASS(NAME, FLAGS, DIM, KT)                                                        \
@@ -467,18 +467,18 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
     static double NAME(solver *s) {                                                            \
         double np = 0, tm[SOL_MAX_THREADS] = {0};                                              \
         size_t done[SOL_MAX_THREADS] = {0};                                                    \
-        sol_span sp[SOL_MAX_THREADS];                                                          \
-        int err = 0, nt = sol_threads();                                                       \
-        double *cut = sol_cuts(s, PASS_KIND(FLAGS), nt);                                       \
+        balance_span sp[SOL_MAX_THREADS];                                                          \
+        int err = 0, nt = balance_threads();                                                       \
+        double *cut = balance_cuts(s, PASS_KIND(FLAGS), nt);                                       \
         if (!cut) return -1;                                                                   \
         size_t n = s->ps.n;                                                                    \
-        sol_spans_start(sp, cut, nt, n);                                                       \
+        balance_spans_start(sp, cut, nt, n);                                                       \
         _Pragma("omp parallel num_threads(nt) reduction(+ : np, err)") {                       \
             int t = omp_get_thread_num();                                                      \
             double w0 = omp_get_wtime();                                                       \
             pair_cands cand = {0};                                                             \
             size_t i0, i1;                                                                     \
-            while (!err && sol_span_claim(sp, nt, &i0, &i1)) {                                 \
+            while (!err && balance_span_claim(sp, nt, &i0, &i1)) {                                 \
                 double k = NAME##_block(s, i0, i1, &cand);                                     \
                 if (k < 0) err = 1;                                                            \
                 else np += k;                                                                  \
@@ -487,7 +487,7 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
             cands_free(&cand);                                                                 \
             tm[t] = omp_get_wtime() - w0;                                                      \
         }                                                                                      \
-        sol_rebalance(cut, tm, done, n, nt);                                                   \
+        balance_adjust(cut, tm, done, n, nt);                                                   \
         return err ? -1 : np;                                                                  \
     }
 
@@ -550,7 +550,7 @@ void interact_free(solver *s) {
 }
 
 /* the float32 factors the pair terms read, for particles i0 .. i1 - 1: v, 1/rho, m,
- * rho - rho0, p (a streaming loop, sol_stream_for) */
+ * rho - rho0, p (a streaming loop, balance_stream_for) */
 SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1, void *arg) {
     (void)arg;
     const part_set *ps = &s->ps;
@@ -589,7 +589,7 @@ static double interact_passes(solver *s, int flags) {
 }
 
 double interact(solver *s, int flags) {
-    if (sol_stream_for(s, interact_refresh_range, NULL)) {
+    if (balance_stream_for(s, interact_refresh_range, NULL)) {
         log_error("out of memory preparing the pair loop (%zu particles)", s->ps.n);
         return -1;
     }

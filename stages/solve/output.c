@@ -110,7 +110,7 @@ int out_write_xdmf(solver *s) {
 }
 
 /* Checkpoint: the particle arrays in their current (sorted) order plus the integrator's
- * scalars, and each slot's cell in the last sort (grid_resume); a restart from it continues
+ * scalars, and each slot's cell in the last sort (cells_resume); a restart from it continues
  * bit for bit like the uninterrupted run. */
 int out_checkpoint(solver *s) {
     char path[1100], inputs[4096];
@@ -194,7 +194,7 @@ int out_restart(solver *s) {
     s->ps = ps;
     /* without the last sort's cells (or with ones that do not fit the grid) the first sort is
      * the global one: a valid run, but not the uninterrupted one bit for bit */
-    if (cells && grid_resume(s, cells, ncells))
+    if (cells && cells_resume(s, cells, ncells))
         log_warn("%s: /solver/cells do not fit the grid; the restart sorts afresh", path);
     free(cells);
     s->t = t;

@@ -100,7 +100,7 @@ int sol_setup(solver *s) {
     kern_init(&s->k, c->kernel == CASE_KERNEL_WENDLAND ? KERN_WENDLAND : KERN_CUBIC, s->dim, s->h);
     integrate_check(s);
     s->n_ids = s->ps.n;
-    if (grid_setup(s) || grid_bin_faces(s)) return -1;
+    if (cells_setup(s) || cells_bin_faces(s)) return -1;
     s->wall_kind = c->boundary; /* enum case_boundary follows wall_methods[] */
     if (wall_of(s)->setup(s)) return -1;
     if (sol_alloc_arrays(s) || interact_alloc(s)) {
@@ -144,152 +144,10 @@ void sol_free(solver *s) {
     flood_free(s);
     monitor_free(s);
     interact_free(s);
-    sol_balance_free(&s->bal);
-    grid_free(&s->grid);
+    balance_free(&s->bal);
+    cells_free(&s->grid);
     part_free(&s->ps);
     bnd_free(&s->bnd);
-}
-
-/* What makes particle i unstable, as bits (0: nothing), without branches so that the scan over
- * all particles vectorises: a NaN or infinite position or velocity, a position outside the
- * domain box on a non-periodic axis, a NaN density, a density outside [rho_lo, rho_hi]. */
-enum { SOL_BAD_NAN = 1, SOL_BAD_BOX = 2, SOL_BAD_RHO_NAN = 4, SOL_BAD_RHO = 8 };
-static const char *const sol_bad_why[] = {"position or velocity is NaN", "left the domain box",
-                                          "density is NaN", "density outside the allowed band"};
-
-static inline __attribute__((always_inline)) uint64_t sol_axis_flags(double x, double v,
-                                                                      double lo, double hi) {
-    return (uint64_t)!((fabs(x) <= DBL_MAX) & (fabs(v) <= DBL_MAX)) * SOL_BAD_NAN |
-           (uint64_t)((x < lo) | (x > hi)) * SOL_BAD_BOX;
-}
-
-/* the limits the check applies: the domain box (infinite on periodic axes and, in 2D, on z)
- * and the density band */
-typedef struct {
-    double lo[3], hi[3], rho_lo, rho_hi;
-} sol_limits;
-
-static inline __attribute__((always_inline)) uint64_t
-sol_particle_flags(const sol_limits *L, double x, double y, double z, double vx, double vy,
-                   double vz, double rho) {
-    return sol_axis_flags(x, vx, L->lo[0], L->hi[0]) | sol_axis_flags(y, vy, L->lo[1], L->hi[1]) |
-           sol_axis_flags(z, vz, L->lo[2], L->hi[2]) | (uint64_t)(rho != rho) * SOL_BAD_RHO_NAN |
-           (uint64_t)((rho < L->rho_lo) | (rho > L->rho_hi)) * SOL_BAD_RHO;
-}
-
-/* the union of the flags of the particles i0 .. i1 - 1 (a vector loop) */
-SPATE_HOT static uint64_t sol_flags_any(const sol_limits *limits, const double *const x[3],
-                                        const double *const v[3], const double *rho, size_t i0,
-                                        size_t i1) {
-    const sol_limits L = *limits;
-    const double *x0 = x[0], *x1 = x[1], *x2 = x[2], *v0 = v[0], *v1 = v[1], *v2 = v[2];
-    uint64_t any = 0;
-#pragma omp simd reduction(| : any)
-    for (size_t i = i0; i < i1; i++)
-        any |= sol_particle_flags(&L, x0[i], x1[i], x2[i], v0[i], v1[i], v2[i], rho[i]);
-    return any;
-}
-
-/* the check's view of the particles: 3 axes (2D: the first axis again, never out of bounds) */
-static void sol_check_view(const solver *s, const double *x[3], const double *v[3],
-                           sol_limits *L) {
-    const sol_grid *g = &s->grid;
-    for (int a = 0; a < 3; a++) {
-        int on = a < s->dim;
-        x[a] = s->ps.x[on ? a : 0];
-        v[a] = s->ps.v[on ? a : 0];
-        L->lo[a] = on && !g->periodic[a] ? g->lo[a] : -INFINITY;
-        L->hi[a] = on && !g->periodic[a] ? g->hi[a] : INFINITY;
-    }
-    L->rho_lo = s->cs.rho_min * s->rho0;
-    L->rho_hi = s->cs.rho_max * s->rho0;
-}
-
-uint64_t sol_flags_range(const solver *s, size_t i0, size_t i1) {
-    const double *x[3], *v[3];
-    sol_limits L;
-    sol_check_view(s, x, v, &L);
-    return sol_flags_any(&L, x, v, s->ps.rho, i0, i1);
-}
-
-/* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
- * the domain box, dt below its floor. Names step, time, particle (the lowest id among the bad
- * ones, whatever the thread count) and cause. The scan is the last update's (s->scan_flags)
- * while it holds: nothing changes the state between the two but the outflow, which only
- * removes particles, and only those outside the box. */
-int sol_check(solver *s) {
-    const part_set *ps = &s->ps;
-    const sol_grid *g = &s->grid;
-    if (!(s->dt >= s->cs.dt_min)) {
-        log_error("unstable: step %ld, t = %.6g s: time step %.3g s below dt_min %.3g s", s->step,
-                  s->t, s->dt, s->cs.dt_min);
-        return -1;
-    }
-    size_t n = ps->n;
-    const double *x[3], *v[3];
-    sol_limits L;
-    sol_check_view(s, x, v, &L);
-    uint64_t any = s->scan_flags;
-    if (!s->scan_valid) {
-        any = 0;
-#pragma omp parallel reduction(| : any)
-        {
-            size_t i0, i1;
-            sol_static_range(n, &i0, &i1);
-            any |= sol_flags_any(&L, x, v, ps->rho, i0, i1);
-        }
-    }
-    if (any == 0) return 0;
-    long bad = -1;
-    uint64_t why = 0;
-    for (size_t i = 0; i < n; i++) {
-        uint64_t f = sol_flags_any(&L, x, v, ps->rho, i, i + 1);
-        if (f && (bad < 0 || ps->id[i] < ps->id[bad])) {
-            bad = (long)i;
-            why = f;
-        }
-    }
-    int k = 0;
-    while (!(why & (uint64_t)1 << k)) k++; /* the first cause in sol_bad_why's order */
-    const char *cause = sol_bad_why[k];
-    size_t i = (size_t)bad;
-    log_error("unstable: step %ld, t = %.6g s: particle %d at (%.6g, %.6g, %.6g) v = (%.4g, %.4g, "
-              "%.4g) rho = %.6g kg/m3: %s (band %.6g-%.6g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
-              s->step, s->t, ps->id[i], ps->x[0][i], ps->x[1][i], s->dim == 3 ? ps->x[2][i] : 0.0,
-              ps->v[0][i], ps->v[1][i], s->dim == 3 ? ps->v[2][i] : 0.0, ps->rho[i], cause,
-              s->cs.rho_min, s->cs.rho_max, g->lo[0], g->hi[0], g->lo[1], g->hi[1]);
-    return -1;
-}
-
-/* outside the domain box on a non-periodic axis, at a finite position (a NaN is left to
- * sol_check): the check's box rule and limits (sol_axis_flags, sol_check_view) */
-static int sol_outside(const sol_limits *L, const double *const x[3], size_t i) {
-    for (int a = 0; a < 3; a++) {
-        double xa = x[a][i];
-        if (fabs(xa) <= DBL_MAX && (sol_axis_flags(xa, 0, L->lo[a], L->hi[a]) & SOL_BAD_BOX))
-            return 1;
-    }
-    return 0;
-}
-
-void sol_outflow(solver *s) {
-    if (!s->cs.outflow) return;
-    part_set *ps = &s->ps;
-    size_t n = ps->n, k = 0;
-    const double *x[3], *v[3];
-    sol_limits L;
-    sol_check_view(s, x, v, &L);
-    for (size_t i = 0; i < n; i++) {
-        if (sol_outside(&L, x, i)) {
-            s->outflow_count++;
-            s->outflow_volume += ps->mass[i] / s->rho0;
-            continue;
-        }
-        if (k != i) part_move(ps, k, i); /* compact in place, keeping the order */
-        k++;
-    }
-    if (k != n) s->scan_valid = 0; /* the scan saw the particles that left */
-    ps->n = k;
 }
 
 /* the run's totals; the rates are this run's (after --restart, the steps since the restart over
@@ -365,13 +223,13 @@ int sol_run(solver *s) {
             log_progress_end(&pr);
             return -1;
         }
-        sol_outflow(s);
+        check_outflow(s);
         if (s->ps.n == 0) {
             log_progress_end(&pr);
             log_info("every particle has left the domain at t = %.6g s", s->t);
             break;
         }
-        if (sol_check(s)) {
+        if (check_state(s)) {
             log_progress_end(&pr);
             char ck[1100];
             snprintf(ck, sizeof ck, "%s/checkpoint.h5", s->run_dir);

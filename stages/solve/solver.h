@@ -35,21 +35,21 @@ typedef struct {
     size_t ncell;
     uint32_t *start;          /* ncell + 1: particles of cell c are [start[c], start[c+1]) */
     size_t act_lo, act_hi, act_n; /* the last sort's lowest and highest occupied cell, and n */
-    long global_sorts;        /* sorts that took the global path (grid_sort; statistics) */
+    long global_sorts;        /* sorts that took the global path (cells_sort; statistics) */
     uint32_t *cell_of;        /* per slot, its particle's cell in the last sort (cells < 2^31:
-                                 grid_setup); the local sort compares the new ones with it */
+                                 cells_setup); the local sort compares the new ones with it */
     uint32_t *perm;           /* sort permutation (particle ids are int32 too) */
     /* the sort's per-thread state (cells.c): h, in the global sort thread t's histogram over
      * the cells lo .. hi of its block's particles, in the local sort the record of each chunk
-     * of its cells (grid_window); lo .. hi, in the local sort the cells it owns that hold
-     * particles now; and the slots its particles move to (grid_moves_apply) */
-    struct grid_hist {
+     * of its cells (cells_window); lo .. hi, in the local sort the cells it owns that hold
+     * particles now; and the slots its particles move to (cells_moves_apply) */
+    struct cells_hist {
         uint32_t *h;
         size_t cap, lo, hi, sum; /* hi < lo: none; sum: the particles of its cells */
         uint32_t *mv, *src;      /* the slots whose particle changes, and where each one's
-                                    new particle comes from (grid_moves_apply) */
+                                    new particle comes from (cells_moves_apply) */
         size_t mvcap, nmv;
-        struct grid_change {     /* the local sort: a particle of the block that changed cell */
+        struct cells_change {     /* the local sort: a particle of the block that changed cell */
             uint32_t slot, from, to;
         } *chg;
         size_t chgcap, nchg;
@@ -58,7 +58,7 @@ typedef struct {
         double *buf; /* the local sort: its moved particles' state when its part of the spares
                         is too small for it */
         size_t bufcap;
-        struct grid_chunk *rec; /* the local sort: its chunks of cells to be placed (cells.c) */
+        struct cells_chunk *rec; /* the local sort: its chunks of cells to be placed (cells.c) */
         size_t reccap, nrec;
     } *hist;
     int nhist;
@@ -67,7 +67,7 @@ typedef struct {
     int32_t *fidx;
     uint32_t *fcell; /* the cells that have faces, ascending: fcell[0 .. nfcell) */
     size_t nfcell;
-} sol_grid;
+} cells_grid;
 
 /* spare arrays of the sort's gathers: one barrier per SOL_SPARES gathered fields */
 enum { SOL_SPARES = 4 };
@@ -85,22 +85,22 @@ typedef struct {
     float *block;
 } sol_pairdata;
 
-/* Loops balanced by measured time (sol_cuts): per kind of loop (the pair-pass kinds 1 .. 7,
+/* Loops balanced by measured time (balance_cuts): per kind of loop (the pair-pass kinds 1 .. 7,
  * the boundary terms, the streaming loops), thread t of nt takes the particles from cut[t] n
  * to cut[t + 1] n. */
-enum { SOL_BAL_BTERMS = 8, SOL_BAL_STREAM = 9, SOL_BAL_N = 10 };
+enum { BALANCE_WALL = 8, BALANCE_STREAM = 9, BALANCE_N = 10 };
 #define SOL_MAX_THREADS 256
 /* one thread's busy time and particles in the streaming loops this step (a cache line each) */
 typedef struct {
     double tm;
     size_t done;
     char pad[64 - sizeof(double) - sizeof(size_t)];
-} sol_stream_slot;
+} balance_slot;
 typedef struct {
-    double *cut[SOL_BAL_N];
+    double *cut[BALANCE_N];
     int nt;
-    sol_stream_slot *stream; /* SOL_MAX_THREADS slots, 64-byte aligned (sol_stream_cut) */
-} sol_balance;
+    balance_slot *stream; /* SOL_MAX_THREADS slots, 64-byte aligned (balance_stream_cut) */
+} balance_set;
 
 /* schema of run/checkpoint.h5 (output.c; a boundary method may add its state to it) */
 #define SOL_CHECKPOINT_VERSION 2
@@ -119,7 +119,7 @@ typedef struct solver {
     double g[3], fb[3];       /* gravity and body force */
     part_set ps;
     bnd_set bnd;
-    sol_grid grid;
+    cells_grid grid;
     /* per-particle derived arrays (same order as ps) */
     double *a[3];             /* acceleration */
     double *drho;             /* density rate */
@@ -129,12 +129,12 @@ typedef struct solver {
     wall_sa_state sa;         /* SA-SPH's state (wall_sa.h) */
     sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
     sol_vis vis;              /* the faces seen from both sides, the masked cells (visibility.c) */
-    sol_balance bal;          /* measured load balance (sol_cuts) */
+    balance_set bal;          /* measured load balance (balance_cuts) */
     /* Heun stage copies */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
     int stage_live;           /* the stage copies hold a state and must follow the sort */
-    /* spare buffers the sort gathers through (cells.c, grid_permute_all, and the scratch of
-     * grid_moved_gather): SOL_SPARES for the double arrays, one each for ids and kinds */
+    /* spare buffers the sort gathers through (cells.c, cells_permute_all, and the scratch of
+     * cells_moved_gather): SOL_SPARES for the double arrays, one each for ids and kinds */
     double *alt_f64[SOL_SPARES];
     int32_t *alt_id;
     uint8_t *alt_kind;
@@ -170,109 +170,112 @@ typedef struct solver {
 /* The cell index of u = (x - lo) / cs on an axis of n cells: below the grid or NaN 0, above it
  * n - 1. No floor() (a libm call on baseline x86-64) and no branch, so that the sort's loop
  * over the particles vectorises. */
-static inline int grid_index_clamp(double u, double n) {
+static inline int cells_index_clamp(double u, double n) {
     u = u >= 0 ? u : 0;
     u = u < n ? u : n - 1;
     return (int)u;
 }
 
 /* cell of coordinate x along axis a (outside the grid, or NaN: its edge cell) */
-static inline int grid_axis_index(const sol_grid *g, int a, double x) {
-    return grid_index_clamp((x - g->lo[a]) * g->inv_cs[a], g->n[a]);
+static inline int cells_axis_index(const cells_grid *g, int a, double x) {
+    return cells_index_clamp((x - g->lo[a]) * g->inv_cs[a], g->n[a]);
 }
 
-/* solver.c */
+/* solver.c, the top of the solver: set-up (every module's), the run loop (steps, checks,
+ * outputs), release. The step modules below never call back into it. */
 int sol_setup(solver *s);
 int sol_run(solver *s);
 void sol_free(solver *s);
-double sol_dt(const solver *s);
-int sol_check(solver *s);
-/* the check's flags of the particles i0 .. i1 - 1, as bits (0: all sound; sol_check names
- * them) */
-uint64_t sol_flags_range(const solver *s, size_t i0, size_t i1);
-/* With [domain] outflow = yes: removes the particles outside the domain box on a non-periodic
- * axis (finite positions; NaN is left to sol_check), counting them and their volume m/rho0. */
-void sol_outflow(solver *s);
+
+/* check.c: the instability detector. check_flags_range() gives the flags of the particles
+ * i0 .. i1 - 1 as bits (0: all sound); check_state() fails the step (-1 after log_error naming
+ * step, time, particle and cause) on NaN, a density outside [rho_min, rho_max] rho0, a
+ * particle outside the domain box, or dt below dt_min. With [domain] outflow = yes,
+ * check_outflow() removes the particles outside the domain box on a non-periodic axis (finite
+ * positions; NaN is left to check_state), counting them and their volume m/rho0. */
+uint64_t check_flags_range(const solver *s, size_t i0, size_t i1);
+int check_state(solver *s);
+void check_outflow(solver *s);
 
 /* cell index of particle i (positions outside the grid clamp to its edge cells) */
-static inline size_t grid_cell_of(const sol_grid *g, int dim, double *const x[3], size_t i) {
+static inline size_t cells_cell_of(const cells_grid *g, int dim, double *const x[3], size_t i) {
     size_t c = 0;
-    for (int a = dim - 1; a >= 0; a--) c = c * g->n[a] + grid_axis_index(g, a, x[a][i]);
+    for (int a = dim - 1; a >= 0; a--) c = c * g->n[a] + cells_axis_index(g, a, x[a][i]);
     return c;
 }
 
-/* balance.c: measured load balance. sol_threads() is the thread count of balanced loops (at
- * most SOL_MAX_THREADS); sol_cuts() gives the cuts of one kind of loop (NULL when out of
- * memory); after the loop, sol_rebalance() moves them by the threads' measured times
+/* balance.c: measured load balance. balance_threads() is the thread count of balanced loops (at
+ * most SOL_MAX_THREADS); balance_cuts() gives the cuts of one kind of loop (NULL when out of
+ * memory); after the loop, balance_adjust() moves them by the threads' measured times
  * tm[0 .. nt) and the particles each handled, done[0 .. nt) of n (left as they are if a time is
- * missing: tm[t] = 0). sol_balance_free() frees every cut. */
-int sol_threads(void);
-void sol_balance_free(sol_balance *b);
-double *sol_cuts(solver *s, int kind, int nt);
-void sol_rebalance(double *cut, const double *tm, const size_t *done, size_t n, int nt);
+ * missing: tm[t] = 0). balance_free() frees every cut. */
+int balance_threads(void);
+void balance_free(balance_set *b);
+double *balance_cuts(solver *s, int kind, int nt);
+void balance_adjust(double *cut, const double *tm, const size_t *done, size_t n, int nt);
 /* The streaming loops of a step (the local sort, the pair-data refresh, the leapfrog's kick,
  * the update) share one measured cut, so that a particle stays on one core through all of
  * them and a slower core (another tenant on its sibling, a smaller core) gets fewer. Before
- * such a loop, sol_stream_cut() gives the cut (NULL when out of memory); inside its parallel
- * region each thread reports its busy time and particles with sol_stream_add() (ignored in a
- * region of other than nt threads); sol_stream_rebalance() moves the cut by the step's sums,
+ * such a loop, balance_stream_cut() gives the cut (NULL when out of memory); inside its parallel
+ * region each thread reports its busy time and particles with balance_stream_add() (ignored in a
+ * region of other than nt threads); balance_stream_adjust() moves the cut by the step's sums,
  * once per step. */
-double *sol_stream_cut(solver *s, int nt);
-void sol_stream_add(solver *s, double tm, size_t done);
-void sol_stream_rebalance(solver *s);
+double *balance_stream_cut(solver *s, int nt);
+void balance_stream_add(solver *s, double tm, size_t done);
+void balance_stream_adjust(solver *s);
 /* A streaming loop with nothing but its blocks to share: fn(s, i0, i1, arg) on every thread's
- * block of the streaming cut, in one parallel region, its busy time reported (sol_stream_add);
+ * block of the streaming cut, in one parallel region, its busy time reported (balance_stream_add);
  * 0, or -1 when out of memory. */
-int sol_stream_for(solver *s, void (*fn)(solver *s, size_t i0, size_t i1, void *arg),
+int balance_stream_for(solver *s, void (*fn)(solver *s, size_t i0, size_t i1, void *arg),
                    void *arg);
-/* Cuts with stealing, for the pair passes: thread t claims its own block (sol_cut_range) from
+/* Cuts with stealing, for the pair passes: thread t claims its own block (balance_cut_range) from
  * the front in shrinking chunks, and once all of it is claimed takes the back half of the
  * unclaimed part of another thread's block, so that no thread idles at the end while another
- * still works (the cuts follow the last steps' times, not this one's). sol_spans_start() sets
- * the blocks before the parallel region; inside it, sol_span_claim() gives the calling thread
+ * still works (the cuts follow the last steps' times, not this one's). balance_spans_start() sets
+ * the blocks before the parallel region; inside it, balance_span_claim() gives the calling thread
  * its next particles i0 .. i1 - 1, or returns 0 when every block is claimed (n < 2^32, as in
  * the sort). Which thread handles a particle never changes its result. */
 typedef struct {
     _Alignas(64) _Atomic uint64_t fb; /* the unclaimed part: front | back << 32 */
-} sol_span;
-void sol_spans_start(sol_span *sp, const double *cut, int nt, size_t n);
-int sol_span_claim(sol_span *sp, int nt, size_t *i0, size_t *i1);
+} balance_span;
+void balance_spans_start(balance_span *sp, const double *cut, int nt, size_t n);
+int balance_span_claim(balance_span *sp, int nt, size_t *i0, size_t *i1);
 /* inside a parallel region: the calling thread's equal share i0 .. i1 - 1 of n particles, the
  * static partition of the step's streaming loops */
-static inline void sol_static_range(size_t n, size_t *i0, size_t *i1) {
+static inline void balance_static_range(size_t n, size_t *i0, size_t *i1) {
     size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
     *i0 = n * t / T;
     *i1 = n * (t + 1) / T;
 }
 /* the first particle of thread t's block of n (t = nt: n) */
-static inline size_t sol_cut_bound(const double *cut, int nt, size_t n, int t) {
+static inline size_t balance_cut_bound(const double *cut, int nt, size_t n, int t) {
     return t == 0 ? 0 : t == nt ? n : (size_t)(cut[t] * (double)n);
 }
 /* inside the loop's parallel region: the calling thread's particles i0 .. i1 - 1 (an equal
  * share if the region got other than nt threads) */
-static inline void sol_cut_range(const double *cut, int nt, size_t n, size_t *i0, size_t *i1) {
+static inline void balance_cut_range(const double *cut, int nt, size_t n, size_t *i0, size_t *i1) {
     int t = omp_get_thread_num();
     if (omp_get_num_threads() != nt) {
-        sol_static_range(n, i0, i1);
+        balance_static_range(n, i0, i1);
         return;
     }
-    *i0 = sol_cut_bound(cut, nt, n, t);
-    *i1 = sol_cut_bound(cut, nt, n, t + 1);
+    *i0 = balance_cut_bound(cut, nt, n, t);
+    *i1 = balance_cut_bound(cut, nt, n, t + 1);
 }
 
 /* cells.c */
-int grid_setup(solver *s);
-int grid_sort(solver *s);
-int grid_resume(solver *s, const int32_t *cell, size_t n);
-int grid_bin_faces(solver *s);
-/* The cells face f is binned to (grid_bin_faces: its box grown by R): lo[a] .. hi[a] on each
+int cells_setup(solver *s);
+int cells_sort(solver *s);
+int cells_resume(solver *s, const int32_t *cell, size_t n);
+int cells_bin_faces(solver *s);
+/* The cells face f is binned to (cells_bin_faces: its box grown by R): lo[a] .. hi[a] on each
  * axis; 0 where the face lies wholly outside the grid (binned nowhere), else 1. */
-int grid_face_cells(const solver *s, size_t f, int lo[3], int hi[3]);
-void grid_free(sol_grid *g);
+int cells_face_cells(const solver *s, size_t f, int lo[3], int hi[3]);
+void cells_free(cells_grid *g);
 
 
 /* visibility.c: the pair loop's wall visibility (visibility.h states the rule).
- * vis_alloc() sizes s->vis for the faces and the cells (after grid_bin_faces); vis_begin()
+ * vis_alloc() sizes s->vis for the faces and the cells (after cells_bin_faces); vis_begin()
  * starts an evaluation (before the boundary terms note the sides they see); vis_mark_cells()
  * then marks the cells whose face lists hold a face seen from both sides (none: s->vis.non = 0,
  * and the pair loop runs unmasked); vis_cell_faces() gives cell c's two-sided faces relative to
@@ -292,9 +295,11 @@ double interact_same_state(solver *s, int flags);
 int interact_alloc(solver *s);
 void interact_free(solver *s);
 
-/* integrate.c: one step of the case's integrator (sort, boundary terms, passes, update,
- * drift); 0 or -1 after log_error. integrate_name() is the integrator's case-file name;
+/* integrate.c: integrate_dt() is the time step of eq. 5.2 (shortened to land on the output
+ * times); integrate_step() one step of the case's integrator (sort, boundary terms, passes,
+ * update, drift), 0 or -1 after log_error; integrate_name() is the integrator's case-file name;
  * integrate_check() warns when cfl is above its measured stability limit. */
+double integrate_dt(const solver *s);
 int integrate_step(solver *s);
 const char *integrate_name(const solver *s);
 void integrate_check(const solver *s);

@@ -10,7 +10,7 @@
 
 int vis_alloc(solver *s) {
     sol_vis *v = &s->vis;
-    const sol_grid *g = &s->grid;
+    const cells_grid *g = &s->grid;
     size_t nf = s->bnd.nf;
     memset(v, 0, sizeof *v);
     v->seen = calloc(2 * nf + 1, sizeof *v->seen);
@@ -66,13 +66,13 @@ static int vis_on_room(sol_vis *v) {
 
 int vis_mark_cells(solver *s) {
     sol_vis *v = &s->vis;
-    sol_grid *g = &s->grid;
+    cells_grid *g = &s->grid;
     for (size_t k = 0; k < v->non; k++) v->cell[v->on[k]] = 0;
     v->non = 0;
     size_t ntwo = atomic_load(&v->ntwo);
     for (size_t q = 0; q < ntwo; q++) {
         int lo[3], hi[3];
-        if (!grid_face_cells(s, (size_t)v->two[q], lo, hi)) continue;
+        if (!cells_face_cells(s, (size_t)v->two[q], lo, hi)) continue;
         for (int k = lo[2]; k <= hi[2]; k++)
             for (int j = lo[1]; j <= hi[1]; j++)
                 for (int i = lo[0]; i <= hi[0]; i++) {
@@ -120,7 +120,7 @@ static void vis_face_load(const solver *s, size_t f, const double xc[3], vis_fac
 }
 
 int vis_cell_faces(const solver *s, size_t c, const double xc[3], vis_face *out) {
-    const sol_grid *g = &s->grid;
+    const cells_grid *g = &s->grid;
     int k = 0;
     for (uint32_t q = g->fstart[c]; q < g->fstart[c + 1]; q++)
         if (vis_two_sided(&s->vis, g->fidx[q])) vis_face_load(s, (size_t)g->fidx[q], xc, out + k++);

@@ -84,8 +84,8 @@ static void wall_sa_release(solver *s) {
 
 /* the faces of particle i's cell, or none */
 static inline int wall_sa_faces(const solver *s, size_t i, const int32_t **cand) {
-    const sol_grid *g = &s->grid;
-    size_t c = grid_cell_of(g, s->dim, s->ps.x, i);
+    const cells_grid *g = &s->grid;
+    size_t c = cells_cell_of(g, s->dim, s->ps.x, i);
     *cand = g->fidx + g->fstart[c];
     return (int)(g->fstart[c + 1] - g->fstart[c]);
 }
@@ -174,7 +174,7 @@ static int wall_sa_pool_room(wall_sa_state *w, int t, size_t k) {
 }
 
 /* the first of the cells with faces (fcell) whose particles reach past particle i */
-static size_t wall_sa_first_fcell(const sol_grid *g, size_t i) {
+static size_t wall_sa_first_fcell(const cells_grid *g, size_t i) {
     size_t lo = 0, hi = g->nfcell;
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
@@ -193,12 +193,12 @@ static size_t wall_sa_first_fcell(const sol_grid *g, size_t i) {
 static int wall_sa_update_compact(solver *s) {
     wall_sa_state *w = &s->sa;
     size_t n = s->ps.n;
-    const sol_grid *g = &s->grid;
+    const cells_grid *g = &s->grid;
     long sweeps = 0;
     int err = 0;
     /* the particles near walls come in runs (the bed rows sort first): cut by measured time */
-    int nt = w->npool < sol_threads() ? w->npool : sol_threads();
-    double *cut = sol_cuts(s, SOL_BAL_BTERMS, nt), tm[SOL_MAX_THREADS] = {0};
+    int nt = w->npool < balance_threads() ? w->npool : balance_threads();
+    double *cut = balance_cuts(s, BALANCE_WALL, nt), tm[SOL_MAX_THREADS] = {0};
     size_t done[SOL_MAX_THREADS] = {0};
     if (!cut) return -1;
 #pragma omp parallel num_threads(nt) reduction(+ : sweeps, err)
@@ -208,7 +208,7 @@ static int wall_sa_update_compact(solver *s) {
         size_t i0, i1, k = 0;
         sab_seen seen;
         if (wall_sa_seen_alloc(s, &seen)) err = 1;
-        sol_cut_range(cut, nt, n, &i0, &i1);
+        balance_cut_range(cut, nt, n, &i0, &i1);
         memset(w->bt_of + i0, 0, (i1 - i0) * sizeof *w->bt_of);
         for (size_t q = wall_sa_first_fcell(g, i0); !err && q < g->nfcell; q++) {
             size_t c = g->fcell[q];
@@ -237,7 +237,7 @@ static int wall_sa_update_compact(solver *s) {
         tm[t] = omp_get_wtime() - w0;
         done[t] = i1 - i0;
     }
-    sol_rebalance(cut, tm, done, n, nt);
+    balance_adjust(cut, tm, done, n, nt);
     w->sweeps += sweeps;
     return err ? -1 : 0;
 }

@@ -86,7 +86,7 @@ static inline __attribute__((always_inline)) long wall_sa_move(solver *s, size_t
                                                                const double a[3], double b[3],
                                                                int terms_here) {
     const sab_terms *t = s->sa.bt_of[i];
-    const sol_grid *g = &s->grid;
+    const cells_grid *g = &s->grid;
     const sab_ctx *sab = &s->sa.sab;
     if (!t) return 0;
     if (terms_here && s->sa.refresh <= 0) {
@@ -95,7 +95,7 @@ static inline __attribute__((always_inline)) long wall_sa_move(solver *s, size_t
         if (l2 < t->dmin * t->dmin) return 0;
     }
     long refl = 0;
-    size_t cell = grid_cell_of(g, s->dim, (double *const *)xfrom, i);
+    size_t cell = cells_cell_of(g, s->dim, (double *const *)xfrom, i);
     for (size_t q = g->fstart[cell]; q < g->fstart[cell + 1]; q++) {
         int32_t f = g->fidx[q];
         double frac;

@@ -16,7 +16,7 @@
 static solver s; /* big */
 
 static void balance_reset(void) {
-    sol_balance_free(&s.bal);
+    balance_free(&s.bal);
     memset(&s, 0, sizeof s);
 }
 
@@ -26,15 +26,15 @@ static void balance_reset(void) {
 static void test_rebalance_moves_halfway(void **state) {
     (void)state;
     balance_reset();
-    double *cut = sol_cuts(&s, SOL_BAL_BTERMS, 2);
+    double *cut = balance_cuts(&s, BALANCE_WALL, 2);
     assert_non_null(cut);
     assert_true(cut[0] == 0 && cut[1] == 0.5 && cut[2] == 1);
     size_t n = 1000;
     for (int r = 0; r < 30; r++) {
-        size_t d0 = sol_cut_bound(cut, 2, n, 1), done[2] = {d0, n - d0};
+        size_t d0 = balance_cut_bound(cut, 2, n, 1), done[2] = {d0, n - d0};
         double tm[2] = {2e-6 * (double)done[0], 1e-6 * (double)done[1]};
         double before = cut[1];
-        sol_rebalance(cut, tm, done, n, 2);
+        balance_adjust(cut, tm, done, n, 2);
         if (r == 0) assert_true(fabs(cut[1] - 0.5 * (0.5 + 1.0 / 3)) < 1e-12);
         assert_true(cut[1] <= before); /* towards 1/3, never past it */
         assert_true(cut[1] >= 1.0 / 3 - 2e-3);
@@ -42,7 +42,7 @@ static void test_rebalance_moves_halfway(void **state) {
     assert_true(fabs(cut[1] - 1.0 / 3) < 2e-3);
     double tm[2] = {0, 1e-3}, keep = cut[1];
     size_t done[2] = {300, 700};
-    sol_rebalance(cut, tm, done, n, 2);
+    balance_adjust(cut, tm, done, n, 2);
     assert_true(cut[1] == keep);
     balance_reset();
 }
@@ -51,10 +51,10 @@ static void test_rebalance_moves_halfway(void **state) {
 static void test_cuts_follow_thread_count(void **state) {
     (void)state;
     balance_reset();
-    double *cut = sol_cuts(&s, 1, 2);
+    double *cut = balance_cuts(&s, 1, 2);
     assert_non_null(cut);
     cut[1] = 0.2;
-    cut = sol_cuts(&s, 1, 3);
+    cut = balance_cuts(&s, 1, 3);
     assert_non_null(cut);
     for (int t = 0; t <= 3; t++) assert_true(fabs(cut[t] - t / 3.0) < 1e-15);
     balance_reset();
@@ -67,24 +67,24 @@ static void test_cuts_follow_thread_count(void **state) {
 static void test_stream_cut_sums_a_step(void **state) {
     (void)state;
     balance_reset();
-    double *cut = sol_stream_cut(&s, 2);
+    double *cut = balance_stream_cut(&s, 2);
     assert_non_null(cut);
     assert_true(cut[1] == 0.5);
     for (int loop = 0; loop < 2; loop++) {
 #pragma omp parallel num_threads(2)
         {
             int t = omp_get_thread_num();
-            if (omp_get_num_threads() == 2) sol_stream_add(&s, t == 0 ? 3e-6 : 1e-6, 100);
+            if (omp_get_num_threads() == 2) balance_stream_add(&s, t == 0 ? 3e-6 : 1e-6, 100);
         }
     }
 #pragma omp parallel num_threads(1)
-    sol_stream_add(&s, 1.0, 5); /* one thread of two: ignored */
+    balance_stream_add(&s, 1.0, 5); /* one thread of two: ignored */
     assert_true(s.bal.stream[0].tm == 6e-6 && s.bal.stream[0].done == 200);
     assert_true(s.bal.stream[1].tm == 2e-6 && s.bal.stream[1].done == 200);
-    sol_stream_rebalance(&s);
+    balance_stream_adjust(&s);
     assert_true(fabs(cut[1] - 0.5 * (0.5 + 0.25)) < 1e-12);
     assert_true(s.bal.stream[0].tm == 0 && s.bal.stream[1].done == 0);
-    sol_stream_rebalance(&s);
+    balance_stream_adjust(&s);
     assert_true(fabs(cut[1] - 0.375) < 1e-12);
     balance_reset();
 }
@@ -96,7 +96,7 @@ static void balance_mark(solver *sv, size_t i0, size_t i1, void *arg) {
     for (size_t i = i0; i < i1; i++) seen[i]++;
 }
 
-/* A streaming loop (sol_stream_for) visits every particle exactly once, on the streaming cut
+/* A streaming loop (balance_stream_for) visits every particle exactly once, on the streaming cut
  * however uneven, and reports each thread's block to the step's sums. */
 static void test_stream_for_covers_once(void **state) {
     (void)state;
@@ -107,11 +107,11 @@ static void test_stream_for_covers_once(void **state) {
         balance_reset();
         s.ps.n = n;
         omp_set_num_threads(nt);
-        double *cut = sol_stream_cut(&s, nt);
+        double *cut = balance_stream_cut(&s, nt);
         assert_non_null(cut);
         for (int t = 1; t < nt; t++) cut[t] = 0.1 * t;
         memset(seen, 0, n * sizeof *seen);
-        assert_int_equal(sol_stream_for(&s, balance_mark, seen), 0);
+        assert_int_equal(balance_stream_for(&s, balance_mark, seen), 0);
         size_t done = 0;
         for (int t = 0; t < nt; t++) done += s.bal.stream[t].done;
         assert_int_equal(done, n);
@@ -129,13 +129,13 @@ static void balance_claim_all(int nt, size_t n, int *seen) {
     cut[0] = 0;
     for (int t = 1; t < nt; t++) cut[t] = t == 1 ? 0.3 : 0.3 + 0.7 * (t - 1) / (nt - 1);
     cut[nt] = 1;
-    sol_span *sp = aligned_alloc(64, (size_t)nt * sizeof *sp);
+    balance_span *sp = aligned_alloc(64, (size_t)nt * sizeof *sp);
     assert_non_null(sp);
-    sol_spans_start(sp, cut, nt, n);
+    balance_spans_start(sp, cut, nt, n);
 #pragma omp parallel num_threads(nt)
     {
         size_t i0, i1;
-        while (sol_span_claim(sp, nt, &i0, &i1))
+        while (balance_span_claim(sp, nt, &i0, &i1))
             for (size_t i = i0; i < i1; i++) {
 #pragma omp atomic
                 seen[i]++;
@@ -151,11 +151,11 @@ static void test_span_claims_cover_once(void **state) {
     assert_non_null(seen);
     /* thread 0 alone, in order: first its own block [0, 3002) */
     double cut[3] = {0, 0.3, 1};
-    sol_span sp[2];
-    sol_spans_start(sp, cut, 2, n);
+    balance_span sp[2];
+    balance_spans_start(sp, cut, 2, n);
     size_t i0, i1, next = 0;
     int own = 1;
-    while (sol_span_claim(sp, 2, &i0, &i1)) {
+    while (balance_span_claim(sp, 2, &i0, &i1)) {
         assert_true(i1 > i0);
         if (own && i0 != next) own = 0; /* stealing began */
         if (own) {

@@ -80,10 +80,10 @@ static void cells_scene(int dim, size_t n, int periodic_y, int stage) {
             s.drho0[i] = 11.0 * (double)i;
         }
     }
-    assert_int_equal(grid_setup(&s), 0);
+    assert_int_equal(cells_setup(&s), 0);
 }
 
-static void cells_free(void) {
+static void scene_free(void) {
     for (int a = 0; a < 3; a++) {
         free(s.x0[a]);
         free(s.v0[a]);
@@ -94,8 +94,8 @@ static void cells_free(void) {
     for (int k = 0; k < SOL_SPARES; k++) free(s.alt_f64[k]);
     free(s.alt_id);
     free(s.alt_kind);
-    grid_free(&s.grid);
-    sol_balance_free(&s.bal);
+    cells_free(&s.grid);
+    balance_free(&s.bal);
     part_free(&s.ps);
 }
 
@@ -110,7 +110,7 @@ static int cells_cmp(const void *a, const void *b) {
  * is one of its cell's new slots, and the slots given up go to the cell's other particles in
  * the order of their old slots. */
 static void cells_fewest_moves(const uint32_t *cell, int32_t *want) {
-    const sol_grid *g = &s.grid;
+    const cells_grid *g = &s.grid;
     size_t n = s.ps.n, nc = g->ncell;
     size_t *ns = calloc(nc + 1, sizeof *ns), *hole = malloc((n + 1) * sizeof *hole);
     for (size_t i = 0; i < n; i++) ns[cell[i] + 1]++;
@@ -138,12 +138,12 @@ static void cells_sort_and_check(void) {
     for (size_t i = 0; i < n; i++) nid = (size_t)s.ps.id[i] + 1 > nid ? (size_t)s.ps.id[i] + 1 : nid;
     uint64_t *key = malloc((n + 1) * sizeof *key);
     int nf = 0;
-    double **fld[GRID_FIELDS_MAX];
-    nf = grid_fields(&s, fld);
+    double **fld[CELLS_FIELDS_MAX];
+    nf = cells_fields(&s, fld);
     double *byid = malloc(((size_t)nf * nid + 1) * sizeof(double));
     uint8_t *kind = malloc(nid + 1);
     for (size_t i = 0; i < n; i++) {
-        key[i] = (uint64_t)grid_cell_of(&s.grid, dim, s.ps.x, i) << 32 | i;
+        key[i] = (uint64_t)cells_cell_of(&s.grid, dim, s.ps.x, i) << 32 | i;
         size_t id = (size_t)s.ps.id[i];
         for (int f = 0; f < nf; f++) byid[(size_t)f * nid + id] = (*fld[f])[i];
         kind[id] = s.ps.kind[i];
@@ -156,24 +156,24 @@ static void cells_sort_and_check(void) {
     qsort(key, n, sizeof *key, cells_cmp);
     for (size_t k = 0; k < n; k++) want[k] = s.ps.id[key[k] & 0xffffffffu];
     long globals = s.grid.global_sorts;
-    assert_int_equal(grid_sort(&s), 0);
+    assert_int_equal(cells_sort(&s), 0);
     if (local && s.grid.global_sorts == globals) memcpy(want, few, n * sizeof *want);
-    nf = grid_fields(&s, fld); /* the arrays may have swapped with spares */
+    nf = cells_fields(&s, fld); /* the arrays may have swapped with spares */
     for (size_t k = 0; k < n; k++) {
         assert_int_equal(s.ps.id[k], want[k]);
         size_t id = (size_t)s.ps.id[k];
         for (int f = 0; f < nf; f++) assert_true((*fld[f])[k] == byid[(size_t)f * nid + id]);
         assert_int_equal(s.ps.kind[k], kind[id]);
     }
-    const sol_grid *g = &s.grid;
+    const cells_grid *g = &s.grid;
     assert_int_equal(g->start[g->ncell], n);
     for (size_t c = 0; c < g->ncell; c++) {
         assert_true(g->start[c] <= g->start[c + 1]);
         for (size_t i = g->start[c]; i < g->start[c + 1]; i++)
-            assert_int_equal(grid_cell_of(g, dim, s.ps.x, i), c);
+            assert_int_equal(cells_cell_of(g, dim, s.ps.x, i), c);
     }
     for (size_t i = 0; i < n; i++) /* cell_of keeps each slot's cell for the next sort */
-        assert_int_equal(g->cell_of[i], grid_cell_of(g, dim, s.ps.x, i));
+        assert_int_equal(g->cell_of[i], cells_cell_of(g, dim, s.ps.x, i));
     free(key);
     free(byid);
     free(kind);
@@ -195,7 +195,7 @@ static void cells_move(double amp) {
 /* Sets the streaming cut for round r: equal in the first rounds, then thread 0 with a tenth
  * of the particles, then the last thread with a tenth (as after a slow core's times). */
 static void cells_uneven_cut(int threads, int r) {
-    double *cut = sol_stream_cut(&s, threads);
+    double *cut = balance_stream_cut(&s, threads);
     assert_non_null(cut);
     for (int t = 1; t < threads; t++)
         cut[t] = r < 4 ? (double)t / threads
@@ -215,7 +215,7 @@ static void cells_rounds(int dim, size_t n, int stage, int threads) {
         cells_sort_and_check();
     }
     assert_int_equal(s.grid.global_sorts, 1);
-    cells_free();
+    scene_free();
 }
 
 static void test_local_sort_2d(void **state) {
@@ -261,7 +261,7 @@ static void test_far_moves_fall_back(void **state) {
         cells_move(0.3);
         cells_sort_and_check();
         assert_int_equal(s.grid.global_sorts, 3);
-        cells_free();
+        scene_free();
     }
 }
 
@@ -284,11 +284,11 @@ static void test_count_change(void **state) {
     cells_move(0.3);
     cells_sort_and_check();
     assert_int_equal(s.grid.global_sorts, 2);
-    cells_free();
+    scene_free();
 }
 
 /* A restart (out_restart): the particles in the checkpoint's order, a fresh grid and the last
- * sort's cells from the checkpoint (grid_resume). The next sort is the local one, in the order
+ * sort's cells from the checkpoint (cells_resume). The next sort is the local one, in the order
  * of the uninterrupted run; cells that do not fit are refused, and the global sort runs. */
 static void test_resume_after_restart(void **state) {
     (void)state;
@@ -317,14 +317,14 @@ static void test_resume_after_restart(void **state) {
     for (int round = 0; round < 2; round++) { /* the restart: the checkpoint's state */
         for (size_t i = 0; i < n; i++) s.ps.id[i] = id[i];
         for (int a = 0; a < 2; a++) memcpy(s.ps.x[a], x[a], n * sizeof(double));
-        grid_free(&s.grid);
-        assert_int_equal(grid_setup(&s), 0);
+        cells_free(&s.grid);
+        assert_int_equal(cells_setup(&s), 0);
         if (round == 0) {
-            assert_int_equal(grid_resume(&s, cells, n), 0);
+            assert_int_equal(cells_resume(&s, cells, n), 0);
         } else { /* not ascending: refused */
             int32_t c = cells[10];
             cells[10] = cells[11] + 1;
-            assert_int_equal(grid_resume(&s, cells, n), -1);
+            assert_int_equal(cells_resume(&s, cells, n), -1);
             cells[10] = c;
         }
         rng = seed;
@@ -338,7 +338,7 @@ static void test_resume_after_restart(void **state) {
     free(id);
     free(want);
     for (int a = 0; a < 2; a++) free(x[a]);
-    cells_free();
+    scene_free();
 }
 
 int main(void) {

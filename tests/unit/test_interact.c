@@ -52,8 +52,8 @@ static void pair_scene(double alpha, double nu, const double v0[2], const double
         s.ps.mass[i] = 0.1;
         s.ps.id[i] = i;
     }
-    assert_int_equal(grid_setup(&s), 0);
-    assert_int_equal(grid_sort(&s), 0);
+    assert_int_equal(cells_setup(&s), 0);
+    assert_int_equal(cells_sort(&s), 0);
     for (int a = 0; a < 3; a++) s.a[a] = calloc(3, sizeof(double));
     s.drho = calloc(3, sizeof(double));
     s.sa.bt_of = calloc(3, sizeof *s.sa.bt_of); /* no face within R */
@@ -68,8 +68,8 @@ static void pair_free(void) {
     for (int k = 0; k < SOL_SPARES; k++) free(s.alt_f64[k]);
     free(s.alt_id);
     free(s.alt_kind);
-    grid_free(&s.grid);
-    sol_balance_free(&s.bal);
+    cells_free(&s.grid);
+    balance_free(&s.bal);
     part_free(&s.ps);
 }
 
