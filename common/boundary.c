@@ -8,27 +8,27 @@
 
 #include "log.h"
 
-#define BND_MIN_CAP 16
+#define BOUNDARY_MIN_CAP 16
 
-void bnd_init(bnd_set *b, int dim) {
+void boundary_init(boundary_set *b, int dim) {
     memset(b, 0, sizeof *b);
     b->dim = dim;
 }
 
-void bnd_free(bnd_set *b) {
+void boundary_free(boundary_set *b) {
     int dim = b->dim;
     free(b->vert);
     free(b->face);
     free(b->slip);
     free(b->vel);
     free(b->group);
-    bnd_init(b, dim);
+    boundary_init(b, dim);
 }
 
 /* Grows *p (rows of rowbytes bytes, *cap rows allocated) to hold at least need rows. */
 static int grow(void **p, size_t *cap, size_t need, size_t rowbytes) {
     if (need <= *cap) return 0;
-    size_t nc = *cap ? *cap * 2 : BND_MIN_CAP;
+    size_t nc = *cap ? *cap * 2 : BOUNDARY_MIN_CAP;
     if (nc < need) nc = need;
     if (nc > SIZE_MAX / rowbytes) return -1;
     void *q = realloc(*p, nc * rowbytes);
@@ -38,7 +38,7 @@ static int grow(void **p, size_t *cap, size_t need, size_t rowbytes) {
     return 0;
 }
 
-int bnd_add_vertex(bnd_set *b, double x, double y, double z) {
+int boundary_add_vertex(boundary_set *b, double x, double y, double z) {
     if (b->nv >= INT32_MAX) {
         log_error("boundary: too many vertices");
         return -1;
@@ -55,9 +55,9 @@ int bnd_add_vertex(bnd_set *b, double x, double y, double z) {
 }
 
 /* Face arrays grow together; fcap only advances once all five have the room. */
-static int grow_faces(bnd_set *b, size_t need) {
+static int grow_faces(boundary_set *b, size_t need) {
     if (need <= b->fcap) return 0;
-    size_t nc = b->fcap ? b->fcap * 2 : BND_MIN_CAP;
+    size_t nc = b->fcap ? b->fcap * 2 : BOUNDARY_MIN_CAP;
     if (nc < need) nc = need;
     if (nc > SIZE_MAX / (4 * sizeof(int32_t) + 3 * sizeof(double))) return -1;
     void *p;
@@ -84,7 +84,7 @@ static int face_nvf(const int32_t *row) {
 
 static int nvf_ok(int dim, int k) { return dim == 2 ? k == 2 : (k == 3 || k == 4); }
 
-int bnd_add_face(bnd_set *b, const int32_t *idx, int nvf, int slip, const double vel[3], int group) {
+int boundary_add_face(boundary_set *b, const int32_t *idx, int nvf, int slip, const double vel[3], int group) {
     if (b->dim != 2 && b->dim != 3) {
         log_error("boundary: dimension %d: must be 2 or 3", b->dim);
         return -1;
@@ -117,7 +117,7 @@ int bnd_add_face(bnd_set *b, const int32_t *idx, int nvf, int slip, const double
 }
 
 /* Checks faces against vertices; `where` names the file (or "boundary") for messages. */
-static int bnd_validate(const bnd_set *b, const char *where) {
+static int boundary_validate(const boundary_set *b, const char *where) {
     if (b->dim != 2 && b->dim != 3) {
         log_error("%s: group /boundary: dimension %d: must be 2 or 3", where, b->dim);
         return -1;
@@ -150,10 +150,10 @@ static int bnd_validate(const bnd_set *b, const char *where) {
     return 0;
 }
 
-int bnd_write_file(const char *path, const bnd_set *b, const h5f_meta *meta) {
-    if (bnd_validate(b, path) < 0) return -1;
+int boundary_write_file(const char *path, const boundary_set *b, const h5f_meta *meta) {
+    if (boundary_validate(b, path) < 0) return -1;
     h5f_writer w;
-    if (h5f_create(&w, path, "boundary", BND_SCHEMA_VERSION, meta) < 0) return -1;
+    if (h5f_create(&w, path, "boundary", BOUNDARY_SCHEMA_VERSION, meta) < 0) return -1;
     int64_t dim = b->dim;
     if (h5f_write_f64_2d(w.file, "boundary/vertices", b->vert, b->nv, 3) < 0 ||
         h5f_write_i32_2d(w.file, "boundary/faces", b->face, b->nf, 4) < 0 ||
@@ -167,9 +167,9 @@ int bnd_write_file(const char *path, const bnd_set *b, const h5f_meta *meta) {
     return h5f_commit(&w);
 }
 
-int bnd_read_file(const char *path, bnd_set *b) {
-    bnd_init(b, 0);
-    hid_t f = h5f_open(path, "boundary", BND_SCHEMA_VERSION);
+int boundary_read_file(const char *path, boundary_set *b) {
+    boundary_init(b, 0);
+    hid_t f = h5f_open(path, "boundary", BOUNDARY_SCHEMA_VERSION);
     if (f < 0) return -1;
     int64_t dim;
     size_t nv, cv, nf, cf, rv, cvel, ns, ng;
@@ -211,10 +211,10 @@ int bnd_read_file(const char *path, bnd_set *b) {
         log_error("%s: dataset /boundary/group: length %zu, expected %zu (one per face)", path, ng, nf);
         goto out;
     }
-    if (bnd_validate(b, path) < 0) goto out;
+    if (boundary_validate(b, path) < 0) goto out;
     rc = 0;
 out:
     h5f_close(f);
-    if (rc < 0) bnd_free(b);
+    if (rc < 0) boundary_free(b);
     return rc;
 }

@@ -15,7 +15,7 @@
 
 #include "h5f.h"
 
-#define BND_SCHEMA_VERSION 1
+#define BOUNDARY_SCHEMA_VERSION 1
 
 typedef struct {
     int dim;
@@ -25,16 +25,16 @@ typedef struct {
     uint8_t *slip;      /* nf */
     double *vel;        /* nf x 3 */
     int32_t *group;     /* nf */
-} bnd_set;
+} boundary_set;
 
-void bnd_init(bnd_set *b, int dim);
-void bnd_free(bnd_set *b);
+void boundary_init(boundary_set *b, int dim);
+void boundary_free(boundary_set *b);
 /* Adds a vertex; returns its index or -1 on allocation failure. */
-int bnd_add_vertex(bnd_set *b, double x, double y, double z);
+int boundary_add_vertex(boundary_set *b, double x, double y, double z);
 /* Adds a face of nvf (2..4) vertex indices; returns its index or -1. */
-int bnd_add_face(bnd_set *b, const int32_t *idx, int nvf, int slip, const double vel[3], int group);
+int boundary_add_face(boundary_set *b, const int32_t *idx, int nvf, int slip, const double vel[3], int group);
 
-int bnd_write_file(const char *path, const bnd_set *b, const h5f_meta *meta);
-int bnd_read_file(const char *path, bnd_set *b);
+int boundary_write_file(const char *path, const boundary_set *b, const h5f_meta *meta);
+int boundary_read_file(const char *path, boundary_set *b);
 
 #endif

@@ -408,7 +408,7 @@ static void sab_set_edges(sab_ctx *c, size_t f) {
     }
 }
 
-int sab_set_faces(sab_ctx *c, const bnd_set *b) {
+int sab_set_faces(sab_ctx *c, const boundary_set *b) {
     size_t nf = b->nf;
     c->nf = nf;
     c->fv = calloc(nf * 12 + 1, sizeof(double));

@@ -95,7 +95,7 @@ int sab_init(sab_ctx *c, const kern *k, int nray_hint);
 void sab_free(sab_ctx *c);
 
 /* Copies the faces of a boundary set (degenerate faces are an error, returns -1). */
-int sab_set_faces(sab_ctx *c, const bnd_set *b);
+int sab_set_faces(sab_ctx *c, const boundary_set *b);
 
 /* Distance from x to face f and the closest point's unit normal oriented towards x. */
 double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n_out[3]);

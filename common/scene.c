@@ -7,7 +7,7 @@
 
 #include "log.h"
 
-int scn_alloc_layers(scn_scene *s) {
+int scene_alloc_layers(scene_t *s) {
     size_t n = s->t.nx * s->t.ny;
     s->level = malloc((n ? n : 1) * sizeof *s->level);
     s->body = malloc((n ? n : 1) * sizeof *s->body);
@@ -29,7 +29,7 @@ int scn_alloc_layers(scn_scene *s) {
     return 0;
 }
 
-void scn_free(scn_scene *s) {
+void scene_free(scene_t *s) {
     ter_free(&s->t);
     free(s->level);
     free(s->body);
@@ -72,13 +72,13 @@ out:
 }
 
 /* The body names joined one per line (malloc'ed), or NULL when out of memory. */
-static char *join_names(const scn_scene *s) {
+static char *join_names(const scene_t *s) {
     size_t len = 1;
-    for (size_t i = 0; i < s->nbodies; i++) len += strnlen(s->bodies[i].name, SCN_NAME_MAX) + 1;
+    for (size_t i = 0; i < s->nbodies; i++) len += strnlen(s->bodies[i].name, SCENE_NAME_MAX) + 1;
     char *buf = malloc(len), *p = buf;
     if (!buf) return NULL;
     for (size_t i = 0; i < s->nbodies; i++) {
-        size_t k = strnlen(s->bodies[i].name, SCN_NAME_MAX);
+        size_t k = strnlen(s->bodies[i].name, SCENE_NAME_MAX);
         memcpy(p, s->bodies[i].name, k);
         p += k;
         *p++ = '\n';
@@ -87,7 +87,7 @@ static char *join_names(const scn_scene *s) {
     return buf;
 }
 
-static int write_bodies(hid_t f, const scn_scene *s) {
+static int write_bodies(hid_t f, const scene_t *s) {
     size_t n = s->nbodies;
     double *v = malloc((n ? n : 1) * 3 * sizeof *v);
     int32_t *cells = malloc((n ? n : 1) * sizeof *cells);
@@ -117,11 +117,11 @@ out:
     return rc;
 }
 
-int scn_write_file(const char *path, const scn_scene *s, const char *inputs) {
+int scene_write_file(const char *path, const scene_t *s, const char *inputs) {
     h5f_meta meta = {.crs_wkt = s->t.crs_wkt, .inputs = inputs};
     memcpy(meta.origin, s->t.origin, sizeof meta.origin);
     h5f_writer w;
-    if (h5f_create(&w, path, "scene", SCN_SCHEMA_VERSION, &meta) < 0) return -1;
+    if (h5f_create(&w, path, "scene", SCENE_SCHEMA_VERSION, &meta) < 0) return -1;
     size_t ny = s->t.ny, nx = s->t.nx;
     if (ter_write_group(w.file, "terrain", &s->t) < 0 ||
         h5f_write_f64_2d(w.file, "scene/level", s->level, ny, nx) < 0 ||
@@ -151,7 +151,7 @@ static int read_layer(hid_t f, const char *fname, const char *name, int isint, c
     return 0;
 }
 
-static int read_bodies(hid_t f, const char *fname, scn_scene *s) {
+static int read_bodies(hid_t f, const char *fname, scene_t *s) {
     double *lv = NULL, *vol = NULL, *area = NULL;
     int32_t *cells = NULL;
     char *names = NULL;
@@ -175,7 +175,7 @@ static int read_bodies(hid_t f, const char *fname, scn_scene *s) {
     for (size_t i = 0; i < n; i++) {
         const char *e = strchr(p, '\n');
         size_t k = e ? (size_t)(e - p) : strlen(p);
-        if (k >= SCN_NAME_MAX) k = SCN_NAME_MAX - 1;
+        if (k >= SCENE_NAME_MAX) k = SCENE_NAME_MAX - 1;
         memcpy(s->bodies[i].name, p, k);
         s->bodies[i].level = lv[i];
         s->bodies[i].volume = vol[i];
@@ -195,7 +195,7 @@ out:
 }
 
 /* Checks the per-cell layers against the body table. */
-static int check_layers(const char *fname, const scn_scene *s) {
+static int check_layers(const char *fname, const scene_t *s) {
     size_t n = s->t.nx * s->t.ny;
     for (size_t i = 0; i < n; i++) {
         if (s->body[i] < -1 || s->body[i] >= (int32_t)s->nbodies) {
@@ -212,9 +212,9 @@ static int check_layers(const char *fname, const scn_scene *s) {
     return 0;
 }
 
-int scn_read_file(const char *path, scn_scene *s) {
+int scene_read_file(const char *path, scene_t *s) {
     memset(s, 0, sizeof *s);
-    hid_t f = h5f_open(path, "scene", SCN_SCHEMA_VERSION);
+    hid_t f = h5f_open(path, "scene", SCENE_SCHEMA_VERSION);
     if (f < 0) return -1;
     int32_t *dam = NULL;
     int rc = -1;
@@ -235,6 +235,6 @@ int scn_read_file(const char *path, scn_scene *s) {
 out:
     free(dam);
     h5f_close(f);
-    if (rc < 0) scn_free(s);
+    if (rc < 0) scene_free(s);
     return rc;
 }

@@ -21,14 +21,14 @@
 
 #include "terrain.h"
 
-#define SCN_SCHEMA_VERSION 1
-#define SCN_NAME_MAX 128
+#define SCENE_SCHEMA_VERSION 1
+#define SCENE_NAME_MAX 128
 
 typedef struct {
-    char name[SCN_NAME_MAX];
+    char name[SCENE_NAME_MAX];
     double level, volume, area;
     int32_t cells;
-} scn_body;
+} scene_body;
 
 typedef struct {
     ter_grid t;           /* corrected terrain (owns crs_wkt, origin, geotransform) */
@@ -36,14 +36,14 @@ typedef struct {
     int32_t *body;        /* ny * nx, -1 = dry */
     uint8_t *dam;         /* ny * nx */
     size_t nbodies;
-    scn_body *bodies;
-} scn_scene;
+    scene_body *bodies;
+} scene_t;
 
 /* Allocates level (NaN), body (-1), dam (0) for the grid already in s->t. 0 or -1. */
-int scn_alloc_layers(scn_scene *s);
-void scn_free(scn_scene *s);
+int scene_alloc_layers(scene_t *s);
+void scene_free(scene_t *s);
 /* Atomic write (kind "scene") with the given inputs text; read with kind/version check. */
-int scn_write_file(const char *path, const scn_scene *s, const char *inputs);
-int scn_read_file(const char *path, scn_scene *s);
+int scene_write_file(const char *path, const scene_t *s, const char *inputs);
+int scene_read_file(const char *path, scene_t *s);
 
 #endif

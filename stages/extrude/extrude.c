@@ -15,7 +15,7 @@
 /* The scratch state of one build: the scene, the case, and one cell mask reused per feature. */
 typedef struct {
     const case_t *c;
-    scn_scene *s;
+    scene_t *s;
     size_t n;          /* cells */
     uint8_t *mask;     /* cells covered by the current feature */
     uint8_t *where;    /* bathy_where classes for bathy_thalweg */
@@ -209,10 +209,10 @@ static int ext_level(ext_ctx *x, const case_water *w, const vec_layer *L, size_t
 
 /* Appends a body; its cells are assigned by the caller. */
 static int ext_add_body(ext_ctx *x, const char *section, const vec_layer *L, size_t i) {
-    scn_scene *s = x->s;
+    scene_t *s = x->s;
     if (s->nbodies == x->cap) {
         size_t nc = x->cap ? 2 * x->cap : 8;
-        scn_body *nb = realloc(s->bodies, nc * sizeof *nb);
+        scene_body *nb = realloc(s->bodies, nc * sizeof *nb);
         if (!nb) {
             log_error("out of memory for %zu water bodies", nc);
             return -1;
@@ -226,7 +226,7 @@ static int ext_add_body(ext_ctx *x, const char *section, const vec_layer *L, siz
     size_t k = strlen(l);
     if (*l == '#') l++, k--;
     else if (*l == '\'' && k >= 2) l++, k -= 2;
-    scn_body *b = &s->bodies[s->nbodies];
+    scene_body *b = &s->bodies[s->nbodies];
     memset(b, 0, sizeof *b);
     snprintf(b->name, sizeof b->name, "%s/%.*s", section, (int)k, l);
     s->nbodies++;
@@ -235,10 +235,10 @@ static int ext_add_body(ext_ctx *x, const char *section, const vec_layer *L, siz
 
 /* Marks the wet cells of the body just added and fills its table entry. */
 static int ext_fill_body(ext_ctx *x, double level, const char *what) {
-    scn_scene *s = x->s;
+    scene_t *s = x->s;
     const ter_grid *t = &s->t;
     int32_t b = (int32_t)(s->nbodies - 1);
-    scn_body *B = &s->bodies[b];
+    scene_body *B = &s->bodies[b];
     double zmin = INFINITY, area = ter_cell_area(t);
     for (size_t j = 0; j < x->n; j++) {
         if (!x->mask[j] || s->dam[j]) continue;
@@ -307,7 +307,7 @@ static int ext_water(ext_ctx *x) {
     return 0;
 }
 
-int extrude_build(const case_t *c, const ter_grid *t, scn_scene *s) {
+int extrude_build(const case_t *c, const ter_grid *t, scene_t *s) {
     memset(s, 0, sizeof *s);
     ext_ctx x = {.c = c, .s = s, .n = t->nx * t->ny};
     if (ext_copy_terrain(t, &s->t) < 0) return -1;
@@ -318,14 +318,14 @@ int extrude_build(const case_t *c, const ter_grid *t, scn_scene *s) {
         log_error("out of memory for %zu x %zu cell masks", t->nx, t->ny);
         goto out;
     }
-    if (scn_alloc_layers(s) < 0 || ext_regions(&x) < 0 || ext_dams(&x) < 0 || ext_water(&x) < 0)
+    if (scene_alloc_layers(s) < 0 || ext_regions(&x) < 0 || ext_dams(&x) < 0 || ext_water(&x) < 0)
         goto out;
     if (c->nwater == 0) log_warn("%s: no [water:NAME] section: the scene has no water", c->path);
     rc = 0;
 out:
     free(x.mask);
     free(x.where);
-    if (rc < 0) scn_free(s);
+    if (rc < 0) scene_free(s);
     return rc;
 }
 
@@ -339,7 +339,7 @@ static int ext_input(char *buf, size_t cap, const char *kind, const char *name, 
     return -1;
 }
 
-int extrude_write(const case_t *c, const char *terrain_path, const scn_scene *s,
+int extrude_write(const case_t *c, const char *terrain_path, const scene_t *s,
                   const char *path) {
     size_t cap = (size_t)(c->nwater + c->nregions + c->ndams + 2) * (CASE_NAME_MAX + 48);
     char *in = calloc(cap, 1);
@@ -357,15 +357,15 @@ int extrude_write(const case_t *c, const char *terrain_path, const scn_scene *s,
         if (ext_input(in, cap, "region", c->regions[k].name, c->regions[k].polygons) < 0) goto out;
     for (int k = 0; k < c->ndams; k++)
         if (ext_input(in, cap, "dam", c->dams[k].name, c->dams[k].polygons) < 0) goto out;
-    rc = scn_write_file(path, s, in);
+    rc = scene_write_file(path, s, in);
 out:
     free(in);
     return rc;
 }
 
-void extrude_report(const scn_scene *s) {
+void extrude_report(const scene_t *s) {
     for (size_t b = 0; b < s->nbodies; b++) {
-        const scn_body *B = &s->bodies[b];
+        const scene_body *B = &s->bodies[b];
         log_info("body %s: %d cells, area %.6g m2, volume %.6g m3, level %.6g m", B->name,
                  (int)B->cells, B->area, B->volume, B->level);
     }

@@ -11,7 +11,7 @@
 #include "bathymetry.h"
 
 /* Builds the scene of case *c (loaded, paths resolved) on terrain *t into *s (allocated here;
- * free with scn_free). t is not changed; s->t is a corrected copy of it. In this order:
+ * free with scene_free). t is not changed; s->t is a corrected copy of it. In this order:
  *
  * 1. [region:NAME]: every polygon sets the terrain of the cells it covers to the section's z
  *    (dig/fill; NaN cells included).
@@ -34,15 +34,15 @@
  * feature without a level (unknown attribute: the message lists the layer's fields); a level
  * below the terrain everywhere in the polygon (with the lowest terrain there); two bodies on one
  * cell (naming both); bathymetry = thalweg without a thalweg; the errors of bathy_thalweg. */
-int extrude_build(const case_t *c, const ter_grid *t, scn_scene *s);
+int extrude_build(const case_t *c, const ter_grid *t, scene_t *s);
 
 /* Writes s to `path` (kind "scene", atomic) with inputs = the h5f_input_line of terrain_path
  * ("terrain"), the case ("case") and every vector file ("water:NAME", "region:NAME",
  * "dam:NAME"). On failure an existing file at path is unchanged. 0 or -1 after log_error. */
-int extrude_write(const case_t *c, const char *terrain_path, const scn_scene *s,
+int extrude_write(const case_t *c, const char *terrain_path, const scene_t *s,
                   const char *path);
 
 /* One log_info line per body: name, cells, area (m2), volume (m3), level (m). */
-void extrude_report(const scn_scene *s);
+void extrude_report(const scene_t *s);
 
 #endif

@@ -16,7 +16,7 @@ static int run(const char *case_path, const char *tpath, const char *opath) {
         return 1;
     }
     ter_grid t;
-    scn_scene s;
+    scene_t s;
     int rc = 1;
     if (case_load(case_path, c) == 0 && ter_read_file(tpath, &t) == 0) {
         if (extrude_build(c, &t, &s) == 0) {
@@ -26,7 +26,7 @@ static int run(const char *case_path, const char *tpath, const char *opath) {
                          s.nbodies == 1 ? "y" : "ies", s.t.nx, s.t.ny, opath);
                 rc = 0;
             }
-            scn_free(&s);
+            scene_free(&s);
         }
         ter_free(&t);
     }

@@ -4,19 +4,19 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../../common/cli.h"
-#include "../../common/log.h"
+#include "cli.h"
+#include "log.h"
 #include "particles.h"
 
 /* A terrain study: scene + boundary in, particles out. */
 static int terrain_main(case_t *c, const char *ppath, const char *bpath, const char *spath) {
-    scn_scene sc;
-    bnd_set b;
+    scene_t sc;
+    boundary_set b;
     part_set ps;
     memset(&sc, 0, sizeof sc);
-    if (scn_read_file(spath, &sc)) return 1;
+    if (scene_read_file(spath, &sc)) return 1;
     int rc = 1;
-    if (bnd_read_file(bpath, &b) == 0) {
+    if (boundary_read_file(bpath, &b) == 0) {
         if (particles_build_terrain(c, &sc, &b, &ps) == 0) {
             if (particles_write_terrain(c, &sc, &ps, ppath, spath, bpath) == 0) {
                 log_info("%zu particles, dx %g m, h %g m, c0 %g m/s, deepest column %.4g m -> %s",
@@ -25,9 +25,9 @@ static int terrain_main(case_t *c, const char *ppath, const char *bpath, const c
             }
             part_free(&ps);
         }
-        bnd_free(&b);
+        boundary_free(&b);
     }
-    scn_free(&sc);
+    scene_free(&sc);
     return rc;
 }
 
@@ -40,7 +40,7 @@ static int run(const char *case_path, const char *ppath, const char *bpath, cons
         return 1;
     }
     part_set ps;
-    bnd_set b;
+    boundary_set b;
     int rc = 1;
     if (case_load(case_path, c) != 0) {
         rc = 1;
@@ -53,7 +53,7 @@ static int run(const char *case_path, const char *ppath, const char *bpath, cons
             rc = 0;
         }
         part_free(&ps);
-        bnd_free(&b);
+        boundary_free(&b);
     }
     free(c);
     return rc;

@@ -9,7 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../../common/log.h"
+#include "log.h"
 
 #define TANK_TOL 1e-9 /* m: tolerance of the block-inside-tank tests */
 
@@ -34,22 +34,22 @@ static double v_norm(const double a[3]) { return sqrt(v_dot(a, a)); }
 
 /* Lazily numbered corner vertices of a box wall. */
 typedef struct {
-    bnd_set *b;
+    boundary_set *b;
     int idx[8];
     double corner[8][3];
 } corners;
 
 static int corner_vertex(corners *k, int i) {
-    if (k->idx[i] < 0) k->idx[i] = bnd_add_vertex(k->b, k->corner[i][0], k->corner[i][1], k->corner[i][2]);
+    if (k->idx[i] < 0) k->idx[i] = boundary_add_vertex(k->b, k->corner[i][0], k->corner[i][1], k->corner[i][2]);
     return k->idx[i];
 }
 
-static int add_face(bnd_set *b, const case_wall *w, int group, const int32_t *idx, int nvf) {
+static int add_face(boundary_set *b, const case_wall *w, int group, const int32_t *idx, int nvf) {
     int slip = w->slip == CASE_SLIP_NO ? 1 : 0;
-    return bnd_add_face(b, idx, nvf, slip, w->velocity, group) < 0 ? -1 : 0;
+    return boundary_add_face(b, idx, nvf, slip, w->velocity, group) < 0 ? -1 : 0;
 }
 
-static int wall_polyline(const case_t *c, const case_wall *w, int group, bnd_set *b) {
+static int wall_polyline(const case_t *c, const case_wall *w, int group, boundary_set *b) {
     int np = w->ncoords / 2;
     double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
     for (int i = 0; i < np; i++)
@@ -73,7 +73,7 @@ static int wall_polyline(const case_t *c, const case_wall *w, int group, bnd_set
                 return -1;
             }
         }
-        int v = (closed && i == np - 1) ? first : bnd_add_vertex(b, p[0], p[1], 0);
+        int v = (closed && i == np - 1) ? first : boundary_add_vertex(b, p[0], p[1], 0);
         if (v < 0) return -1;
         if (i == 0) first = v;
         if (prev >= 0) {
@@ -85,7 +85,7 @@ static int wall_polyline(const case_t *c, const case_wall *w, int group, bnd_set
     return 0;
 }
 
-static int wall_box(const case_t *c, const case_wall *w, int group, bnd_set *b) {
+static int wall_box(const case_t *c, const case_wall *w, int group, boundary_set *b) {
     corners k;
     k.b = b;
     for (int i = 0; i < 8; i++) {
@@ -124,7 +124,7 @@ static int wall_box(const case_t *c, const case_wall *w, int group, bnd_set *b) 
     return 0;
 }
 
-static int wall_face(const case_t *c, const case_wall *w, int group, bnd_set *b) {
+static int wall_face(const case_t *c, const case_wall *w, int group, boundary_set *b) {
     int nv = w->ncoords / 3;
     const double *v[4];
     for (int i = 0; i < nv; i++) v[i] = w->coords + 3 * i;
@@ -172,7 +172,7 @@ static int wall_face(const case_t *c, const case_wall *w, int group, bnd_set *b)
     }
     int32_t idx[4];
     for (int i = 0; i < nv; i++) {
-        int k = bnd_add_vertex(b, v[i][0], v[i][1], v[i][2]);
+        int k = boundary_add_vertex(b, v[i][0], v[i][1], v[i][2]);
         if (k < 0) return -1;
         idx[i] = k;
     }
@@ -241,7 +241,7 @@ static int tri_box(const double bc[3], const double hs[3], const double *a, cons
 }
 
 /* Does face f of b cut the interior of the block (box shrunk by TANK_TOL)? */
-static int face_cuts_block(const bnd_set *b, size_t f, const case_block *k) {
+static int face_cuts_block(const boundary_set *b, size_t f, const case_block *k) {
     const int32_t *row = b->face + 4 * f;
     double lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
@@ -262,7 +262,7 @@ static int face_cuts_block(const bnd_set *b, size_t f, const case_block *k) {
     return nvf == 4 && tri_box(bc, hs, p[0], p[2], p[3]);
 }
 
-static int check_block_in_tank(const case_t *c, const case_block *k, const bnd_set *b) {
+static int check_block_in_tank(const case_t *c, const case_block *k, const boundary_set *b) {
     int d = c->dim;
     if (b->nv > 0) {
         double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -348,9 +348,9 @@ static int keep_point(const case_t *c, int bi, const double p[3]) {
     return 1;
 }
 
-int particles_build(const case_t *c, part_set *ps, bnd_set *b) {
+int particles_build(const case_t *c, part_set *ps, boundary_set *b) {
     memset(ps, 0, sizeof *ps);
-    bnd_init(b, c->dim);
+    boundary_init(b, c->dim);
     int d = c->dim, vert = case_vertical(c);
     double dx = c->dx;
     long (*counts)[3] = NULL;
@@ -495,13 +495,13 @@ fail:
     free(counts);
     free(nkeep);
     part_free(ps);
-    bnd_free(b);
+    boundary_free(b);
     return -1;
 }
 
 /* ---------------------------------------------------------------- writing */
 
-int particles_write(const case_t *c, const part_set *ps, const bnd_set *b, const char *ppath,
+int particles_write(const case_t *c, const part_set *ps, const boundary_set *b, const char *ppath,
                     const char *bpath) {
     if (strcmp(ppath, bpath) == 0) {
         log_error("%s: particles and boundary would be the same file", ppath);
@@ -515,7 +515,7 @@ int particles_write(const case_t *c, const part_set *ps, const bnd_set *b, const
     meta.crs_wkt = NULL;
     meta.inputs = inputs;
 
-    /* staging name for the boundary: bnd_write_file commits it there atomically, and it is
+    /* staging name for the boundary: boundary_write_file commits it there atomically, and it is
      * renamed over bpath only after the particles are committed */
     char stage[1100];
     if (snprintf(stage, sizeof stage, "%s.new.tmp", bpath) >= (int)sizeof stage) {
@@ -528,7 +528,7 @@ int particles_write(const case_t *c, const part_set *ps, const bnd_set *b, const
         h5f_abort(&pw);
         return -1;
     }
-    if (bnd_write_file(stage, b, &meta) < 0) {
+    if (boundary_write_file(stage, b, &meta) < 0) {
         h5f_abort(&pw);
         unlink(stage);
         return -1;

@@ -1,15 +1,12 @@
 /* spate-particles: fluid particles on a lattice inside the case's water blocks, and the case's
- * walls as boundary faces.
- *
- * This header shares its name with common/particles.h, so the common headers are included by a
- * path relative to this file (a plain "particles.h" here would find this file again). */
+ * walls as boundary faces. */
 #ifndef SPATE_STAGE_PARTICLES_H
 #define SPATE_STAGE_PARTICLES_H
 
-#include "../../common/boundary.h"
-#include "../../common/case.h"
-#include "../../common/particles.h"
-#include "../../common/scene.h"
+#include "boundary.h"
+#include "case.h"
+#include "part.h"
+#include "scene.h"
 
 /* Builds the initial particle set and the boundary faces of case *c (already loaded) in memory.
  *
@@ -33,16 +30,16 @@
  * non-planar or non-convex face, a box with every side open), c0 'auto' that cannot be
  * derived, more than INT32_MAX particles, out of memory.
  *
- * On success ps and b are allocated (the caller frees them with part_free / bnd_free); on
+ * On success ps and b are allocated (the caller frees them with part_free / boundary_free); on
  * failure they are left empty (freed). */
-int particles_build(const case_t *c, part_set *ps, bnd_set *b);
+int particles_build(const case_t *c, part_set *ps, boundary_set *b);
 
 /* Writes ps to `ppath` (kind "particles") and b to `bpath` (kind "boundary"), both with
  * inputs = the case file's h5f_input_line (name "case"). Both are written to temporary files
  * first and only then renamed over the real names, so on any failure neither real file has
  * changed (except for a failed final rename of the boundary, which is reported). ppath and
  * bpath must differ. Returns 0 or -1 after log_error. */
-int particles_write(const case_t *c, const part_set *ps, const bnd_set *b, const char *ppath,
+int particles_write(const case_t *c, const part_set *ps, const boundary_set *b, const char *ppath,
                     const char *bpath);
 
 /* Hydrostatic state at `depth` below the free surface: p = rho0 gv depth (>= 0) and rho from the
@@ -59,12 +56,12 @@ void particles_hydrostatic(const case_t *c, double c0, double depth, double gv, 
  * column's discrete surface zt + round(D / dx) dx, at rest. Sets c->water_column to the scene's deepest
  * column (so c0 = auto accounts for it) and logs each body's particle volume against the scene's.
  * Errors (-1 after log_error): no water body, no particle fits, too many, out of memory. */
-int particles_build_terrain(case_t *c, const scn_scene *sc, const bnd_set *b, part_set *ps);
+int particles_build_terrain(case_t *c, const scene_t *sc, const boundary_set *b, part_set *ps);
 
 /* Writes the terrain study's particles to ppath (kind "particles", atomic) with the scene's CRS
  * and origin, inputs case + scene + boundary, and the attribute water_column (m) on /particles
  * that the solver's c0 = auto reads. 0 or -1 after log_error. */
-int particles_write_terrain(const case_t *c, const scn_scene *sc, const part_set *ps,
+int particles_write_terrain(const case_t *c, const scene_t *sc, const part_set *ps,
                             const char *ppath, const char *scene_path, const char *bnd_path);
 
 #endif

@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../../common/log.h"
+#include "log.h"
 #include "particles.h"
 
 /* Faces binned by plan position on a uniform grid, for "which faces lie over (X, Y)?" */
@@ -15,7 +15,7 @@ typedef struct {
     int32_t *idx;
 } plan_bins;
 
-static void face_plan_box(const bnd_set *b, size_t f, double lo[2], double hi[2]) {
+static void face_plan_box(const boundary_set *b, size_t f, double lo[2], double hi[2]) {
     lo[0] = lo[1] = INFINITY;
     hi[0] = hi[1] = -INFINITY;
     for (int k = 0; k < 4 && b->face[4 * f + k] >= 0; k++)
@@ -35,7 +35,7 @@ static size_t bin_index(const plan_bins *pb, int a, double v) {
 
 /* Two passes (count, fill) of every face into the bins its plan box, grown by `margin`,
  * overlaps. */
-static int plan_bins_build(plan_bins *pb, const bnd_set *b, double cell, double margin) {
+static int plan_bins_build(plan_bins *pb, const boundary_set *b, double cell, double margin) {
     memset(pb, 0, sizeof *pb);
     double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
     for (size_t v = 0; v < b->nv; v++)
@@ -143,7 +143,7 @@ static double tri_distance(const double *p, const double *a, const double *b, co
 
 /* Is p closer than dx/2 to a wall or structure face, or than dx/4 to a terrain face (a bottom
  * particle stands dx/2 above the terrain under it, less on a slope)? */
-static int too_close(const plan_bins *pb, const bnd_set *b, const double *p, double dx) {
+static int too_close(const plan_bins *pb, const boundary_set *b, const double *p, double dx) {
     if (p[0] < pb->lo[0] || p[1] < pb->lo[1]) return 0;
     size_t k = bin_index(pb, 1, p[1]) * pb->n[0] + bin_index(pb, 0, p[0]);
     for (size_t q = pb->start[k]; q < pb->start[k + 1]; q++) {
@@ -161,7 +161,7 @@ static int too_close(const plan_bins *pb, const bnd_set *b, const double *p, dou
 
 /* The faces over (X, Y): the highest terrain face (group 0) under the column goes to *zt (-inf
  * when none), and the number of structure faces (group >= 2) above height Z to *above. */
-static void column_query(const plan_bins *pb, const bnd_set *b, double X, double Y, double Z,
+static void column_query(const plan_bins *pb, const boundary_set *b, double X, double Y, double Z,
                          double *zt, int *above) {
     *zt = -INFINITY;
     *above = 0;
@@ -188,7 +188,7 @@ static void column_query(const plan_bins *pb, const bnd_set *b, double X, double
  * in each wet column, round((level - zt) / dx) layers z = zt + (k + 0.5) dx above the terrain
  * face under it (zt), outside every structure (an even number of structure faces above the
  * point), and clear of the faces (too_close). Two passes: count, then fill. */
-static size_t fill_pass(const case_t *c, const scn_scene *sc, const bnd_set *b, const plan_bins *pb,
+static size_t fill_pass(const case_t *c, const scene_t *sc, const boundary_set *b, const plan_bins *pb,
                         double c0, part_set *ps, double *vol_by_body) {
     const ter_grid *t = &sc->t;
     double dx = c->dx, gv = fabs(c->gravity[2]);
@@ -248,7 +248,7 @@ static size_t fill_pass(const case_t *c, const scn_scene *sc, const bnd_set *b, 
 }
 
 /* deepest water column of the scene: max over wet cells of level - z */
-static double scene_water_column(const scn_scene *sc) {
+static double scene_water_column(const scene_t *sc) {
     double h = 0;
     size_t n = sc->t.nx * sc->t.ny;
     for (size_t k = 0; k < n; k++)
@@ -256,7 +256,7 @@ static double scene_water_column(const scn_scene *sc) {
     return h;
 }
 
-int particles_build_terrain(case_t *c, const scn_scene *sc, const bnd_set *b, part_set *ps) {
+int particles_build_terrain(case_t *c, const scene_t *sc, const boundary_set *b, part_set *ps) {
     memset(ps, 0, sizeof *ps);
     if (sc->nbodies == 0) {
         log_error("%s: the scene has no water body: nothing to fill with particles", c->path);
@@ -295,7 +295,7 @@ int particles_build_terrain(case_t *c, const scn_scene *sc, const bnd_set *b, pa
     return rc;
 }
 
-int particles_write_terrain(const case_t *c, const scn_scene *sc, const part_set *ps,
+int particles_write_terrain(const case_t *c, const scene_t *sc, const part_set *ps,
                             const char *ppath, const char *scene_path, const char *bnd_path) {
     char inputs[4096];
     inputs[0] = 0;

@@ -45,7 +45,7 @@ static void report_log(const perim_report *rep) {
 static int run(const char *case_path, const char *in_name, const char *in_path, const char *out,
                const char *report) {
     case_t *c = malloc(sizeof *c);
-    scn_scene s;
+    scene_t s;
     memset(&s, 0, sizeof s);
     int rc = -1, loaded = 0;
     if (!c) {
@@ -53,10 +53,10 @@ static int run(const char *case_path, const char *in_name, const char *in_path, 
         return -1;
     }
     if (case_load(case_path, c) < 0) goto out;
-    if (strcmp(in_name, "scene") == 0) loaded = scn_read_file(in_path, &s) == 0;
+    if (strcmp(in_name, "scene") == 0) loaded = scene_read_file(in_path, &s) == 0;
     else loaded = ter_read_file(in_path, &s.t) == 0;
     if (!loaded) goto out;
-    bnd_set b;
+    boundary_set b;
     perim_report rep;
     if (perimeter_build(c, &s.t, in_path, s.level, &b, &rep) < 0) goto out;
     char tmp[2048] = "";
@@ -74,10 +74,10 @@ static int run(const char *case_path, const char *in_name, const char *in_path, 
     log_info("%zu vertices, %zu faces -> %s", b.nv, b.nf, out);
     rc = 0;
 free_b:
-    bnd_free(&b);
+    boundary_free(&b);
 out:
     if (loaded) {
-        if (strcmp(in_name, "scene") == 0) scn_free(&s);
+        if (strcmp(in_name, "scene") == 0) scene_free(&s);
         else ter_free(&s.t);
     }
     free(c);

@@ -392,7 +392,7 @@ static int mesh_check_extent(const case_t *c, const case_structure *s, const ter
 }
 
 /* Adds the used vertices and the triangles of m to b. */
-static int mesh_store(const mesh_soup *m, const case_structure *s, int group, bnd_set *b) {
+static int mesh_store(const mesh_soup *m, const case_structure *s, int group, boundary_set *b) {
     int32_t *map = malloc((m->nv ? m->nv : 1) * sizeof *map);
     if (!map) return -1;
     for (size_t i = 0; i < m->nv; i++) map[i] = -1;
@@ -401,10 +401,10 @@ static int mesh_store(const mesh_soup *m, const case_structure *s, int group, bn
         int32_t idx[3];
         for (int i = 0; i < 3 && rc == 0; i++) {
             int32_t v = m->f[3 * f + i];
-            if (map[v] < 0) map[v] = bnd_add_vertex(b, m->v[3 * v], m->v[3 * v + 1], m->v[3 * v + 2]);
+            if (map[v] < 0) map[v] = boundary_add_vertex(b, m->v[3 * v], m->v[3 * v + 1], m->v[3 * v + 2]);
             if ((idx[i] = map[v]) < 0) rc = -1;
         }
-        if (rc == 0 && bnd_add_face(b, idx, 3, s->slip, NULL, group) < 0) rc = -1;
+        if (rc == 0 && boundary_add_face(b, idx, 3, s->slip, NULL, group) < 0) rc = -1;
     }
     free(map);
     return rc;
@@ -437,7 +437,7 @@ static int mesh_read(const case_t *c, const case_structure *s, const ter_grid *t
     return rc;
 }
 
-int perim_structure(const case_t *c, int index, const ter_grid *t, bnd_set *b,
+int perim_structure(const case_t *c, int index, const ter_grid *t, boundary_set *b,
                     perim_mesh_report *rep) {
     const case_structure *s = &c->structures[index];
     memset(rep, 0, sizeof *rep);

@@ -6,9 +6,9 @@
 #include "../../common/log.h"
 
 int perimeter_build(const case_t *c, const ter_grid *t, const char *src, const double *level,
-                    bnd_set *b, perim_report *rep) {
+                    boundary_set *b, perim_report *rep) {
     memset(rep, 0, sizeof *rep);
-    bnd_init(b, 3);
+    boundary_init(b, 3);
     if (c->dim != 3) {
         log_error("%s: [domain] dim = %d: spate-perimeter builds 3D boundaries (dim = 3)",
                   c->path, c->dim);
@@ -29,12 +29,12 @@ int perimeter_build(const case_t *c, const ter_grid *t, const char *src, const d
     }
     return 0;
 fail:
-    bnd_free(b);
+    boundary_free(b);
     return -1;
 }
 
 int perimeter_write(const char *path, const case_t *c, const ter_grid *t, const char *input_name,
-                    const char *input_path, const bnd_set *b) {
+                    const char *input_path, const boundary_set *b) {
     char inputs[8192] = "";
     if (h5f_input_line(inputs, sizeof inputs, input_name, input_path) < 0 ||
         h5f_input_line(inputs, sizeof inputs, "case", c->path) < 0)
@@ -45,7 +45,7 @@ int perimeter_write(const char *path, const case_t *c, const ter_grid *t, const 
         if (h5f_input_line(inputs, sizeof inputs, name, c->structures[i].mesh) < 0) return -1;
     }
     h5f_meta meta = {t->crs_wkt, {t->origin[0], t->origin[1], t->origin[2]}, inputs};
-    return bnd_write_file(path, b, &meta);
+    return boundary_write_file(path, b, &meta);
 }
 
 void perimeter_report_print(FILE *f, const perim_report *rep) {

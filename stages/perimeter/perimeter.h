@@ -65,7 +65,7 @@ typedef struct {
  * Returns 0, or -1 after log_error (no valid cell, no face, out of memory); b then holds partial
  * output for the caller to free. */
 int perim_terrain(const ter_grid *t, const char *src, const double *level, double simplify,
-                  int slip, int walls, double wall_height, bnd_set *b, perim_report *rep);
+                  int slip, int walls, double wall_height, boundary_set *b, perim_report *rep);
 
 /* Reads structure s (c->structures[index]) with Assimp, places it (node transforms, then scale,
  * rotation about +z counter-clockwise in degrees, then position in map coordinates; local =
@@ -77,21 +77,21 @@ int perim_terrain(const ter_grid *t, const char *src, const double *level, doubl
  * (steps above 1 mm). Errors (-1 after log_error naming the case file, the section's line and the mesh file):
  * unreadable file (with Assimp's message), no triangle after repair, scale <= 0, a structure
  * entirely outside the terrain's extent (partly outside: a warning). rep is filled. */
-int perim_structure(const case_t *c, int index, const ter_grid *t, bnd_set *b,
+int perim_structure(const case_t *c, int index, const ter_grid *t, boundary_set *b,
                     perim_mesh_report *rep);
 
 /* Builds every frontier of case c (3D) over terrain t: perim_terrain with the case's
  * [perimeter] settings (wall_height <= 0 means 10 dx), then every [structure:NAME]; src names
  * the terrain's file in messages, level as in perim_terrain. On success b
- * is allocated (free with bnd_free); on failure (-1 after log_error) it is left empty. */
+ * is allocated (free with boundary_free); on failure (-1 after log_error) it is left empty. */
 int perimeter_build(const case_t *c, const ter_grid *t, const char *src, const double *level,
-                    bnd_set *b, perim_report *rep);
+                    boundary_set *b, perim_report *rep);
 
 /* Writes b to `path` (kind "boundary", atomic) with crs_wkt and origin of t, and inputs: the
  * terrain/scene file (input_name "scene" or "terrain", input_path), the case ("case") and every
  * structure mesh ("structure:NAME"). Returns 0 or -1 after log_error (path untouched). */
 int perimeter_write(const char *path, const case_t *c, const ter_grid *t, const char *input_name,
-                    const char *input_path, const bnd_set *b);
+                    const char *input_path, const boundary_set *b);
 
 /* The report as plain text, one line per item. */
 void perimeter_report_print(FILE *f, const perim_report *rep);

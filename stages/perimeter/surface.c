@@ -23,7 +23,7 @@ typedef struct {
     const char *src;
     size_t nx, ny, nq;   /* lattice size, quads (nx - 1)(ny - 1) */
     double xo, yo, zo;   /* local coordinates of the centre of cell (0, 0) is (xo, yo); z - zo */
-    bnd_set *b;
+    boundary_set *b;
     int slip;
     size_t v0;           /* b->nv before the surface: lat[] is indexed from there */
     int32_t *vid;        /* per lattice point: boundary vertex index, -1 until a face uses it */
@@ -40,7 +40,7 @@ static int surf_valid(const surf *s, size_t k) { return isfinite(s->t->z[k]); }
 static int32_t surf_vertex(surf *s, size_t k) {
     if (s->vid[k] >= 0) return s->vid[k];
     size_t r = k / s->nx, c = k % s->nx;
-    int v = bnd_add_vertex(s->b, s->xo + (double)c * s->t->gt[1], s->yo + (double)r * s->t->gt[5],
+    int v = boundary_add_vertex(s->b, s->xo + (double)c * s->t->gt[1], s->yo + (double)r * s->t->gt[5],
                            s->t->z[k] - s->zo);
     if (v < 0) return -1;
     s->lat[(size_t)v - s->v0] = (int32_t)k;
@@ -64,7 +64,7 @@ static int surf_face(surf *s, const size_t *k, int n) {
             idx[i] = idx[n - 1 - i];
             idx[n - 1 - i] = tmp;
         }
-    return bnd_add_face(s->b, idx, n, s->slip, NULL, PERIM_GROUP_TERRAIN) < 0 ? -1 : 0;
+    return boundary_add_face(s->b, idx, n, s->slip, NULL, PERIM_GROUP_TERRAIN) < 0 ? -1 : 0;
 }
 
 /* Corners of quad q in ring order a (r, c), b (r, c+1), c (r+1, c+1), d (r+1, c); returns how
@@ -318,7 +318,7 @@ static int32_t surf_top(surf *s, int32_t *top, int32_t v, double ztop) {
     size_t k = (size_t)s->lat[v - (int32_t)s->v0];
     if (top[k] >= 0) return top[k];
     const double *p = s->b->vert + 3 * v;
-    int i = bnd_add_vertex(s->b, p[0], p[1], ztop);
+    int i = boundary_add_vertex(s->b, p[0], p[1], ztop);
     return top[k] = i;
 }
 
@@ -339,7 +339,7 @@ static int surf_walls(surf *s, size_t f0, double ztop, perim_report *rep) {
             int32_t q[4] = {e[i].to, e[i].from, surf_top(s, top, e[i].from, ztop),
                             surf_top(s, top, e[i].to, ztop)};
             if (q[2] < 0 || q[3] < 0 ||
-                bnd_add_face(s->b, q, 4, s->slip, NULL, PERIM_GROUP_WALL) < 0)
+                boundary_add_face(s->b, q, 4, s->slip, NULL, PERIM_GROUP_WALL) < 0)
                 rc = -1;
             else
                 rep->wall_faces++;
@@ -373,7 +373,7 @@ static void surf_free(surf *s) {
 }
 
 int perim_terrain(const ter_grid *t, const char *src, const double *level, double simplify,
-                  int slip, int walls, double wall_height, bnd_set *b, perim_report *rep) {
+                  int slip, int walls, double wall_height, boundary_set *b, perim_report *rep) {
     surf s = {.t = t, .src = src ? src : "terrain", .nx = t->nx, .ny = t->ny, .b = b,
               .slip = slip, .v0 = b->nv};
     size_t n = t->nx * t->ny;

@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "../../common/log.h"
-#include "../../common/particles.h"
+#include "../../common/part.h"
 
 /* Terrain elevation at map (X, Y): bilinear between the four surrounding cell centres, NaN if
  * any of them has no data or the point is outside the centres' hull. */

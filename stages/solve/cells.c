@@ -990,7 +990,7 @@ static int cells_list_face_cells(cells_grid *g) {
 /* The cell range of face f's bounding box grown by R (solver.h). */
 int cells_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
     const cells_grid *g = &s->grid;
-    const bnd_set *b = &s->bnd;
+    const boundary_set *b = &s->bnd;
     double flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int j = 0; j < 4 && b->face[4 * f + j] >= 0; j++)
         for (int a = 0; a < s->dim; a++) {
@@ -1016,7 +1016,7 @@ int cells_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
  * memory or past the 32-bit count of the bins. */
 int cells_bin_faces(solver *s) {
     cells_grid *g = &s->grid;
-    const bnd_set *b = &s->bnd;
+    const boundary_set *b = &s->bnd;
     int lo[3], hi[3];
     uint32_t *cursor = NULL;
     memset(g->fstart, 0, (g->ncell + 1) * sizeof(uint32_t));

@@ -48,12 +48,12 @@ static double flood_cell_z(const ter_grid *t, int k, size_t r, size_t c) {
 int flood_setup(solver *s, const char *scene_path) {
     const case_t *c = &s->cs;
     if (!c->terrain.line) return 0;
-    scn_scene sc;
+    scene_t sc;
     memset(&sc, 0, sizeof sc);
-    if (scn_read_file(scene_path, &sc)) return -1;
+    if (scene_read_file(scene_path, &sc)) return -1;
     struct flood_state *f = calloc(1, sizeof *f);
     if (!f) {
-        scn_free(&sc);
+        scene_free(&sc);
         log_error("out of memory");
         return -1;
     }
@@ -85,7 +85,7 @@ int flood_setup(solver *s, const char *scene_path) {
     if (rc || !f->g.crs_wkt || !f->top || !f->qx || !f->qy || !f->mask || !f->count || !f->touched ||
         !f->in_list || !f->sd || !f->sqx || !f->sqy) {
         log_error("out of memory for the flood grids (%zu x %zu cells)", nx, ny);
-        scn_free(&sc);
+        scene_free(&sc);
         s->flood = f;
         return -1;
     }
@@ -93,7 +93,7 @@ int flood_setup(solver *s, const char *scene_path) {
         for (size_t q = 0; q < nx; q++) f->g.field[GRD_TERRAIN_Z][r * nx + q] = flood_cell_z(t, f->k, r, q);
     for (size_t i = 0; i < n; i++) f->top[i] = -INFINITY;
     f->next_series = 0;
-    scn_free(&sc);
+    scene_free(&sc);
     s->flood = f;
     log_info("flood grids: %zu x %zu cells of %g m, wet from %g m of water%s", nx, ny, f->cell,
              f->threshold, f->spray ? ", spray filter on" : "");

@@ -62,7 +62,7 @@ int sol_setup(solver *s) {
     if (case_load(s->case_path, &s->cs)) return -1;
     const case_t *c = &s->cs;
     if (part_read_file(s->part_path, &s->ps)) return -1;
-    if (bnd_read_file(s->bnd_path, &s->bnd)) return -1;
+    if (boundary_read_file(s->bnd_path, &s->bnd)) return -1;
     if (s->ps.dim != c->dim || s->bnd.dim != c->dim) {
         log_error("%s: dim %d, but %s has dim %d and %s dim %d", s->case_path, c->dim,
                   s->part_path, s->ps.dim, s->bnd_path, s->bnd.dim);
@@ -147,7 +147,7 @@ void sol_free(solver *s) {
     balance_free(&s->bal);
     cells_free(&s->grid);
     part_free(&s->ps);
-    bnd_free(&s->bnd);
+    boundary_free(&s->bnd);
 }
 
 /* the run's totals; the rates are this run's (after --restart, the steps since the restart over

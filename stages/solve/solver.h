@@ -18,7 +18,7 @@
 #include "case.h"
 #include "grids.h"
 #include "kernel.h"
-#include "particles.h"
+#include "part.h"
 #include "sabound.h"
 #include "wall_sa.h"
 #include "visibility.h"
@@ -118,7 +118,7 @@ typedef struct solver {
     double h, R, dx, rho0, c0, nu, alpha;
     double g[3], fb[3];       /* gravity and body force */
     part_set ps;
-    bnd_set bnd;
+    boundary_set bnd;
     cells_grid grid;
     /* per-particle derived arrays (same order as ps) */
     double *a[3];             /* acceleration */

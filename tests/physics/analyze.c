@@ -47,7 +47,7 @@
 
 #include "h5f.h"
 #include "log.h"
-#include "particles.h"
+#include "part.h"
 
 #define SNAP_VERSION 1
 

@@ -262,7 +262,7 @@ static case_water *add_water(const char *name, const char *file) {
 }
 
 /* Runs extrude_build with stderr captured in errbuf. */
-static int build(const ter_grid *t, scn_scene *s) {
+static int build(const ter_grid *t, scene_t *s) {
     char ep[200];
     path_in(ep, sizeof ep, "err.txt");
     fflush(stderr);
@@ -282,9 +282,9 @@ static int build(const ter_grid *t, scn_scene *s) {
 }
 
 static void build_fails(const ter_grid *t, const char *const *want, int nwant) {
-    scn_scene s;
+    scene_t s;
     if (build(t, &s) == 0) {
-        scn_free(&s);
+        scene_free(&s);
         fail_msg("expected an error '%s'", want[0]);
     }
     for (int i = 0; i < nwant; i++)
@@ -321,7 +321,7 @@ static void test_build_volume_region_dam(void **state) {
     strcpy(cs.dams[0].name, "dam");
     strcpy(cs.dams[0].polygons, dam);
 
-    scn_scene s;
+    scene_t s;
     if (build(&t, &s) != 0) fail_msg("build failed: %s", errbuf);
     double want = 0;
     int cells = 0;
@@ -346,7 +346,7 @@ static void test_build_volume_region_dam(void **state) {
             assert_true(wet ? s.level[i] == 105 : isnan(s.level[i]));
         }
     assert_true(t.z[2 * 12 + 2] == 102); /* the input terrain is not changed */
-    scn_free(&s);
+    scene_free(&s);
 
     /* the write records every input */
     char out[200];
@@ -359,7 +359,7 @@ static void test_build_volume_region_dam(void **state) {
     fclose(f);
     assert_int_equal(build(&t, &s), 0);
     assert_int_equal(extrude_write(&cs, tp, &s, out), 0);
-    scn_free(&s);
+    scene_free(&s);
     hid_t h = h5f_open(out, "scene", 1);
     char *inputs = NULL;
     assert_int_equal(h5f_attr_get_str(h, ".", "inputs", &inputs), 0);
@@ -384,7 +384,7 @@ static void test_build_attribute_levels(void **state) {
     geojson("two.geojson", lr, 2, lake, sizeof lake);
     base_case();
     add_water("ponds", lake);
-    scn_scene s;
+    scene_t s;
     if (build(&t, &s) != 0) fail_msg("build failed: %s", errbuf);
     assert_int_equal(s.nbodies, 2);
     assert_string_equal(s.bodies[0].name, "ponds/0");
@@ -394,7 +394,7 @@ static void test_build_attribute_levels(void **state) {
     assert_int_equal(s.bodies[0].cells, 9);
     assert_true(fabs(s.bodies[0].volume - 3 * (3 + 2 + 1) * 100.0) < 1e-9);
     assert_true(fabs(s.bodies[1].volume - 3 * (2.5 + 1.5 + 0.5) * 100.0) < 1e-9);
-    scn_free(&s);
+    scene_free(&s);
 
     const char *nr[] = {"500000 4999960 500040 4999990 \"depth\":3,\"name\":\"a\""};
     geojson("nolevel.geojson", nr, 1, lake, sizeof lake);
@@ -465,12 +465,12 @@ static void test_build_nan_cells(void **state) {
     geojson("nan.geojson", lr, 1, p, sizeof p);
     base_case();
     add_water("lake", p);
-    scn_scene s;
+    scene_t s;
     if (build(&t, &s) != 0) fail_msg("build failed: %s", errbuf);
     if (!strstr(errbuf, "24 of its 27 cells have no terrain (NaN)")) fail_msg("no warning: %s", errbuf);
     assert_int_equal(s.bodies[0].cells, 3);
     assert_true(fabs(s.bodies[0].volume - 1200) < 1e-9); /* (5 + 4 + 3) x 100 on row 5 */
-    scn_free(&s);
+    scene_free(&s);
     ter_free(&t);
 }
 
@@ -498,7 +498,7 @@ static void test_build_flat_lake(void **state) {
     const double th[4] = {500005, 4999940, 500100, 4999940};
     memcpy(w->thalweg, th, sizeof th);
     w->volume = 5000;
-    scn_scene s;
+    scene_t s;
     if (build(&t, &s) != 0) fail_msg("build failed: %s", errbuf);
     assert_int_equal(s.nbodies, 1);
     assert_true(fabs(s.bodies[0].level - 104) < 1e-12);
@@ -509,7 +509,7 @@ static void test_build_flat_lake(void **state) {
             assert_true(r >= 3 && r <= 8 && c >= 2 && c <= 9);
             assert_true(s.t.z[i] < 104);
         }
-    scn_free(&s);
+    scene_free(&s);
     ter_free(&t);
 }
 

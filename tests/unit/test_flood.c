@@ -27,7 +27,7 @@ static int setup(void **state) {
     strcpy(dir, "/tmp/spate_test_flood_XXXXXX");
     if (!mkdtemp(dir)) return -1;
     snprintf(scene, sizeof scene, "%s/scene.h5", dir);
-    scn_scene sc;
+    scene_t sc;
     memset(&sc, 0, sizeof sc);
     double gt[6] = {1000, 10, 0, 2030, 0, -10};
     if (ter_alloc(&sc.t, 4, 3, gt)) return -1;
@@ -36,8 +36,8 @@ static int setup(void **state) {
     sc.t.source_crs_wkt = strdup(sc.t.crs_wkt);
     sc.t.origin[0] = 1000;
     sc.t.origin[1] = 2000;
-    if (scn_alloc_layers(&sc) || scn_write_file(scene, &sc, "")) return -1;
-    scn_free(&sc);
+    if (scene_alloc_layers(&sc) || scene_write_file(scene, &sc, "")) return -1;
+    scene_free(&sc);
     return 0;
 }
 

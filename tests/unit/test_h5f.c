@@ -1,4 +1,4 @@
-/* Unit tests for common/h5f.c, common/particles.c and common/boundary.c: typed HDF5 files,
+/* Unit tests for common/h5f.c, common/part.c and common/boundary.c: typed HDF5 files,
  * atomic writes, kind/version checks, validation on read and clear error messages. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -17,7 +17,7 @@
 #include "boundary.h"
 #include "h5f.h"
 #include "log.h"
-#include "particles.h"
+#include "part.h"
 
 /* ---- fixtures: a fresh temporary directory per test ---- */
 
@@ -330,23 +330,23 @@ static void test_part_reserve_keeps_contents(void **state) {
 
 static void test_boundary_roundtrip_2d(void **state) {
     const char *p = path_in(state, "b2.h5");
-    bnd_set a, b;
-    bnd_init(&a, 2);
-    for (int i = 0; i < 4; i++) assert_int_equal(bnd_add_vertex(&a, i, i * i, 99.0), i);
+    boundary_set a, b;
+    boundary_init(&a, 2);
+    for (int i = 0; i < 4; i++) assert_int_equal(boundary_add_vertex(&a, i, i * i, 99.0), i);
     assert_true(a.vert[2] == 0.0); /* z forced to 0 in 2D */
     double vel[3] = {1.5, 0, 0};
     for (int i = 0; i < 3; i++) {
         int32_t idx[2] = {i, i + 1};
-        assert_int_equal(bnd_add_face(&a, idx, 2, i % 2, i == 1 ? vel : NULL, 10 + i), i);
+        assert_int_equal(boundary_add_face(&a, idx, 2, i % 2, i == 1 ? vel : NULL, 10 + i), i);
     }
     int32_t tri[3] = {0, 1, 2};
-    assert_int_equal(bnd_add_face(&a, tri, 3, 0, NULL, 0), -1); /* 3 vertices in 2D */
+    assert_int_equal(boundary_add_face(&a, tri, 3, 0, NULL, 0), -1); /* 3 vertices in 2D */
     int32_t bad[2] = {0, 4};
-    assert_int_equal(bnd_add_face(&a, bad, 2, 0, NULL, 0), -1); /* index out of range */
+    assert_int_equal(boundary_add_face(&a, bad, 2, 0, NULL, 0), -1); /* index out of range */
     assert_int_equal(a.nf, 3);
 
-    assert_int_equal(bnd_write_file(p, &a, NULL), 0);
-    assert_int_equal(bnd_read_file(p, &b), 0);
+    assert_int_equal(boundary_write_file(p, &a, NULL), 0);
+    assert_int_equal(boundary_read_file(p, &b), 0);
     assert_int_equal(b.dim, 2);
     assert_int_equal(b.nv, 4);
     assert_int_equal(b.nf, 3);
@@ -359,29 +359,29 @@ static void test_boundary_roundtrip_2d(void **state) {
     assert_true(b.vel[3] == 1.5);
     assert_int_equal(b.slip[1], 1);
     /* the read set can grow */
-    assert_int_equal(bnd_add_vertex(&b, 9, 9, 0), 4);
+    assert_int_equal(boundary_add_vertex(&b, 9, 9, 0), 4);
     int32_t idx[2] = {3, 4};
-    assert_int_equal(bnd_add_face(&b, idx, 2, 0, NULL, 0), 3);
-    bnd_free(&a);
-    bnd_free(&b);
+    assert_int_equal(boundary_add_face(&b, idx, 2, 0, NULL, 0), 3);
+    boundary_free(&a);
+    boundary_free(&b);
 }
 
 static void test_boundary_roundtrip_3d(void **state) {
     const char *p = path_in(state, "b3.h5");
-    bnd_set a, b;
-    bnd_init(&a, 3);
+    boundary_set a, b;
+    boundary_init(&a, 3);
     /* enough faces to go over the chunking threshold on /boundary/faces */
-    for (int i = 0; i < 400; i++) bnd_add_vertex(&a, i, 2.0 * i, -0.5 * i);
+    for (int i = 0; i < 400; i++) boundary_add_vertex(&a, i, 2.0 * i, -0.5 * i);
     for (int i = 0; i + 3 < 400; i++) {
         int32_t q[4] = {i, i + 1, i + 2, i + 3};
         double vel[3] = {0, 0, 0.1 * i};
-        assert_true(bnd_add_face(&a, q, (i % 2) ? 4 : 3, 1, vel, i % 5) >= 0);
+        assert_true(boundary_add_face(&a, q, (i % 2) ? 4 : 3, 1, vel, i % 5) >= 0);
     }
     int32_t seg[2] = {0, 1};
-    assert_int_equal(bnd_add_face(&a, seg, 2, 0, NULL, 0), -1); /* 2 vertices in 3D */
+    assert_int_equal(boundary_add_face(&a, seg, 2, 0, NULL, 0), -1); /* 2 vertices in 3D */
     assert_int_equal(a.nf, 397);
-    assert_int_equal(bnd_write_file(p, &a, NULL), 0);
-    assert_int_equal(bnd_read_file(p, &b), 0);
+    assert_int_equal(boundary_write_file(p, &a, NULL), 0);
+    assert_int_equal(boundary_read_file(p, &b), 0);
     assert_int_equal(b.dim, 3);
     assert_int_equal(b.nv, 400);
     assert_int_equal(b.nf, 397);
@@ -393,15 +393,15 @@ static void test_boundary_roundtrip_3d(void **state) {
     assert_int_equal(b.face[7], 4);   /* face 1 a quad */
     assert_int_equal(layout_of(p, "/boundary/faces"), 1);
     assert_int_equal(layout_of(p, "/boundary/group"), 0);
-    bnd_free(&a);
-    bnd_free(&b);
+    boundary_free(&a);
+    boundary_free(&b);
 }
 
 /* a boundary file written by hand with a face index past the vertices */
 static void test_boundary_bad_index_rejected(void **state) {
     const char *p = path_in(state, "bad.h5");
     h5f_writer w;
-    assert_int_equal(h5f_create(&w, p, "boundary", BND_SCHEMA_VERSION, NULL), 0);
+    assert_int_equal(h5f_create(&w, p, "boundary", BOUNDARY_SCHEMA_VERSION, NULL), 0);
     double v[6] = {0, 0, 0, 1, 0, 0};
     int32_t face[4] = {0, 2, -1, -1};
     uint8_t slip[1] = {0};
@@ -415,9 +415,9 @@ static void test_boundary_bad_index_rejected(void **state) {
     assert_int_equal(h5f_write_i32(w.file, "boundary/group", grp, 1), 0);
     assert_int_equal(h5f_attr_set_i64(w.file, "boundary", "dim", &dim, 1), 0);
     assert_int_equal(h5f_commit(&w), 0);
-    bnd_set b;
+    boundary_set b;
     capture_start();
-    int rc = bnd_read_file(p, &b);
+    int rc = boundary_read_file(p, &b);
     char *msg = capture_end();
     assert_int_equal(rc, -1);
     assert_contains(msg, "bad.h5");
@@ -432,14 +432,14 @@ static void test_boundary_bad_index_rejected(void **state) {
 
 static void test_wrong_kind_rejected(void **state) {
     const char *p = path_in(state, "scene.h5");
-    bnd_set a;
-    bnd_init(&a, 2);
-    bnd_add_vertex(&a, 0, 0, 0);
-    bnd_add_vertex(&a, 1, 0, 0);
+    boundary_set a;
+    boundary_init(&a, 2);
+    boundary_add_vertex(&a, 0, 0, 0);
+    boundary_add_vertex(&a, 1, 0, 0);
     int32_t seg[2] = {0, 1};
-    bnd_add_face(&a, seg, 2, 0, NULL, 0);
-    assert_int_equal(bnd_write_file(p, &a, NULL), 0);
-    bnd_free(&a);
+    boundary_add_face(&a, seg, 2, 0, NULL, 0);
+    assert_int_equal(boundary_write_file(p, &a, NULL), 0);
+    boundary_free(&a);
 
     part_set ps;
     capture_start();
@@ -453,7 +453,7 @@ static void test_wrong_kind_rejected(void **state) {
                          "(schema 1)");
     free(msg);
     /* the right kind opens */
-    f = h5f_open(p, "boundary", BND_SCHEMA_VERSION);
+    f = h5f_open(p, "boundary", BOUNDARY_SCHEMA_VERSION);
     assert_true(f >= 0);
     h5f_close(f);
 }

@@ -27,7 +27,7 @@ static char casepath[128];
 static char errbuf[4096];
 static case_t cs;
 static part_set ps;
-static bnd_set bs;
+static boundary_set bs;
 
 static void path_in(char *buf, size_t cap, const char *name) {
     snprintf(buf, cap, "%s/%s", tmpdir, name);
@@ -86,7 +86,7 @@ static void build_ok(const char *text) {
 static void build_fails(const char *text, const char *what) {
     if (build_text(text) == 0) {
         part_free(&ps);
-        bnd_free(&bs);
+        boundary_free(&bs);
         fail_msg("expected an error '%s'", what);
     }
     if (!strstr(errbuf, what)) fail_msg("expected '%s' in: %s", what, errbuf);
@@ -96,7 +96,7 @@ static void build_fails(const char *text, const char *what) {
 
 static void done(void) {
     part_free(&ps);
-    bnd_free(&bs);
+    boundary_free(&bs);
 }
 
 #define DAM2D \
@@ -373,10 +373,10 @@ static void test_write_both(void **state) {
     assert_near(r.x[1][799], 1.975, 1e-12);
     assert_near(r.p[0], ps.p[0], 0);
     part_free(&r);
-    bnd_set rb;
-    assert_int_equal(bnd_read_file(bp, &rb), 0);
+    boundary_set rb;
+    assert_int_equal(boundary_read_file(bp, &rb), 0);
     assert_int_equal(rb.nf, 3);
-    bnd_free(&rb);
+    boundary_free(&rb);
     char tmp[220];
     snprintf(tmp, sizeof tmp, "%s.new.tmp", bp);
     assert_int_equal(access(tmp, F_OK), -1);

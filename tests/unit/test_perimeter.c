@@ -50,7 +50,7 @@ static void grid(ter_grid *t, size_t nx, size_t ny, double x0, double y0) {
 }
 
 /* Newell normal of face f. */
-static void face_normal(const bnd_set *b, size_t f, double n[3]) {
+static void face_normal(const boundary_set *b, size_t f, double n[3]) {
     const int32_t *row = b->face + 4 * f;
     int m = row[3] < 0 ? 3 : 4;
     n[0] = n[1] = n[2] = 0;
@@ -62,14 +62,14 @@ static void face_normal(const bnd_set *b, size_t f, double n[3]) {
     }
 }
 
-static size_t count_group(const bnd_set *b, int g) {
+static size_t count_group(const boundary_set *b, int g) {
     size_t n = 0;
     for (size_t f = 0; f < b->nf; f++) n += b->group[f] == g;
     return n;
 }
 
 /* Sum of the plan areas of the faces of group g (half the Newell z component). */
-static double plan_area(const bnd_set *b, int g) {
+static double plan_area(const boundary_set *b, int g) {
     double a = 0;
     for (size_t f = 0; f < b->nf; f++) {
         if (b->group[f] != g) continue;
@@ -82,7 +82,7 @@ static double plan_area(const bnd_set *b, int g) {
 
 /* Edges of group-g faces used once that do not lie on the grid outline (x or y at the extreme
  * centre lines): a T-junction or a hole shows up as such an edge. */
-static size_t inner_open_edges(const bnd_set *b, int g, double xlo, double xhi, double ylo,
+static size_t inner_open_edges(const boundary_set *b, int g, double xlo, double xhi, double ylo,
                                double yhi) {
     size_t n = 0;
     for (size_t f = 0; f < b->nf; f++) {
@@ -113,7 +113,7 @@ static size_t inner_open_edges(const bnd_set *b, int g, double xlo, double xhi, 
     return n;
 }
 
-static void assert_terrain_up(const bnd_set *b) {
+static void assert_terrain_up(const boundary_set *b) {
     for (size_t f = 0; f < b->nf; f++) {
         if (b->group[f] != PERIM_GROUP_TERRAIN) continue;
         double n[3];
@@ -129,8 +129,8 @@ static void test_grid_4x4(void **state) {
     ter_grid t;
     grid(&t, 4, 4, 500000, 5000000);
     for (size_t k = 0; k < 16; k++) t.z[k] = 10.0 + 0.1 * (double)(k % 4) + 0.37 * (double)(k / 4);
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_report rep = {0};
     assert_int_equal(perim_terrain(&t, NULL, NULL, 0, 1, 1, 20, &b, &rep), 0);
     assert_int_equal(b.nf, 18);
@@ -156,12 +156,12 @@ static void test_grid_4x4(void **state) {
     assert_near(hi[1], 7.0, 1e-9);
     assert_near(plan_area(&b, 0), 9 * 4.0, 1e-9);
     assert_int_equal(inner_open_edges(&b, 0, 1, 7, 1, 7), 0);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
 /* Triangles of the 2 x 2 grid (one quad) that contain both lattice corners i and j. */
-static int tri_with(const bnd_set *b, const ter_grid *t, int i, int j) {
+static int tri_with(const boundary_set *b, const ter_grid *t, int i, int j) {
     double xi = 1 + 2.0 * (i % 2), yi = 3 - 2.0 * (i / 2), xj = 1 + 2.0 * (j % 2), yj = 3 - 2.0 * (j / 2);
     int n = 0;
     (void)t;
@@ -183,20 +183,20 @@ static void test_diagonal(void **state) {
     ter_grid t;
     grid(&t, 2, 2, 0, 0);
     t.z[2] = 14; /* d high: a-c is the shorter diagonal */
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_report rep = {0};
     assert_int_equal(perim_terrain(&t, NULL, NULL, 0, 0, 1, 20, &b, &rep), 0);
     assert_int_equal(b.nf, 2);
     assert_int_equal(tri_with(&b, &t, 0, 3), 2);
-    bnd_free(&b);
+    boundary_free(&b);
     t.z[2] = 10;
     t.z[3] = 14; /* c high: b-d */
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_terrain(&t, NULL, NULL, 0, 0, 1, 20, &b, &rep), 0);
     assert_int_equal(tri_with(&b, &t, 1, 2), 2);
     assert_terrain_up(&b);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
@@ -210,8 +210,8 @@ static void test_nan_walls(void **state) {
     double level[16];
     for (int k = 0; k < 16; k++) level[k] = NAN;
     level[0] = 14.0; /* water above the highest terrain */
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_report rep = {0};
     assert_int_equal(perim_terrain(&t, "t.h5", level, 0, 0, 1, 5, &b, &rep), 0);
     assert_int_equal(count_group(&b, 0), 14);
@@ -236,12 +236,12 @@ static void test_nan_walls(void **state) {
     }
     /* terrain + walls: the hole is closed, only the outline and the wall tops are open */
     assert_int_equal(inner_open_edges(&b, 0, 1, 7, 1, 7), 4);
-    bnd_free(&b);
+    boundary_free(&b);
     /* nodata = outflow: no walls */
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_terrain(&t, "t.h5", level, 0, 0, 0, 5, &b, &rep), 0);
     assert_int_equal(count_group(&b, 1), 0);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
@@ -251,22 +251,22 @@ static void test_nan_edge_corner(void **state) {
     ter_grid t;
     grid(&t, 4, 4, 0, 0);
     t.z[0] = NAN;
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_report rep = {0};
     assert_int_equal(perim_terrain(&t, NULL, NULL, 0, 0, 1, 5, &b, &rep), 0);
     assert_int_equal(count_group(&b, 0), 17);
     assert_int_equal(rep.wall_faces, 1);
-    bnd_free(&b);
+    boundary_free(&b);
     t.z[0] = 10;
     t.z[1] = NAN;
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_terrain(&t, NULL, NULL, 0, 0, 1, 5, &b, &rep), 0);
     assert_int_equal(count_group(&b, 0), 16);
     assert_int_equal(rep.wall_faces, 2);
     /* the two walls share their top vertex over centre (1,1) */
     assert_int_equal(b.nv, 15 + 3);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
@@ -275,17 +275,17 @@ static void test_no_valid_cell(void **state) {
     ter_grid t;
     grid(&t, 3, 3, 0, 0);
     for (int k = 0; k < 9; k++) t.z[k] = NAN;
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_report rep = {0};
     assert_int_equal(perim_terrain(&t, "t.h5", NULL, 0, 0, 1, 5, &b, &rep), -1);
-    bnd_free(&b);
+    boundary_free(&b);
     /* valid cells but no three neighbours: no face */
     t.z[0] = 1;
     t.z[8] = 1;
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_terrain(&t, "t.h5", NULL, 0, 0, 1, 5, &b, &rep), -1);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
@@ -293,8 +293,8 @@ static void test_no_valid_cell(void **state) {
 
 /* Simplified surface: normals up, and open edges only on the outline and the `holes` edges that
  * face NaN cells. */
-static size_t simplified(ter_grid *t, double tol, size_t holes, bnd_set *b, perim_report *rep) {
-    bnd_init(b, 3);
+static size_t simplified(ter_grid *t, double tol, size_t holes, boundary_set *b, perim_report *rep) {
+    boundary_init(b, 3);
     assert_int_equal(perim_terrain(t, NULL, NULL, tol, 0, 1, 5, b, rep), 0);
     assert_terrain_up(b);
     double xlo = 1, xhi = 2.0 * (double)t->nx - 1, ylo = 1, yhi = 2.0 * (double)t->ny - 1;
@@ -306,14 +306,14 @@ static void test_simplify_flat_tilted(void **state) {
     (void)state;
     ter_grid t;
     grid(&t, 12, 12, 300000, 4000000);
-    bnd_set b;
+    boundary_set b;
     perim_report rep = {0};
     size_t n = simplified(&t, 0.01, 0, &b, &rep);
     assert_int_equal(rep.terrain_faces_full, 2 * 11 * 11);
     assert_true(n <= 4);
     assert_int_equal(n, rep.terrain_faces);
     assert_near(plan_area(&b, 0), 11 * 11 * 4.0, 1e-6);
-    bnd_free(&b);
+    boundary_free(&b);
     for (size_t r = 0; r < 12; r++)
         for (size_t c = 0; c < 12; c++) t.z[r * 12 + c] = 100.0 + 0.3 * (double)c - 0.7 * (double)r;
     n = simplified(&t, 0.01, 0, &b, &rep);
@@ -324,7 +324,7 @@ static void test_simplify_flat_tilted(void **state) {
         double c = (b.vert[3 * v] - 1) / 2, r = 11 - (b.vert[3 * v + 1] - 1) / 2;
         assert_near(b.vert[3 * v + 2], 100.0 + 0.3 * c - 0.7 * r, 1e-9);
     }
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
@@ -334,11 +334,11 @@ static void test_simplify_bumpy(void **state) {
     grid(&t, 12, 12, 0, 0);
     srand(7);
     for (size_t k = 0; k < 144; k++) t.z[k] = 10.0 + (double)rand() / RAND_MAX;
-    bnd_set b;
+    boundary_set b;
     perim_report rep = {0};
     size_t n = simplified(&t, 0.01, 0, &b, &rep);
     assert_int_equal(n, 2 * 11 * 11);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
@@ -350,7 +350,7 @@ static void test_simplify_mixed(void **state) {
     t.z[5 * 20 + 6] = 13.0;
     t.z[9 * 20 + 15] = NAN;
     t.z[12 * 20 + 3] = 10.5;
-    bnd_set b;
+    boundary_set b;
     perim_report rep = {0};
     size_t n = simplified(&t, 0.01, 4, &b, &rep);
     size_t full = 2 * 19 * 14 - 4;
@@ -362,11 +362,11 @@ static void test_simplify_mixed(void **state) {
     int seen = 0;
     for (size_t v = 0; v < b.nv; v++) seen += b.vert[3 * v + 2] == 13.0 || b.vert[3 * v + 2] == 10.5;
     assert_int_equal(seen, 2);
-    bnd_free(&b);
+    boundary_free(&b);
     /* a tolerance above the bumps' height merges over them */
     n = simplified(&t, 5, 4, &b, &rep);
     assert_true(n < 40);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
 }
 
@@ -419,7 +419,7 @@ static void structure_case(case_t *c, ter_grid *t, const char *mesh, double x, d
 }
 
 /* Signed volume of group g, origin-free: sum det(a, b, c) / 6 over centred coordinates. */
-static double group_volume(const bnd_set *b, int g) {
+static double group_volume(const boundary_set *b, int g) {
     double o[3] = {0, 0, 0}, n = 0, vol = 0;
     for (size_t f = 0; f < b->nf; f++)
         if (b->group[f] == g)
@@ -447,8 +447,8 @@ static void test_cube_flipped(void **state) {
     case_t *c = malloc(sizeof *c);
     ter_grid t;
     structure_case(c, &t, "cube.ply", 499010, 4999010, 10);
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_mesh_report rep;
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), 0);
     assert_int_equal(rep.faces_read, 12);
@@ -466,16 +466,16 @@ static void test_cube_flipped(void **state) {
         assert_true(b.vert[3 * v] == 10.0 || b.vert[3 * v] == 11.0);
         assert_true(b.vert[3 * v + 2] == 10.0 || b.vert[3 * v + 2] == 11.0);
     }
-    bnd_free(&b);
+    boundary_free(&b);
     /* all flipped: turned outward as a whole */
     int all[12];
     for (int i = 0; i < 12; i++) all[i] = 1;
     write_cube(path, all, NULL, NULL, 0);
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), 0);
     assert_int_equal(rep.flipped, 12);
     assert_near(group_volume(&b, 2), 1.0, 1e-9);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
     free(c);
 }
@@ -489,25 +489,25 @@ static void test_cube_repairs(void **state) {
     case_t *c = malloc(sizeof *c);
     ter_grid t;
     structure_case(c, &t, "cube2.ply", 499010, 4999010, 10);
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_mesh_report rep;
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), 0);
     assert_int_equal(rep.faces, 12);
     assert_int_equal(rep.duplicates + rep.degenerate + (15 - rep.faces_read), 3);
     assert_int_equal(rep.open_edges, 0);
     assert_near(group_volume(&b, 2), 1.0, 1e-9);
-    bnd_free(&b);
+    boundary_free(&b);
     /* a missing square side: 4 open edges, still consistent and outward */
     int skip[12] = {0, 0, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0};
     int flip[12] = {0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
     write_cube(path, flip, skip, NULL, 0);
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), 0);
     assert_int_equal(rep.open_edges, 4);
     assert_int_equal(rep.faces, 10);
     assert_int_equal(rep.flipped, 2);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
     free(c);
 }
@@ -529,8 +529,8 @@ static void test_placement(void **state) {
     structure_case(c, &t, "box.ply", 500000, 5000000, 100);
     double gt[6] = {499000, 100, 0, 4999000 + 2000, 0, -100};
     memcpy(t.gt, gt, sizeof gt);
-    bnd_set b;
-    bnd_init(&b, 3);
+    boundary_set b;
+    boundary_init(&b, 3);
     perim_mesh_report rep;
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), 0);
     assert_int_equal(b.nv, 4);
@@ -546,11 +546,11 @@ static void test_placement(void **state) {
                              want[i][1], want[i][2]);
     }
     assert_true(group_volume(&b, 2) > 0);
-    bnd_free(&b);
+    boundary_free(&b);
     /* 90 degrees counter-clockwise, scale 2: (3.5, 0, 0) -> (0, 7, 0) */
     c->structures[0].rotation = 90;
     c->structures[0].scale = 2;
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), 0);
     int found = 0;
     for (size_t v = 0; v < b.nv; v++)
@@ -559,7 +559,7 @@ static void test_placement(void **state) {
     assert_true(found);
     assert_near(rep.volume, 8 * 3.25 * 1.75 * 2.125 / 6, 1e-9);
     assert_near(group_volume(&b, 2), rep.volume, 1e-9);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
     free(c);
 }
@@ -569,22 +569,22 @@ static void test_structure_errors(void **state) {
     char path[128];
     case_t *c = malloc(sizeof *c);
     ter_grid t;
-    bnd_set b;
+    boundary_set b;
     perim_mesh_report rep;
     /* missing file */
     structure_case(c, &t, "nothere.ply", 499010, 4999010, 10);
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), -1);
-    bnd_free(&b);
+    boundary_free(&b);
     /* not a mesh */
     snprintf(path, sizeof path, "%s/junk.ply", tmpdir);
     FILE *f = fopen(path, "w");
     fputs("this is not a mesh\n", f);
     fclose(f);
     snprintf(c->structures[0].mesh, sizeof c->structures[0].mesh, "%s", path);
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), -1);
-    bnd_free(&b);
+    boundary_free(&b);
     /* no face left: only degenerate faces */
     snprintf(path, sizeof path, "%s/flat.ply", tmpdir);
     f = fopen(path, "w");
@@ -593,21 +593,21 @@ static void test_structure_errors(void **state) {
           "end_header\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n", f);
     fclose(f);
     snprintf(c->structures[0].mesh, sizeof c->structures[0].mesh, "%s", path);
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), -1);
-    bnd_free(&b);
+    boundary_free(&b);
     /* outside the terrain: an error; partly outside: accepted */
     snprintf(path, sizeof path, "%s/cube3.ply", tmpdir);
     write_cube(path, NULL, NULL, NULL, 0);
     snprintf(c->structures[0].mesh, sizeof c->structures[0].mesh, "%s", path);
     c->structures[0].position[0] = 499100;
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), -1);
-    bnd_free(&b);
+    boundary_free(&b);
     c->structures[0].position[0] = 499039.5;
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), 0);
-    bnd_free(&b);
+    boundary_free(&b);
     ter_free(&t);
     free(c);
 }
@@ -633,7 +633,7 @@ static void test_build_and_write(void **state) {
     FILE *f = fopen(c->path, "w");
     fputs("; test\n", f);
     fclose(f);
-    bnd_set b;
+    boundary_set b;
     perim_report rep;
     assert_int_equal(perimeter_build(c, &t, "terrain.h5", NULL, &b, &rep), 0);
     assert_int_equal(rep.nmesh, 1);
@@ -644,13 +644,13 @@ static void test_build_and_write(void **state) {
     for (size_t i = 0; i < b.nf; i++) assert_int_equal(b.slip[i], b.group[i] == 2);
     snprintf(out, sizeof out, "%s/boundary.h5", tmpdir);
     assert_int_equal(perimeter_write(out, c, &t, "terrain", c->path, &b), 0);
-    bnd_set r;
-    assert_int_equal(bnd_read_file(out, &r), 0);
+    boundary_set r;
+    assert_int_equal(boundary_read_file(out, &r), 0);
     assert_int_equal(r.nf, b.nf);
     assert_int_equal(r.nv, b.nv);
     assert_memory_equal(r.vert, b.vert, 3 * b.nv * sizeof *b.vert);
-    bnd_free(&r);
-    hid_t h = h5f_open(out, "boundary", BND_SCHEMA_VERSION);
+    boundary_free(&r);
+    hid_t h = h5f_open(out, "boundary", BOUNDARY_SCHEMA_VERSION);
     assert_true(h >= 0);
     char *inputs = NULL, *crs = NULL;
     double origin[3];
@@ -676,7 +676,7 @@ static void test_build_and_write(void **state) {
     assert_non_null(strstr(text, "0 flipped"));
     assert_non_null(strstr(text, "4 NODATA wall faces"));
     free(text);
-    bnd_free(&b);
+    boundary_free(&b);
     /* a 2D case is refused */
     c->dim = 2;
     assert_int_equal(perimeter_build(c, &t, "terrain.h5", NULL, &b, &rep), -1);

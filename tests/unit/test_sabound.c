@@ -73,13 +73,13 @@ static void compare(const kern *k, const sab_terms *t, const double *x0, outside
     for (int a = 0; a < 6; a++) check_close("mg", t->mg[a], mg[a], sgv * k->h);
 }
 
-static void build_2d_walls(bnd_set *b, const double *pts, int npts) {
-    bnd_init(b, 2);
-    for (int i = 0; i < npts; i++) bnd_add_vertex(b, pts[2 * i], pts[2 * i + 1], 0);
+static void build_2d_walls(boundary_set *b, const double *pts, int npts) {
+    boundary_init(b, 2);
+    for (int i = 0; i < npts; i++) boundary_add_vertex(b, pts[2 * i], pts[2 * i + 1], 0);
     double vel[3] = {0, 0, 0};
     for (int i = 0; i + 1 < npts; i++) {
         int32_t idx[2] = {i, i + 1};
-        bnd_add_face(b, idx, 2, 0, vel, 0);
+        boundary_add_face(b, idx, 2, 0, vel, 0);
     }
 }
 
@@ -89,7 +89,7 @@ static void run_2d(int ktype, const double *pts, int npts, outside_fn out, const
     kern_init(&k, ktype, 2, 0.013);
     sab_ctx c;
     assert_int_equal(sab_init(&c, &k, 0), 0);
-    bnd_set b;
+    boundary_set b;
     build_2d_walls(&b, pts, npts);
     assert_int_equal(sab_set_faces(&c, &b), 0);
     static int32_t cand[512];
@@ -101,7 +101,7 @@ static void run_2d(int ktype, const double *pts, int npts, outside_fn out, const
     compare(&k, &tr, x0, out);
     if (expect_fast_equal) check_close("fast vs rays gamma", t.gamma, tr.gamma, 0.5);
     sab_free(&c);
-    bnd_free(&b);
+    boundary_free(&b);
 }
 
 static void test_plane_2d(void **state) {
@@ -170,7 +170,7 @@ static void test_open_wall_top_2d(void **state) {
     kern_init(&k, 0, 2, 0.013);
     sab_ctx c;
     sab_init(&c, &k, 0);
-    bnd_set b;
+    boundary_set b;
     build_2d_walls(&b, pts, 2);
     sab_set_faces(&c, &b);
     int32_t cand[1] = {0};
@@ -181,32 +181,32 @@ static void test_open_wall_top_2d(void **state) {
     assert_true(t.gamma < 0.9 * full);
     assert_true(t.gamma > 0.3 * full);
     sab_free(&c);
-    bnd_free(&b);
+    boundary_free(&b);
 }
 
-static void build_3d(bnd_set *b, int corner) {
-    bnd_init(b, 3);
+static void build_3d(boundary_set *b, int corner) {
+    boundary_init(b, 3);
     double vel[3] = {0, 0, 0};
     /* bed z = 0 as 2 x 2 quads split into triangles, plus (corner) walls x = 0 and y = 0 */
     double L = 1;
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) bnd_add_vertex(b, (i - 1) * L * (corner ? 0 : 1) + (corner ? i * L : 0),
+        for (int j = 0; j < 3; j++) boundary_add_vertex(b, (i - 1) * L * (corner ? 0 : 1) + (corner ? i * L : 0),
                                                     (j - 1) * L * (corner ? 0 : 1) + (corner ? j * L : 0), 0);
     for (int i = 0; i < 2; i++)
         for (int j = 0; j < 2; j++) {
             int32_t a = i * 3 + j, bb = (i + 1) * 3 + j, cc = (i + 1) * 3 + j + 1, d = i * 3 + j + 1;
             int32_t t1[3] = {a, bb, cc}, t2[3] = {a, cc, d};
-            bnd_add_face(b, t1, 3, 0, vel, 0);
-            bnd_add_face(b, t2, 3, 0, vel, 0);
+            boundary_add_face(b, t1, 3, 0, vel, 0);
+            boundary_add_face(b, t2, 3, 0, vel, 0);
         }
     if (corner) {
-        int v0 = bnd_add_vertex(b, 0, 0, 0), v1 = bnd_add_vertex(b, 0, 2, 0);
-        int v2 = bnd_add_vertex(b, 0, 2, 2), v3 = bnd_add_vertex(b, 0, 0, 2);
+        int v0 = boundary_add_vertex(b, 0, 0, 0), v1 = boundary_add_vertex(b, 0, 2, 0);
+        int v2 = boundary_add_vertex(b, 0, 2, 2), v3 = boundary_add_vertex(b, 0, 0, 2);
         int32_t q1[4] = {v0, v1, v2, v3};
-        bnd_add_face(b, q1, 4, 0, vel, 1);
-        int w1 = bnd_add_vertex(b, 2, 0, 0), w2 = bnd_add_vertex(b, 2, 0, 2);
+        boundary_add_face(b, q1, 4, 0, vel, 1);
+        int w1 = boundary_add_vertex(b, 2, 0, 0), w2 = boundary_add_vertex(b, 2, 0, 2);
         int32_t q2[4] = {v0, w1, w2, v3};
-        bnd_add_face(b, q2, 4, 0, vel, 2);
+        boundary_add_face(b, q2, 4, 0, vel, 2);
     }
 }
 
@@ -215,7 +215,7 @@ static void run_3d(int corner, const double *x0) {
     kern_init(&k, 0, 3, 0.1);
     sab_ctx c;
     assert_int_equal(sab_init(&c, &k, 0), 0);
-    bnd_set b;
+    boundary_set b;
     build_3d(&b, corner);
     assert_int_equal(sab_set_faces(&c, &b), 0);
     int32_t cand[16];
@@ -224,7 +224,7 @@ static void run_3d(int corner, const double *x0) {
     assert_true(sab_compute(&c, x0, cand, (int)b.nf, &t) != SAB_NONE);
     compare(&k, &t, x0, corner ? out_corner3 : out_below3);
     sab_free(&c);
-    bnd_free(&b);
+    boundary_free(&b);
 }
 
 static void test_tiled_bed_3d(void **state) {
@@ -244,21 +244,21 @@ static void test_corner_3d(void **state) {
 }
 
 /* a terrain z = f(x, y) triangulated on a grid of `cell` over [-1, 1]^2, two triangles per cell */
-static void build_terrain(bnd_set *b, double cell, double (*f)(double, double)) {
-    bnd_init(b, 3);
+static void build_terrain(boundary_set *b, double cell, double (*f)(double, double)) {
+    boundary_init(b, 3);
     double vel[3] = {0, 0, 0};
     int n = (int)lround(2 / cell) + 1;
     for (int j = 0; j < n; j++)
         for (int i = 0; i < n; i++) {
             double x = -1 + i * cell, y = -1 + j * cell;
-            bnd_add_vertex(b, x, y, f(x, y));
+            boundary_add_vertex(b, x, y, f(x, y));
         }
     for (int j = 0; j + 1 < n; j++)
         for (int i = 0; i + 1 < n; i++) {
             int32_t a = j * n + i, bb = a + 1, cc = a + n + 1, d = a + n;
             int32_t t1[3] = {a, bb, cc}, t2[3] = {a, cc, d};
-            bnd_add_face(b, t1, 3, 0, vel, 0);
-            bnd_add_face(b, t2, 3, 0, vel, 0);
+            boundary_add_face(b, t1, 3, 0, vel, 0);
+            boundary_add_face(b, t2, 3, 0, vel, 0);
         }
 }
 
@@ -277,7 +277,7 @@ static void test_curved_terrain_3d(void **state) {
     kern_init(&k, KERN_CUBIC, 3, 0.1);
     sab_ctx c;
     assert_int_equal(sab_init(&c, &k, 0), 0);
-    bnd_set b;
+    boundary_set b;
     build_terrain(&b, 0.15, valley);
     assert_int_equal(sab_set_faces(&c, &b), 0);
     int32_t *cand = malloc(b.nf * sizeof(int32_t));
@@ -307,7 +307,7 @@ static void test_curved_terrain_3d(void **state) {
     assert_true(plane >= total / 2);
     assert_true(gerr <= 0.005);
     assert_true(verr <= 0.06);
-    bnd_free(&b);
+    boundary_free(&b);
     sab_free(&c);
 
     assert_int_equal(sab_init(&c, &k, 0), 0);
@@ -320,7 +320,7 @@ static void test_curved_terrain_3d(void **state) {
     assert_int_equal(sab_compute(&c, x1, cand, (int)b.nf, &t), SAB_SWEEP);
     compare(&k, &t, x1, out_ridge);
     free(cand);
-    bnd_free(&b);
+    boundary_free(&b);
     sab_free(&c);
 }
 
@@ -331,7 +331,7 @@ static void test_segment_crossing(void **state) {
     sab_ctx c;
     sab_init(&c, &k, 0);
     double pts[] = {-1, 0, 1, 0};
-    bnd_set b;
+    boundary_set b;
     build_2d_walls(&b, pts, 2);
     sab_set_faces(&c, &b);
     double a[3] = {0, 0.001, 0}, bb[3] = {0, -0.001, 0}, frac;
@@ -340,7 +340,7 @@ static void test_segment_crossing(void **state) {
     double e[3] = {0, 0.002, 0};
     assert_int_equal(sab_segment_crosses(&c, 0, a, e, &frac), 0);
     sab_free(&c);
-    bnd_free(&b);
+    boundary_free(&b);
 }
 
 /* ---------------------------------------------------------------- edge tables */
@@ -377,21 +377,21 @@ static void check_terms(const sab_ctx *c, const sab_terms *a, const sab_terms *b
  * fluid; its wall x = 0 and top, no bottom face), and a box's corner (bed, walls x = 0, y = 0). */
 enum { SCENE_EDGE, SCENE_OBSTACLE, SCENE_CORNER };
 
-static void scene_quad(bnd_set *b, const double q[4][3], int slip, const double *vel) {
+static void scene_quad(boundary_set *b, const double q[4][3], int slip, const double *vel) {
     int32_t idx[4];
-    for (int i = 0; i < 4; i++) idx[i] = bnd_add_vertex(b, q[i][0], q[i][1], q[i][2]);
-    bnd_add_face(b, idx, 4, slip, vel, 0);
+    for (int i = 0; i < 4; i++) idx[i] = boundary_add_vertex(b, q[i][0], q[i][1], q[i][2]);
+    boundary_add_face(b, idx, 4, slip, vel, 0);
 }
 
-static void scene_segment(bnd_set *b, double x0, double y0, double x1, double y1, int slip,
+static void scene_segment(boundary_set *b, double x0, double y0, double x1, double y1, int slip,
                           const double *vel) {
-    int32_t idx[2] = {bnd_add_vertex(b, x0, y0, 0), bnd_add_vertex(b, x1, y1, 0)};
-    bnd_add_face(b, idx, 2, slip, vel, 0);
+    int32_t idx[2] = {boundary_add_vertex(b, x0, y0, 0), boundary_add_vertex(b, x1, y1, 0)};
+    boundary_add_face(b, idx, 2, slip, vel, 0);
 }
 
-static void build_scene(bnd_set *b, int dim, int scene, double uw) {
+static void build_scene(boundary_set *b, int dim, int scene, double uw) {
     double v0[3] = {0, 0, 0}, vw[3] = {0, dim == 3 ? uw : 0, dim == 3 ? 0 : uw};
-    bnd_init(b, dim);
+    boundary_init(b, dim);
     double lo = scene == SCENE_OBSTACLE ? -1 : 0;
     if (dim == 2) {
         scene_segment(b, lo, 0, 1, 0, 0, v0);
@@ -458,7 +458,7 @@ static void test_face_tables(void **state) {
                 sab_ctx c, fine;
                 assert_int_equal(sab_init(&c, &k, 0), 0);
                 assert_int_equal(sab_init(&fine, &k, dim == 3 ? 256 : 96 * 64), 0);
-                bnd_set b;
+                boundary_set b;
                 double uw = 0.3, R = k.R, worst = 0;
                 build_scene(&b, dim, scene, uw);
                 assert_int_equal(sab_set_faces(&c, &b), 0);
@@ -495,7 +495,7 @@ static void test_face_tables(void **state) {
                 }
                 sab_free(&c);
                 sab_free(&fine);
-                bnd_free(&b);
+                boundary_free(&b);
             }
 }
 
@@ -507,9 +507,9 @@ static void test_slot_tables(void **state) {
     kern_init(&k, 0, 3, 0.01);
     sab_ctx c;
     assert_int_equal(sab_init(&c, &k, 0), 0);
-    bnd_set b;
+    boundary_set b;
     double vel[3] = {0, 0, 0}, R = k.R;
-    bnd_init(&b, 3);
+    boundary_init(&b, 3);
     const double w0[4][3] = {{-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1}};
     const double w1[4][3] = {{-1, 0.6 * R, -1}, {1, 0.6 * R, -1}, {1, 0.6 * R, 1}, {-1, 0.6 * R, 1}};
     scene_quad(&b, w0, 0, vel);
@@ -522,7 +522,7 @@ static void test_slot_tables(void **state) {
     double want = c.pg[(int)lround(0.2 * R / c.dplane)] + c.pg[(int)lround(0.4 * R / c.dplane)];
     assert_true(fabs(t.gamma - want) < 1e-3);
     compare(&k, &t, x0, out_slot3);
-    bnd_free(&b);
+    boundary_free(&b);
     sab_free(&c);
 }
 

@@ -43,7 +43,7 @@ static int group_teardown(void **state) {
 }
 
 /* A 5 x 4 scene with two bodies, a dam and a NaN terrain cell. */
-static void make_scene(scn_scene *s) {
+static void make_scene(scene_t *s) {
     memset(s, 0, sizeof *s);
     const double gt[6] = {500000, 10, 0, 5000000, 0, -10};
     assert_int_equal(ter_alloc(&s->t, 5, 4, gt), 0);
@@ -55,7 +55,7 @@ static void make_scene(scn_scene *s) {
     s->t.nodata_left = 1;
     for (size_t i = 0; i < 20; i++) s->t.z[i] = 100 + (double)i;
     s->t.z[7] = NAN;
-    assert_int_equal(scn_alloc_layers(s), 0);
+    assert_int_equal(scene_alloc_layers(s), 0);
     for (size_t i = 0; i < 20; i++) {
         assert_true(isnan(s->level[i]));
         assert_int_equal(s->body[i], -1);
@@ -63,8 +63,8 @@ static void make_scene(scn_scene *s) {
     }
     s->nbodies = 2;
     s->bodies = calloc(2, sizeof *s->bodies);
-    s->bodies[0] = (scn_body){"lake/0", 105, 300, 200, 2};
-    s->bodies[1] = (scn_body){"pond/north", 120, 10, 100, 1};
+    s->bodies[0] = (scene_body){"lake/0", 105, 300, 200, 2};
+    s->bodies[1] = (scene_body){"pond/north", 120, 10, 100, 1};
     s->body[0] = s->body[1] = 0;
     s->level[0] = s->level[1] = 105;
     s->body[15] = 1;
@@ -76,10 +76,10 @@ static void test_round_trip(void **state) {
     (void)state;
     char p[200];
     path_in(p, sizeof p, "s.h5");
-    scn_scene s, r;
+    scene_t s, r;
     make_scene(&s);
-    assert_int_equal(scn_write_file(p, &s, "terrain sha=0123456789abcdef\n"), 0);
-    assert_int_equal(scn_read_file(p, &r), 0);
+    assert_int_equal(scene_write_file(p, &s, "terrain sha=0123456789abcdef\n"), 0);
+    assert_int_equal(scene_read_file(p, &r), 0);
     assert_int_equal(r.t.nx, 5);
     assert_int_equal(r.t.ny, 4);
     for (int k = 0; k < 6; k++) assert_true(r.t.gt[k] == s.t.gt[k]);
@@ -101,24 +101,24 @@ static void test_round_trip(void **state) {
         assert_true(r.bodies[b].area == s.bodies[b].area);
         assert_int_equal(r.bodies[b].cells, s.bodies[b].cells);
     }
-    scn_free(&r);
-    scn_free(&s);
+    scene_free(&r);
+    scene_free(&s);
 }
 
 static void test_no_bodies(void **state) {
     (void)state;
     char p[200];
     path_in(p, sizeof p, "s.h5");
-    scn_scene s, r;
+    scene_t s, r;
     make_scene(&s);
     for (size_t i = 0; i < 20; i++) s.body[i] = -1;
     s.nbodies = 0;
-    assert_int_equal(scn_write_file(p, &s, NULL), 0);
-    assert_int_equal(scn_read_file(p, &r), 0);
+    assert_int_equal(scene_write_file(p, &s, NULL), 0);
+    assert_int_equal(scene_read_file(p, &r), 0);
     assert_int_equal(r.nbodies, 0);
     assert_int_equal(r.dam[3], 1);
-    scn_free(&r);
-    scn_free(&s);
+    scene_free(&r);
+    scene_free(&s);
 }
 
 /* A terrain file is not a scene; a body index past the table is rejected. */
@@ -127,16 +127,16 @@ static void test_read_errors(void **state) {
     char p[200], q[200];
     path_in(p, sizeof p, "t.h5");
     path_in(q, sizeof q, "bad.h5");
-    scn_scene s, r;
+    scene_t s, r;
     make_scene(&s);
     assert_int_equal(ter_write_file(p, &s.t, NULL), 0);
-    assert_int_equal(scn_read_file(p, &r), -1);
+    assert_int_equal(scene_read_file(p, &r), -1);
     assert_null(r.level);
     s.body[4] = 5;
-    assert_int_equal(scn_write_file(q, &s, NULL), 0);
-    assert_int_equal(scn_read_file(q, &r), -1);
+    assert_int_equal(scene_write_file(q, &s, NULL), 0);
+    assert_int_equal(scene_read_file(q, &r), -1);
     assert_null(r.body);
-    scn_free(&s);
+    scene_free(&s);
 }
 
 static int same_file(const char *a, const char *b) {
@@ -159,20 +159,20 @@ static void test_atomic(void **state) {
     char p[200], ref[200], cmd[600];
     path_in(p, sizeof p, "s.h5");
     path_in(ref, sizeof ref, "s.ref");
-    scn_scene s;
+    scene_t s;
     make_scene(&s);
-    assert_int_equal(scn_write_file(p, &s, NULL), 0);
+    assert_int_equal(scene_write_file(p, &s, NULL), 0);
     snprintf(cmd, sizeof cmd, "cp '%s' '%s'", p, ref);
     assert_int_equal(system(cmd), 0);
     double *z = s.t.z;
     s.t.z = NULL;
-    assert_int_equal(scn_write_file(p, &s, NULL), -1);
+    assert_int_equal(scene_write_file(p, &s, NULL), -1);
     s.t.z = z;
     assert_true(same_file(p, ref));
     char tmp[220];
     snprintf(tmp, sizeof tmp, "%s.tmp", p);
     assert_int_not_equal(access(tmp, F_OK), 0);
-    scn_free(&s);
+    scene_free(&s);
 }
 
 int main(void) {

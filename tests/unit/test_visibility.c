@@ -18,7 +18,7 @@
 static solver s; /* big */
 
 /* s with the faces of b (dim 2 or 3, R = 2h, h = 0.013) */
-static void vis_setup(bnd_set *b, int dim) {
+static void vis_setup(boundary_set *b, int dim) {
     memset(&s, 0, sizeof s);
     s.dim = dim;
     s.h = 0.013;
@@ -31,7 +31,7 @@ static void vis_setup(bnd_set *b, int dim) {
 
 static void vis_teardown(void) {
     sab_free(&s.sa.sab);
-    bnd_free(&s.bnd);
+    boundary_free(&s.bnd);
 }
 
 /* the mask of xi over the candidates xs[0 .. n) (absolute positions) against faces fl[0 .. nfl),
@@ -53,12 +53,12 @@ static void mask_of(const int32_t *fl, int nfl, const double xc[3], const double
 /* A wall 0.01 thick, 0.6 high at x = 0.5 .. 0.51 (its two sides and top), seen from x = 0.49. */
 static void test_mask_thin_wall_2d(void **state) {
     (void)state;
-    bnd_set b;
-    bnd_init(&b, 2);
+    boundary_set b;
+    boundary_init(&b, 2);
     double pts[4][2] = {{0.5, 0}, {0.5, 0.6}, {0.51, 0.6}, {0.51, 0}};
-    for (int k = 0; k < 4; k++) bnd_add_vertex(&b, pts[k][0], pts[k][1], 0);
+    for (int k = 0; k < 4; k++) boundary_add_vertex(&b, pts[k][0], pts[k][1], 0);
     double vel[3] = {0, 0, 0};
-    for (int k = 0; k < 3; k++) bnd_add_face(&b, (int32_t[]){k, k + 1}, 2, 0, vel, 0);
+    for (int k = 0; k < 3; k++) boundary_add_face(&b, (int32_t[]){k, k + 1}, 2, 0, vel, 0);
     vis_setup(&b, 2);
     const int32_t fl[3] = {0, 1, 2};
     const double xc[3] = {0.47, 0.31, 0}, xi[3] = {0.49, 0.3, 0};
@@ -90,14 +90,14 @@ static void test_mask_thin_wall_2d(void **state) {
 /* A unit square at z = 0 (one face, a baffle), seen from just above its middle and near an edge */
 static void test_mask_quad_3d(void **state) {
     (void)state;
-    bnd_set b;
-    bnd_init(&b, 3);
-    bnd_add_vertex(&b, 0, 0, 0);
-    bnd_add_vertex(&b, 1, 0, 0);
-    bnd_add_vertex(&b, 1, 1, 0);
-    bnd_add_vertex(&b, 0, 1, 0);
+    boundary_set b;
+    boundary_init(&b, 3);
+    boundary_add_vertex(&b, 0, 0, 0);
+    boundary_add_vertex(&b, 1, 0, 0);
+    boundary_add_vertex(&b, 1, 1, 0);
+    boundary_add_vertex(&b, 0, 1, 0);
     double vel[3] = {0, 0, 0};
-    bnd_add_face(&b, (int32_t[]){0, 1, 2, 3}, 4, 0, vel, 0);
+    boundary_add_face(&b, (int32_t[]){0, 1, 2, 3}, 4, 0, vel, 0);
     vis_setup(&b, 3);
     const int32_t fl[1] = {0};
     const double xc[3] = {0.99, 0.5, 0.02}, xi[3] = {0.99, 0.5, 0.005};
@@ -150,12 +150,12 @@ static void test_two_sided_list(void **state) {
  * equal those of the near face alone, a long wall whose back is all solid. */
 static void test_sa_thin_wall_2d(void **state) {
     (void)state;
-    bnd_set b;
-    bnd_init(&b, 2);
+    boundary_set b;
+    boundary_init(&b, 2);
     double pts[4][2] = {{0.5, -1}, {0.5, 1}, {0.505, 1}, {0.505, -1}};
-    for (int k = 0; k < 4; k++) bnd_add_vertex(&b, pts[k][0], pts[k][1], 0);
+    for (int k = 0; k < 4; k++) boundary_add_vertex(&b, pts[k][0], pts[k][1], 0);
     double vel[3] = {0, 0, 0};
-    for (int k = 0; k < 3; k++) bnd_add_face(&b, (int32_t[]){k, k + 1}, 2, 0, vel, 0);
+    for (int k = 0; k < 3; k++) boundary_add_face(&b, (int32_t[]){k, k + 1}, 2, 0, vel, 0);
     vis_setup(&b, 2);
     const int32_t all[3] = {0, 1, 2}, near[1] = {0};
     for (double d = 0.002; d < 0.026; d += 0.004) {

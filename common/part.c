@@ -1,6 +1,6 @@
 /* particles: the particle set (struct of arrays) and its /particles group (see particles.h and
  * docs/file-formats.md). */
-#include "particles.h"
+#include "part.h"
 
 #include <inttypes.h>
 #include <stdlib.h>
