@@ -13,12 +13,13 @@
 
 #include <stddef.h>
 
+#include "kernel.h"
+
 #define CASE_NAME_MAX 64
 #define CASE_MAX_WALLS 64
 #define CASE_MAX_BLOCKS 32
 #define CASE_MAX_COORDS 256 /* numbers in one polyline/face list */
 
-enum case_kernel { CASE_KERNEL_CUBIC = 0, CASE_KERNEL_WENDLAND = 1 };
 enum case_integrator { CASE_INT_LEAPFROG = 0, CASE_INT_EULER = 1, CASE_INT_HEUN = 2 };
 enum case_eos { CASE_EOS_LINEAR = 0, CASE_EOS_TAIT = 1 };
 /* the solver's boundary methods, in the order of its table (stages/solve/wall.c) */
@@ -194,7 +195,7 @@ typedef struct {
     double body_force[3];         /* extra acceleration (m/s2), default 0 */
     double wall_drag;             /* quadratic drag coefficient of the frontiers, default 0 (off) */
     /* [numerics] */
-    int kernel;                   /* enum case_kernel, default cubic */
+    int kernel;                   /* enum kern_type (kernel.h), in its order: cubic (default), wendland */
     int integrator;               /* enum case_integrator, default leapfrog */
     int boundary;                 /* enum case_boundary: the solver's boundary method, default sa */
     double cfl;                   /* default 0.2, (0, 2] */

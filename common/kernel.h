@@ -1,7 +1,9 @@
 /* kern: SPH smoothing kernels with compact support R = 2h (cubic B-spline, Wendland C2).
  *
  * kern_w(k, r) is W(r); kern_dwr(k, r) is W'(r)/r, so that grad_i W_ij = kern_dwr * (x_i - x_j).
- * Both return 0 for r >= R. The functions are static inline: the solver's pair loop calls them
+ * Both return 0 for r >= R. kern_wq_f and kern_dwrq_f are the same kernels in float32 for the
+ * pair loop, in q = r/h and without the normalisation. One enum (kern_type) names the kernels
+ * everywhere: the case file's [numerics] kernel holds one. The functions are static inline: the solver's pair loop calls them
  * with a constant kernel type so that the compiler drops the other branch. */
 #ifndef SPATE_KERNEL_H
 #define SPATE_KERNEL_H
@@ -54,6 +56,36 @@ static inline double kern_dwr_t(const kern *k, int type, double r) {
     }
     double a = 1 - 0.5 * q;
     return -5 * s * a * a * a;
+}
+
+/* The float32 forms of the same kernels for the pair loop's vector lanes, without branches:
+ * W(q) / sigma (0 <= q), the cubic B-spline written as 1/4 (2-q)^3_+ - (1-q)^3_+ (the same
+ * polynomial as kern_w_t's two pieces) */
+static inline __attribute__((always_inline)) float kern_wq_f(const int kt, float q) {
+    if (kt == KERN_CUBIC) {
+        float a = 2 - q, b = 1 - q;
+        a = a > 0 ? a : 0;
+        b = b > 0 ? b : 0;
+        return 0.25f * a * a * a - b * b * b;
+    }
+    float a = 1 - 0.5f * q;
+    a = a > 0 ? a : 0;
+    float a2 = a * a;
+    return a2 * a2 * (2 * q + 1);
+}
+
+/* (W'/r) h^2 / sigma without branches, from q and h/r (finite at r = 0, where it multiplies a
+ * zero offset) */
+static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, float q, float hr) {
+    if (kt == KERN_CUBIC) {
+        float a = 2 - q;
+        a = a > 0 ? a : 0;
+        float inner = -3 + 2.25f * q, outer = -0.75f * a * a * hr;
+        return q < 1 ? inner : outer;
+    }
+    float a = 1 - 0.5f * q;
+    a = a > 0 ? a : 0;
+    return -5 * a * a * a;
 }
 
 static inline double kern_w(const kern *k, double r) { return kern_w_t(k, k->type, r); }

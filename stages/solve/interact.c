@@ -107,34 +107,6 @@ static int cell_ranges(const cells_grid *g, int dim, size_t c, nb_range r[27], d
     return nr;
 }
 
-/* W(q) / sigma without branches (0 <= q): cubic B-spline as 1/4 (2-q)^3_+ - (1-q)^3_+ */
-static inline __attribute__((always_inline)) float kern_wq_f(const int kt, float q) {
-    if (kt == KERN_CUBIC) {
-        float a = 2 - q, b = 1 - q;
-        a = a > 0 ? a : 0;
-        b = b > 0 ? b : 0;
-        return 0.25f * a * a * a - b * b * b;
-    }
-    float a = 1 - 0.5f * q;
-    a = a > 0 ? a : 0;
-    float a2 = a * a;
-    return a2 * a2 * (2 * q + 1);
-}
-
-/* (W'/r) h^2 / sigma without branches, from q and h/r (finite at r = 0, where it multiplies a
- * zero offset) */
-static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, float q, float hr) {
-    if (kt == KERN_CUBIC) {
-        float a = 2 - q;
-        a = a > 0 ? a : 0;
-        float inner = -3 + 2.25f * q, outer = -0.75f * a * a * hr;
-        return q < 1 ? inner : outer;
-    }
-    float a = 1 - 0.5f * q;
-    a = a > 0 ? a : 0;
-    return -5 * a * a * a;
-}
-
 /* Candidates are processed in whole vectors of PAIR_VEC lanes (AVX-512 float32). */
 #define PAIR_VEC 16
 

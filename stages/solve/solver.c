@@ -97,7 +97,7 @@ int sol_setup(solver *s) {
         s->g[a] = a < s->dim ? c->gravity[a] : 0;
         s->fb[a] = a < s->dim ? c->body_force[a] : 0;
     }
-    kern_init(&s->k, c->kernel == CASE_KERNEL_WENDLAND ? KERN_WENDLAND : KERN_CUBIC, s->dim, s->h);
+    kern_init(&s->k, c->kernel, s->dim, s->h);
     integrate_check(s);
     s->n_ids = s->ps.n;
     if (cells_setup(s) || cells_bin_faces(s)) return -1;

@@ -92,7 +92,7 @@ static void test_defaults(void **state) {
     assert_near(cs.nu, 0, 0);
     assert_near(cs.c0, 0, 0);
     assert_int_equal(cs.eos, CASE_EOS_LINEAR);
-    assert_int_equal(cs.kernel, CASE_KERNEL_CUBIC);
+    assert_int_equal(cs.kernel, KERN_CUBIC);
     assert_int_equal(cs.integrator, CASE_INT_LEAPFROG);
     assert_near(cs.cfl, 0.2, 0);
     assert_near(cs.cv, 0.05, 0);
@@ -212,7 +212,7 @@ static void test_every_key_2d(void **state) {
     assert_near(cs.gravity[1], -9.8, 0);
     assert_near(cs.gravity[2], 0, 0);
     assert_near(cs.body_force[0], 1, 0);
-    assert_int_equal(cs.kernel, CASE_KERNEL_WENDLAND);
+    assert_int_equal(cs.kernel, KERN_WENDLAND);
     assert_int_equal(cs.integrator, CASE_INT_HEUN);
     assert_near(cs.cfl, 0.3, 0);
     assert_near(cs.cv, 0.1, 0);
