@@ -15,7 +15,7 @@
  * water more than twice the tank height); periodic axes are exactly their period. */
 static void cells_domain(solver *s, double lo[3], double hi[3]) {
     const case_t *c = &s->cs;
-    int dim = s->dim;
+    int dim = s->par.dim;
     for (int a = 0; a < 3; a++) {
         lo[a] = INFINITY;
         hi[a] = -INFINITY;
@@ -30,12 +30,12 @@ static void cells_domain(solver *s, double lo[3], double hi[3]) {
             lo[a] = fmin(lo[a], s->ps.x[a][i]);
             hi[a] = fmax(hi[a], s->ps.x[a][i]);
         }
-    double height = hi[s->vert] - lo[s->vert];
+    double height = hi[s->par.vert] - lo[s->par.vert];
     for (int a = 0; a < dim; a++) {
-        lo[a] -= 2 * s->R;
-        hi[a] += 2 * s->R;
+        lo[a] -= 2 * s->par.R;
+        hi[a] += 2 * s->par.R;
     }
-    hi[s->vert] += 3 * height;
+    hi[s->par.vert] += 3 * height;
     if (c->has_box)
         for (int a = 0; a < dim; a++) {
             lo[a] = c->box_lo[a];
@@ -52,23 +52,23 @@ static void cells_domain(solver *s, double lo[3], double hi[3]) {
 int cells_setup(solver *s) {
     cells_grid *g = &s->grid;
     memset(g, 0, sizeof *g);
-    g->dim = s->dim;
+    g->dim = s->par.dim;
     cells_domain(s, g->lo, g->hi);
     g->ncell = 1;
     for (int a = 0; a < 3; a++) {
-        g->periodic[a] = a < s->dim && s->cs.periodic[a];
+        g->periodic[a] = a < s->par.dim && s->cs.periodic[a];
         if (g->periodic[a]) g->any_periodic = 1;
-        if (a >= s->dim) {
+        if (a >= s->par.dim) {
             g->n[a] = 1;
             g->cs[a] = g->inv_cs[a] = 1;
             continue;
         }
         double L = g->hi[a] - g->lo[a];
-        g->n[a] = (int)floor(L / s->R);
+        g->n[a] = (int)floor(L / s->par.R);
         if (g->n[a] < 1) g->n[a] = 1;
         if (g->periodic[a] && g->n[a] < 3) {
             log_error("%s: periodic axis %c: period %.6g m is shorter than 3 kernel radii (%.6g m)",
-                      s->case_path, 'x' + a, L, 3 * s->R);
+                      s->case_path, 'x' + a, L, 3 * s->par.R);
             return -1;
         }
         if ((double)g->ncell * g->n[a] > 2e9) {
@@ -124,7 +124,7 @@ enum { CELLS_FIELDS_MAX = 24 };
 static int cells_fields(solver *s, double **fld[CELLS_FIELDS_MAX]) {
     part_set *ps = &s->ps;
     int nf = 0;
-    for (int a = 0; a < s->dim; a++) {
+    for (int a = 0; a < s->par.dim; a++) {
         fld[nf++] = &ps->x[a];
         fld[nf++] = &ps->v[a];
     }
@@ -132,7 +132,7 @@ static int cells_fields(solver *s, double **fld[CELLS_FIELDS_MAX]) {
     fld[nf++] = &ps->p;
     fld[nf++] = &ps->mass;
     if (s->stage_live) {
-        for (int a = 0; a < s->dim; a++) {
+        for (int a = 0; a < s->par.dim; a++) {
             fld[nf++] = &s->x0[a];
             fld[nf++] = &s->v0[a];
             fld[nf++] = &s->a0[a];
@@ -734,7 +734,7 @@ static int cells_sort_global(solver *s, int nt, double **const *fld, int nf, int
         int t = omp_get_thread_num(), nth = omp_get_num_threads();
         size_t i0, i1;
         balance_static_range(n, &i0, &i1);
-        cells_cells_of(g, s->dim, s->ps.x, i0, i1);
+        cells_cells_of(g, s->par.dim, s->ps.x, i0, i1);
         struct cells_hist *H = &g->hist[t];
         if (cells_hist_count(g, H, i0, i1) || cells_moved_cap(H, i1 - i0)) {
 #pragma omp atomic write
@@ -809,7 +809,7 @@ static size_t cells_old_cell(const cells_grid *g, size_t i) {
 static int cells_sort_local(solver *s, int nt, double **const *fld, int nf) {
     cells_grid *g = &s->grid;
     size_t n = s->ps.n, nc = g->ncell;
-    size_t M = 1 + (size_t)g->n[0] + (s->dim == 3 ? (size_t)g->n[0] * (size_t)g->n[1] : 0);
+    size_t M = 1 + (size_t)g->n[0] + (s->par.dim == 3 ? (size_t)g->n[0] * (size_t)g->n[1] : 0);
     const double *cut = balance_stream_cut(s, nt);
     if (!cut) return -1;
     size_t C[SOL_MAX_THREADS + 1];
@@ -843,7 +843,7 @@ static int cells_sort_local(solver *s, int nt, double **const *fld, int nf) {
                 oom = 1;
             } else { /* the next thread's first start, read before it writes a new one */
                 win.next = g->start[U];
-                int rc = cells_cells_changed(g, s->dim, s->ps.x, i0, i1, old, (uint32_t)M, H);
+                int rc = cells_cells_changed(g, s->par.dim, s->ps.x, i0, i1, old, (uint32_t)M, H);
                 if (rc > 0) {
 #pragma omp atomic write
                     far = 1;
@@ -993,20 +993,20 @@ int cells_face_cells(const solver *s, size_t f, int lo[3], int hi[3]) {
     const boundary_set *b = &s->bnd;
     double flo[3] = {INFINITY, INFINITY, INFINITY}, fhi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int j = 0; j < 4 && b->face[4 * f + j] >= 0; j++)
-        for (int a = 0; a < s->dim; a++) {
+        for (int a = 0; a < s->par.dim; a++) {
             double x = b->vert[3 * b->face[4 * f + j] + a];
             flo[a] = fmin(flo[a], x);
             fhi[a] = fmax(fhi[a], x);
         }
     int skip = 0;
     for (int a = 0; a < 3; a++) {
-        if (a >= s->dim) {
+        if (a >= s->par.dim) {
             lo[a] = hi[a] = 0;
             continue;
         }
-        if (fhi[a] + s->R < g->lo[a] || flo[a] - s->R > g->hi[a]) skip = 1;
-        lo[a] = cells_axis_index(g, a, flo[a] - s->R);
-        hi[a] = cells_axis_index(g, a, fhi[a] + s->R);
+        if (fhi[a] + s->par.R < g->lo[a] || flo[a] - s->par.R > g->hi[a]) skip = 1;
+        lo[a] = cells_axis_index(g, a, flo[a] - s->par.R);
+        hi[a] = cells_axis_index(g, a, fhi[a] + s->par.R);
     }
     return !skip;
 }

@@ -57,14 +57,14 @@ static void sol_check_view(const solver *s, const double *x[3], const double *v[
                            sol_limits *L) {
     const cells_grid *g = &s->grid;
     for (int a = 0; a < 3; a++) {
-        int on = a < s->dim;
+        int on = a < s->par.dim;
         x[a] = s->ps.x[on ? a : 0];
         v[a] = s->ps.v[on ? a : 0];
         L->lo[a] = on && !g->periodic[a] ? g->lo[a] : -INFINITY;
         L->hi[a] = on && !g->periodic[a] ? g->hi[a] : INFINITY;
     }
-    L->rho_lo = s->cs.rho_min * s->rho0;
-    L->rho_hi = s->cs.rho_max * s->rho0;
+    L->rho_lo = s->par.rho_min * s->par.rho0;
+    L->rho_hi = s->par.rho_max * s->par.rho0;
 }
 
 uint64_t check_flags_range(const solver *s, size_t i0, size_t i1) {
@@ -82,9 +82,9 @@ uint64_t check_flags_range(const solver *s, size_t i0, size_t i1) {
 int check_state(solver *s) {
     const part_set *ps = &s->ps;
     const cells_grid *g = &s->grid;
-    if (!(s->dt >= s->cs.dt_min)) {
+    if (!(s->dt >= s->par.dt_min)) {
         log_error("unstable: step %ld, t = %.6g s: time step %.3g s below dt_min %.3g s", s->step,
-                  s->t, s->dt, s->cs.dt_min);
+                  s->t, s->dt, s->par.dt_min);
         return -1;
     }
     size_t n = ps->n;
@@ -117,9 +117,9 @@ int check_state(solver *s) {
     size_t i = (size_t)bad;
     log_error("unstable: step %ld, t = %.6g s: particle %d at (%.6g, %.6g, %.6g) v = (%.4g, %.4g, "
               "%.4g) rho = %.6g kg/m3: %s (band %.6g-%.6g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
-              s->step, s->t, ps->id[i], ps->x[0][i], ps->x[1][i], s->dim == 3 ? ps->x[2][i] : 0.0,
-              ps->v[0][i], ps->v[1][i], s->dim == 3 ? ps->v[2][i] : 0.0, ps->rho[i], cause,
-              s->cs.rho_min, s->cs.rho_max, g->lo[0], g->hi[0], g->lo[1], g->hi[1]);
+              s->step, s->t, ps->id[i], ps->x[0][i], ps->x[1][i], s->par.dim == 3 ? ps->x[2][i] : 0.0,
+              ps->v[0][i], ps->v[1][i], s->par.dim == 3 ? ps->v[2][i] : 0.0, ps->rho[i], cause,
+              s->par.rho_min, s->par.rho_max, g->lo[0], g->hi[0], g->lo[1], g->hi[1]);
     return -1;
 }
 
@@ -135,7 +135,7 @@ static int sol_outside(const sol_limits *L, const double *const x[3], size_t i) 
 }
 
 void check_outflow(solver *s) {
-    if (!s->cs.outflow) return;
+    if (!s->par.outflow) return;
     part_set *ps = &s->ps;
     size_t n = ps->n, k = 0;
     const double *x[3], *v[3];
@@ -143,8 +143,8 @@ void check_outflow(solver *s) {
     sol_check_view(s, x, v, &L);
     for (size_t i = 0; i < n; i++) {
         if (sol_outside(&L, x, i)) {
-            s->outflow_count++;
-            s->outflow_volume += ps->mass[i] / s->rho0;
+            s->stats.outflow_count++;
+            s->stats.outflow_volume += ps->mass[i] / s->par.rho0;
             continue;
         }
         if (k != i) part_move(ps, k, i); /* compact in place, keeping the order */

@@ -114,7 +114,7 @@ static long flood_cell_of(const struct flood_state *f, double x, double y) {
  * compact part: bins of height R above the terrain up to the first empty one) and q. */
 static void flood_bin(solver *s, struct flood_state *f) {
     const part_set *ps = &s->ps;
-    double half = 0.5 * s->dx, R = s->R;
+    double half = 0.5 * s->par.dx, R = s->par.R;
     f->ntouched = 0;
     for (int pass = 0; pass < (f->spray ? 2 : 1); pass++)
         for (size_t i = 0; i < ps->n; i++) {

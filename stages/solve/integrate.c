@@ -25,7 +25,7 @@ static inline __attribute__((always_inline)) double integ_vmax2_dim(const solver
 }
 
 SPATE_HOT static double integ_vmax2(const solver *s, size_t i0, size_t i1) {
-    return s->dim == 2 ? integ_vmax2_dim(s, i0, i1, 2) : integ_vmax2_dim(s, i0, i1, 3);
+    return s->par.dim == 2 ? integ_vmax2_dim(s, i0, i1, 2) : integ_vmax2_dim(s, i0, i1, 3);
 }
 
 /* eq. 5.2: dt = min(Cv 2h^2/nu, CFL 2h/(c + |u|max)), shortened to land on output times; |u|max
@@ -41,10 +41,10 @@ double integrate_dt(const solver *s) {
             vmax2 = integ_vmax2(s, i0, i1);
         }
     }
-    double dt = s->cs.cfl * 2 * s->h / (s->c0 + sqrt(vmax2));
-    if (s->nu > 0) dt = fmin(dt, s->cs.cv * 2 * s->h * s->h / s->nu);
+    double dt = s->par.cfl * 2 * s->par.h / (s->par.c0 + sqrt(vmax2));
+    if (s->par.nu > 0) dt = fmin(dt, s->par.cv * 2 * s->par.h * s->par.h / s->par.nu);
     /* land exactly on the next output time or the end; never shorten a step below half */
-    double next = fmin(s->next_out, s->cs.t_end), rem = next - s->t;
+    double next = fmin(s->next_out, s->par.t_end), rem = next - s->t;
     if (rem > 0 && rem < dt) dt = rem;
     else if (rem > 0 && rem < 2 * dt) dt = 0.5 * rem;
     return dt;
@@ -57,8 +57,8 @@ typedef struct {
 } integ_update;
 
 static integ_update integ_update_of(const solver *s, double dt, int have_sums, int add_drho) {
-    integ_update u = {dt, fmin(1.0, s->cs.theta_p * s->c0 * dt / s->h),
-                      fmin(1.0, s->cs.theta_u * s->c0 * dt / s->h), 0, 0, add_drho};
+    integ_update u = {dt, fmin(1.0, s->par.theta_p * s->par.c0 * dt / s->par.h),
+                      fmin(1.0, s->par.theta_u * s->par.c0 * dt / s->par.h), 0, 0, add_drho};
     u.dop = have_sums && u.fp > 0;
     u.dou = have_sums && u.fu > 0;
     return u;
@@ -95,8 +95,8 @@ integ_pressure_block(solver *s, const integ_update *u, size_t i0, size_t i1, con
 }
 
 SPATE_HOT static void integ_pressure(solver *s, const integ_update *u, size_t i0, size_t i1) {
-    int tait = s->cs.eos == CASE_EOS_TAIT;
-    if (s->dim == 2) {
+    int tait = s->par.eos == CASE_EOS_TAIT;
+    if (s->par.dim == 2) {
         if (tait) integ_pressure_block(s, u, i0, i1, 2, CASE_EOS_TAIT);
         else integ_pressure_block(s, u, i0, i1, 2, CASE_EOS_LINEAR);
     } else {
@@ -113,12 +113,12 @@ integ_drift_one(solver *s, const double *const *xfrom, const double *const *vel,
                 int terms_here, size_t i) {
     const cells_grid *g = &s->grid;
     double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
-    for (int d = 0; d < s->dim; d++) {
+    for (int d = 0; d < s->par.dim; d++) {
         a[d] = xfrom[d][i];
         b[d] = a[d] + vel[d][i] * dt;
     }
     long refl = wall_move(s, i, xfrom, a, b, terms_here);
-    for (int d = 0; d < s->dim; d++) {
+    for (int d = 0; d < s->par.dim; d++) {
         if (g->periodic[d]) {
             double L = g->hi[d] - g->lo[d];
             if (b[d] < g->lo[d]) b[d] += L;
@@ -154,7 +154,7 @@ integ_drift_free_block(solver *s, const double *const *xfrom, const double *cons
 SPATE_HOT static void integ_drift_free(solver *s, const double *const *xfrom,
                                        const double *const *vel, double dt, size_t i0,
                                        size_t i1) {
-    if (s->dim == 2) integ_drift_free_block(s, xfrom, vel, dt, i0, i1, 2);
+    if (s->par.dim == 2) integ_drift_free_block(s, xfrom, vel, dt, i0, i1, 2);
     else integ_drift_free_block(s, xfrom, vel, dt, i0, i1, 3);
 }
 
@@ -208,7 +208,7 @@ static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_d
         }
         balance_stream_add(s, omp_get_wtime() - w0, i1 - i0);
     }
-    s->reflections += refl;
+    s->stats.reflections += refl;
     s->scan_flags = flags;
     s->scan_vmax2 = vmax2;
     s->scan_valid = 1;
@@ -226,7 +226,7 @@ static void integ_drift(solver *s, const double *const *xfrom, const double *con
         balance_static_range(n, &i0, &i1);
         refl += integ_drift_range(s, xfrom, vel, dt, terms_here, i0, i1);
     }
-    s->reflections += refl;
+    s->stats.reflections += refl;
 }
 
 static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
@@ -237,7 +237,7 @@ static void integ_copy(double **dst, double *const *src, int dim, size_t n) {
  * pass's pair data of v (only v changes in between); a streaming loop, balance_stream_for */
 SPATE_HOT static void integ_kick_range(solver *s, size_t i0, size_t i1, void *arg) {
     const double kick = *(const double *)arg;
-    for (int a = 0; a < s->dim; a++) {
+    for (int a = 0; a < s->par.dim; a++) {
         double *v = s->ps.v[a];
         const double *acc = s->a[a];
         float *vf = s->pd.v[a];
@@ -252,7 +252,7 @@ SPATE_HOT static void integ_kick_range(solver *s, size_t i0, size_t i1, void *ar
 static int integ_leapfrog(solver *s) {
     double np = interact(s, SOL_MOMENTUM);
     if (np < 0) return -1;
-    s->pairs_total += np;
+    s->stats.pairs_total += np;
     double dt = integrate_dt(s);
     /* v^(n+1/2) = v^(n-1/2) + a^n dt (the first step starts from v^0 with half a step) */
     double kick = s->first_step ? 0.5 * dt : 0.5 * (s->dt_prev + dt);
@@ -261,7 +261,7 @@ static int integ_leapfrog(solver *s) {
         return -1;
     }
     /* rho^(n+1) = rho^n + drho/dt(x^n, v^(n+1/2)) dt, smoothing sums with the same state */
-    int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
+    int sm = s->par.smoothing;
     if (interact_same_state(s, SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0)) < 0) return -1;
     if (integ_update_and_drift(s, dt, sm, 1, (const double *const *)s->ps.x,
                                (const double *const *)s->ps.v, 1))
@@ -272,14 +272,14 @@ static int integ_leapfrog(solver *s) {
 
 static int integ_euler(solver *s) {
     size_t n = s->ps.n;
-    int sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
+    int sm = s->par.smoothing;
     double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
-    s->pairs_total += np;
+    s->stats.pairs_total += np;
     double dt = integrate_dt(s);
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {
-        for (int a = 0; a < s->dim; a++) s->ps.v[a][i] += dt * s->a[a][i];
+        for (int a = 0; a < s->par.dim; a++) s->ps.v[a][i] += dt * s->a[a][i];
         s->ps.rho[i] += dt * s->drho[i];
     }
     if (integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->ps.x,
@@ -293,10 +293,10 @@ static int integ_euler(solver *s) {
  * of the derivatives at t^n and at the predicted state. */
 static int integ_heun(solver *s) {
     size_t n = s->ps.n;
-    int dim = s->dim, sm = s->cs.theta_p > 0 || s->cs.theta_u > 0;
+    int dim = s->par.dim, sm = s->par.smoothing;
     double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY);
     if (np < 0) return -1;
-    s->pairs_total += np;
+    s->stats.pairs_total += np;
     double dt = integrate_dt(s);
     s->stage_live = 1;
     integ_copy(s->x0, s->ps.x, dim, n);
@@ -315,7 +315,7 @@ static int integ_heun(solver *s) {
     if (cells_sort(s) || wall_of(s)->update(s)) return -1;
     np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
     if (np < 0) return -1;
-    s->pairs_total += np;
+    s->stats.pairs_total += np;
     /* corrector from the stage-1 state; x moves with the mean velocity */
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++) {
@@ -355,7 +355,7 @@ static const integ_scheme integ_schemes[] = {
 };
 
 static const integ_scheme *integ_scheme_of(const solver *s) {
-    int k = s->cs.integrator;
+    int k = s->par.integrator;
     return k >= 0 && k < (int)(sizeof integ_schemes / sizeof integ_schemes[0])
                ? &integ_schemes[k]
                : &integ_schemes[CASE_INT_LEAPFROG];
@@ -365,10 +365,10 @@ const char *integrate_name(const solver *s) { return integ_scheme_of(s)->name; }
 
 void integrate_check(const solver *s) {
     const integ_scheme *q = integ_scheme_of(s);
-    if (s->cs.cfl > q->cfl_max)
+    if (s->par.cfl > q->cfl_max)
         log_warn("%s: [numerics] integrator = %s: cfl %.3g is above %.4g, its measured "
                  "stability limit (%s)",
-                 s->case_path, q->name, s->cs.cfl, q->cfl_max, q->above);
+                 s->case_path, q->name, s->par.cfl, q->cfl_max, q->above);
 }
 
 int integrate_step(solver *s) {

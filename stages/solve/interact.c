@@ -264,17 +264,17 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
                                                              const int flags, const int dim,
                                                              const int kt, pair_sums *out) {
     const sol_pairdata *pd = &s->pd;
-    const kern *k = &s->k;
+    const kern *k = &s->par.k;
     const float inv_h = (float)k->inv_h, h = (float)k->h, eta2 = 0.01f * h * h;
-    const float R2 = (float)(s->R * s->R);
+    const float R2 = (float)(s->par.R * s->par.R);
     const float sdwr = (float)(k->sigma * k->inv_h * k->inv_h), sw = (float)k->sigma;
     /* Monaghan's Pi_ij = -alpha c0 h mu_ij / rho_mean with 1/rho_mean taken as the mean of
      * 1/rho_i and 1/rho_j (no division per pair; equal to 2/(rho_i + rho_j) to second order in
      * the density difference): alpha_c carries the mean's 1/2 */
-    const float alpha_c = (float)(0.5 * s->alpha * s->c0 * s->h), nu = (float)s->nu;
-    const float delta_c = (float)(2 * s->cs.delta * s->h * s->c0);
-    const float hyd = (float)(s->rho0 / (s->c0 * s->c0));
-    const float g0 = (float)s->g[0], g1 = (float)s->g[1], g2 = (float)s->g[2];
+    const float alpha_c = (float)(0.5 * s->par.alpha * s->par.c0 * s->par.h), nu = (float)s->par.nu;
+    const float delta_c = (float)(2 * s->par.delta * s->par.h * s->par.c0);
+    const float hyd = (float)(s->par.rho0 / (s->par.c0 * s->par.c0));
+    const float g0 = (float)s->par.g[0], g1 = (float)s->par.g[1], g2 = (float)s->par.g[2];
     const float vi0 = pd->v[0][i], vi1 = pd->v[1][i], vi2 = dim == 3 ? pd->v[2][i] : 0;
     const float iri = pd->ir[i], rdi = pd->rhod[i], pi = pd->p[i], pri = pi * iri * iri;
     const float xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
@@ -365,7 +365,7 @@ static inline __attribute__((always_inline)) void particle_finish(solver *s, siz
     double dr = ps_->dr, gm = ps_->gm, spp = ps_->spp;
     wall_particle_add(s, i, flags, dim, acc, &dr, &gm, &spp);
     if (flags & SOL_MOMENTUM)
-        for (int a = 0; a < dim; a++) s->a[a][i] = acc[a] + s->g[a] + s->fb[a];
+        for (int a = 0; a < dim; a++) s->a[a][i] = acc[a] + s->par.g[a] + s->par.fb[a];
     if (flags & SOL_CONTINUITY) s->drho[i] = dr;
     if (flags & SOL_SMOOTHING) {
         s->gam[i] = gm;
@@ -527,10 +527,10 @@ SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1, vo
     (void)arg;
     const part_set *ps = &s->ps;
     sol_pairdata *pd = &s->pd;
-    const double rho0 = s->rho0;
+    const double rho0 = s->par.rho0;
     const double *rho = ps->rho, *mass = ps->mass, *p = ps->p;
     float *ir = pd->ir, *m = pd->m, *rhod = pd->rhod, *pf = pd->p;
-    for (int a = 0; a < s->dim; a++) {
+    for (int a = 0; a < s->par.dim; a++) {
         const double *V = ps->v[a];
         float *F = pd->v[a];
 #pragma omp simd
@@ -546,15 +546,15 @@ SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1, vo
 }
 
 static double interact_passes(solver *s, int flags) {
-    int wend = s->k.type == KERN_WENDLAND;
-    int ph = (s->nu > 0 ? PH_NU : 0) | (s->alpha > 0 ? PH_ALPHA : 0) |
-             (s->cs.delta > 0 ? PH_DELTA : 0);
+    int wend = s->par.k.type == KERN_WENDLAND;
+    int ph = (s->par.nu > 0 ? PH_NU : 0) | (s->par.alpha > 0 ? PH_ALPHA : 0) |
+             (s->par.delta > 0 ? PH_DELTA : 0);
     double np;
     if (s->vis.non) /* a face is seen from both sides: the passes with the mask */
-        np = s->dim == 2 ? (wend ? pass_2wv(s, flags, ph) : pass_2cv(s, flags, ph))
+        np = s->par.dim == 2 ? (wend ? pass_2wv(s, flags, ph) : pass_2cv(s, flags, ph))
                          : (wend ? pass_3wv(s, flags, ph) : pass_3cv(s, flags, ph));
     else
-        np = s->dim == 2 ? (wend ? pass_2w(s, flags, ph) : pass_2c(s, flags, ph))
+        np = s->par.dim == 2 ? (wend ? pass_2w(s, flags, ph) : pass_2c(s, flags, ph))
                          : (wend ? pass_3w(s, flags, ph) : pass_3c(s, flags, ph));
     if (np < 0) log_error("out of memory in the pair loop (%zu particles)", s->ps.n);
     return np;

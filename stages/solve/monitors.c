@@ -139,7 +139,7 @@ static int mon_read_points(solver *s, struct monitor_state *m) {
             for (long j = 0, k = 0; j < n; j++) {
                 const double *sg = xy + 4 * j;
                 double len = hypot(sg[2] - sg[0], sg[3] - sg[1]);
-                int steps = (int)fmax(1, ceil(len / s->dx));
+                int steps = (int)fmax(1, ceil(len / s->par.dx));
                 for (int q = (j == 0 ? 0 : 1); q <= steps; q++, k++) {
                     char name[160];
                     snprintf(name, sizeof name, "%s/%ld", lab, k);
@@ -210,7 +210,7 @@ static void mon_count_crossings(solver *s, struct monitor_state *m) {
                     continue;
                 for (long j = 0; j < sc->nseg; j++) {
                     int sgn = mon_crossing(a, b, sc->seg + 4 * j);
-                    if (sgn) sc->vol_interval += sgn * ps->mass[i] / s->rho0;
+                    if (sgn) sc->vol_interval += sgn * ps->mass[i] / s->par.rho0;
                 }
             }
         a[0] = b[0];
@@ -230,23 +230,23 @@ static double mon_terrain(const struct monitor_state *m, double x, double y) {
 static void mon_sample(const solver *s, const struct monitor_state *m, size_t k, double *out) {
     const part_set *ps = &s->ps;
     const double *p = m->pt[k];
-    double h2 = s->h * s->h, top = -INFINITY, zt = mon_terrain(m, p[0], p[1]);
+    double h2 = s->par.h * s->par.h, top = -INFINITY, zt = mon_terrain(m, p[0], p[1]);
     for (size_t i = 0; i < ps->n; i++) {
         double dx = ps->x[0][i] - p[0], dy = ps->x[1][i] - p[1];
-        if (dx * dx + dy * dy <= h2) top = fmax(top, ps->x[2][i] + 0.5 * s->dx);
+        if (dx * dx + dy * dy <= h2) top = fmax(top, ps->x[2][i] + 0.5 * s->par.dx);
     }
     for (int v = 0; v < MON_NVAL; v++) out[v] = NAN;
     out[1] = 0;
     if (!isfinite(top)) return;
     out[0] = top + m->t.origin[2];
     out[1] = isfinite(zt) ? fmax(top - zt, 0) : NAN;
-    double z = isfinite(p[2]) ? p[2] : isfinite(zt) ? 0.5 * (zt + top) : top - s->dx;
+    double z = isfinite(p[2]) ? p[2] : isfinite(zt) ? 0.5 * (zt + top) : top - s->par.dx;
     double sw = 0, sv[3] = {0, 0, 0}, sp = 0;
     for (size_t i = 0; i < ps->n; i++) {
         double r2 = 0, d[3] = {ps->x[0][i] - p[0], ps->x[1][i] - p[1], ps->x[2][i] - z};
         for (int a = 0; a < 3; a++) r2 += d[a] * d[a];
-        if (r2 >= s->R * s->R) continue;
-        double w = kern_w(&s->k, sqrt(r2)) * ps->mass[i] / ps->rho[i];
+        if (r2 >= s->par.R * s->par.R) continue;
+        double w = kern_w(&s->par.k, sqrt(r2)) * ps->mass[i] / ps->rho[i];
         sw += w;
         for (int a = 0; a < 3; a++) sv[a] += w * ps->v[a][i];
         sp += w * ps->p[i];

@@ -119,9 +119,9 @@ int out_checkpoint(solver *s) {
     out_meta(s, &m, inputs, sizeof inputs);
     h5f_writer w;
     if (h5f_create(&w, path, "checkpoint", SOL_CHECKPOINT_VERSION, &m)) return -1;
-    double d[6] = {s->dt, s->dt_prev, s->next_out, s->next_ckpt, s->pstep_total,
-                   s->outflow_volume};
-    int64_t iv[4] = {s->first_step, s->snap_count, s->reflections, s->outflow_count};
+    double d[6] = {s->dt, s->dt_prev, s->next_out, s->next_ckpt, s->stats.pstep_total,
+                   s->stats.outflow_volume};
+    int64_t iv[4] = {s->first_step, s->snap_count, s->stats.reflections, s->stats.outflow_count};
     int rc = part_write_group(w.file, &s->ps) || out_state_attrs(w.file, s) ||
              h5f_write_f64(w.file, "solver/scalars", d, 6) ||
              h5f_write_f64(w.file, "solver/snap_times", s->snap_times, s->snap_count) ||
@@ -173,12 +173,12 @@ int out_restart(solver *s) {
     char mine[512] = "";
     h5f_input_line(mine, sizeof mine, "particles", s->part_path);
     if (!rc && (nd != 6 || nsn != nst || nid != (int64_t)s->n_ids || ps.n > s->n_ids ||
-                ps.dim != s->dim || !strstr(inputs, mine))) {
+                ps.dim != s->par.dim || !strstr(inputs, mine))) {
         log_error("%s: checkpoint does not match the case: it continues a run of %lld particles "
                   "(dim %d)%s; %s has %zu (dim %d)",
                   path, (long long)nid, ps.dim,
                   inputs && strstr(inputs, mine) ? "" : " from another particle file",
-                  s->part_path, s->n_ids, s->dim);
+                  s->part_path, s->n_ids, s->par.dim);
         rc = -1;
     }
     free(inputs);
@@ -203,12 +203,12 @@ int out_restart(solver *s) {
     s->dt_prev = d[1];
     s->next_out = d[2];
     s->next_ckpt = d[3];
-    s->pstep_total = d[4];
+    s->stats.pstep_total = d[4];
     s->first_step = (int)iv[0];
     s->snap_count = (int)iv[1];
-    s->reflections = iv[2];
-    s->outflow_count = iv[3];
-    s->outflow_volume = d[5];
+    s->stats.reflections = iv[2];
+    s->stats.outflow_count = iv[3];
+    s->stats.outflow_volume = d[5];
     free(s->snap_times);
     s->snap_times = st;
     free(s->snap_n);

@@ -16,7 +16,7 @@ static double *sol_alloc_f64(size_t n) { return calloc(n + 1, sizeof(double)); }
 static int sol_alloc_arrays(solver *s) {
     size_t n = s->ps.n;
     int heun = s->cs.integrator == CASE_INT_HEUN;
-    for (int a = 0; a < s->dim; a++) {
+    for (int a = 0; a < s->par.dim; a++) {
         s->a[a] = sol_alloc_f64(n);
         s->su[a] = calloc(n + 1, sizeof(float));
         if (!s->a[a] || !s->su[a]) return -1;
@@ -72,14 +72,27 @@ int sol_setup(solver *s) {
         log_error("%s: no particles", s->part_path);
         return -1;
     }
-    s->dim = c->dim;
-    s->vert = case_vertical(c);
-    s->dx = c->dx;
-    s->h = c->h_over_dx * c->dx;
-    s->R = 2 * s->h;
-    s->rho0 = c->rho0;
-    s->nu = c->nu;
-    s->alpha = c->alpha;
+    s->par.dim = c->dim;
+    s->par.vert = case_vertical(c);
+    s->par.dx = c->dx;
+    s->par.h = c->h_over_dx * c->dx;
+    s->par.R = 2 * s->par.h;
+    s->par.rho0 = c->rho0;
+    s->par.nu = c->nu;
+    s->par.alpha = c->alpha;
+    s->par.delta = c->delta;
+    s->par.theta_p = c->theta_p;
+    s->par.theta_u = c->theta_u;
+    s->par.smoothing = c->theta_p > 0 || c->theta_u > 0;
+    s->par.eos = c->eos;
+    s->par.integrator = c->integrator;
+    s->par.cfl = c->cfl;
+    s->par.cv = c->cv;
+    s->par.t_end = c->t_end;
+    s->par.rho_min = c->rho_min;
+    s->par.rho_max = c->rho_max;
+    s->par.dt_min = c->dt_min;
+    s->par.outflow = c->outflow;
     /* a terrain study's particle file names its deepest water column, for c0 = auto; its CRS
      * and local origin pass on to every run file */
     hid_t pf = h5f_open(s->part_path, "particles", PART_SCHEMA_VERSION);
@@ -91,13 +104,13 @@ int sol_setup(solver *s) {
         H5Aexists_by_name(pf, "particles", "water_column", H5P_DEFAULT) > 0)
         h5f_attr_get_f64(pf, "particles", "water_column", &s->cs.water_column, 1);
     if (pf >= 0) h5f_close(pf);
-    s->c0 = case_sound_speed(c);
-    if (!(s->c0 > 0)) return -1;
+    s->par.c0 = case_sound_speed(c);
+    if (!(s->par.c0 > 0)) return -1;
     for (int a = 0; a < 3; a++) {
-        s->g[a] = a < s->dim ? c->gravity[a] : 0;
-        s->fb[a] = a < s->dim ? c->body_force[a] : 0;
+        s->par.g[a] = a < s->par.dim ? c->gravity[a] : 0;
+        s->par.fb[a] = a < s->par.dim ? c->body_force[a] : 0;
     }
-    kern_init(&s->k, c->kernel, s->dim, s->h);
+    kern_init(&s->par.k, c->kernel, s->par.dim, s->par.h);
     integrate_check(s);
     s->n_ids = s->ps.n;
     if (cells_setup(s) || cells_bin_faces(s)) return -1;
@@ -116,7 +129,7 @@ int sol_setup(solver *s) {
     const char *scene = s->scene_path ? s->scene_path : "scene.h5";
     if (flood_setup(s, scene) || monitor_setup(s, scene)) return -1;
     log_info("%zu particles, %zu faces, dx %.4g m, h %.4g m, c0 %.4g m/s, %s kernel, %s", s->ps.n,
-             s->bnd.nf, s->dx, s->h, s->c0, s->k.type == KERN_CUBIC ? "cubic" : "Wendland",
+             s->bnd.nf, s->par.dx, s->par.h, s->par.c0, s->par.k.type == KERN_CUBIC ? "cubic" : "Wendland",
              integrate_name(s));
     return 0;
 }
@@ -153,16 +166,16 @@ void sol_free(solver *s) {
 /* the run's totals; the rates are this run's (after --restart, the steps since the restart over
  * this run's wall time) */
 static void sol_summary(solver *s, double wall, double psteps) {
-    double rate = wall > 0 ? psteps / wall : 0, prate = wall > 0 ? s->pairs_total / wall : 0;
+    double rate = wall > 0 ? psteps / wall : 0, prate = wall > 0 ? s->stats.pairs_total / wall : 0;
     char wstats[128];
     wall_of(s)->stats(s, wstats, sizeof wstats);
     log_info("done: %ld steps, %zu particles, t = %.6g s, wall %.3f s, %.4g particle-steps/s, "
              "%.4g pair interactions/s, %s, %ld wall reflections, %ld evaluations masked "
              "behind thin walls",
-             s->step, s->ps.n, s->t, wall, rate, prate, wstats, s->reflections, s->vis.masked);
+             s->step, s->ps.n, s->t, wall, rate, prate, wstats, s->stats.reflections, s->vis.masked);
     if (s->cs.outflow)
-        log_info("outflow: %ld particles, %.6g m3 left the domain", s->outflow_count,
-                 s->outflow_volume);
+        log_info("outflow: %ld particles, %.6g m3 left the domain", s->stats.outflow_count,
+                 s->stats.outflow_volume);
     char path[1100];
     snprintf(path, sizeof path, "%s/summary.txt", s->run_dir);
     FILE *f = fopen(path, "w");
@@ -171,8 +184,8 @@ static void sol_summary(solver *s, double wall, double psteps) {
                "pair_interactions_per_s = %.6g\nthreads = %d\nreflections = %ld\n"
                "outflow_particles = %ld\noutflow_volume_m3 = %.9g\noutput_wall_s = %.6f\n"
                "first_step_wall_s = %.6f\nmasked_evaluations = %ld\n",
-            s->step, s->ps.n, s->t, wall, rate, prate, s->threads, s->reflections,
-            s->outflow_count, s->outflow_volume, s->output_wall, s->first_step_wall,
+            s->step, s->ps.n, s->t, wall, rate, prate, s->threads, s->stats.reflections,
+            s->stats.outflow_count, s->stats.outflow_volume, s->stats.output_wall, s->stats.first_step_wall,
             s->vis.masked);
     fclose(f);
 }
@@ -186,7 +199,7 @@ static int sol_snapshot(solver *s) {
     h5f_set_deflate(s->cs.snapshot_deflate);
     int rc = out_snapshot(s);
     h5f_set_deflate(H5F_DEFLATE_DEFAULT);
-    s->output_wall += log_wall() - w;
+    s->stats.output_wall += log_wall() - w;
     return rc;
 }
 
@@ -196,7 +209,7 @@ static int sol_checkpoint(solver *s) {
     int rc = out_checkpoint(s);
     h5f_set_deflate(H5F_DEFLATE_DEFAULT);
     rc = rc || flood_write(s) || monitor_write(s);
-    s->output_wall += log_wall() - w;
+    s->stats.output_wall += log_wall() - w;
     return rc;
 }
 
@@ -206,8 +219,8 @@ int sol_run(solver *s) {
     if (s->step == 0 && s->snap_count == 0 && sol_snapshot(s)) return -1;
     log_progress pr;
     log_progress_start(&pr, s->t, t_end);
-    double w0 = log_wall(), ps0 = s->pstep_total;
-    s->output_wall = 0; /* the loop's outputs only: not the snapshot of the state at rest above */
+    double w0 = log_wall(), ps0 = s->stats.pstep_total;
+    s->stats.output_wall = 0; /* the loop's outputs only: not the snapshot of the state at rest above */
     long steps_run = 0;
     while (s->t < t_end - eps) {
         if (integrate_step(s)) {
@@ -217,7 +230,7 @@ int sol_run(solver *s) {
         s->step++;
         steps_run++;
         s->t += s->dt;
-        s->pstep_total += (double)s->ps.n;
+        s->stats.pstep_total += (double)s->ps.n;
         flood_step(s); /* before the outflow: water leaving this step still counts */
         if (monitor_step(s)) {
             log_progress_end(&pr);
@@ -239,7 +252,7 @@ int sol_run(solver *s) {
                       stat(ck, &st) == 0 ? " and checkpoint" : "", s->run_dir);
             return -1;
         }
-        if (steps_run == 1) s->first_step_wall = log_wall() - w0;
+        if (steps_run == 1) s->stats.first_step_wall = log_wall() - w0;
         if (s->t >= s->next_out - eps) {
             while (s->next_out <= s->t + eps) s->next_out += c->output_interval;
             if (sol_snapshot(s)) return -1;
@@ -249,13 +262,13 @@ int sol_run(solver *s) {
             if (sol_checkpoint(s)) return -1;
         }
         double wall = log_wall() - w0;
-        log_progress_update(&pr, s->t, s->step, wall > 0 ? (s->pstep_total - ps0) / wall : 0);
+        log_progress_update(&pr, s->t, s->step, wall > 0 ? (s->stats.pstep_total - ps0) / wall : 0);
         if (s->max_steps > 0 && steps_run >= s->max_steps) break;
     }
     log_progress_end(&pr);
     if (s->snap_count == 0 || s->snap_times[s->snap_count - 1] < s->t - eps)
         if (sol_snapshot(s)) return -1;
     if (sol_checkpoint(s)) return -1;
-    sol_summary(s, log_wall() - w0, s->pstep_total - ps0);
+    sol_summary(s, log_wall() - w0, s->stats.pstep_total - ps0);
     return 0;
 }

@@ -108,37 +108,54 @@ typedef struct {
 /* the boundary methods (wall.h): SA-SPH */
 enum sol_wall_kind { SOL_WALL_SA = 0, SOL_WALL_N };
 
-typedef struct solver {
-    case_t cs;
-    const char *case_path, *part_path, *bnd_path, *run_dir, *scene_path;
-    char *crs_wkt;            /* the study's CRS and local origin (from the particle file), */
-    double origin[3];         /* written into every run file */
-    int dim, vert;
+/* The parameters of a run, fixed at set-up (sol_setup: from the case file, the particle file
+ * and the scene). The step modules read these, never the case struct. */
+typedef struct {
+    int dim, vert;            /* dimension, vertical axis */
     kern k;
     double h, R, dx, rho0, c0, nu, alpha;
     double g[3], fb[3];       /* gravity and body force */
+    double delta;             /* delta-SPH coefficient (0 = off) */
+    double theta_p, theta_u;  /* partial smoothing of pressure and velocity */
+    int smoothing;            /* theta_p > 0 or theta_u > 0 */
+    int eos;                  /* enum case_eos */
+    int integrator;           /* enum case_integrator */
+    double cfl, cv;           /* time-step coefficients (eq. 5.2) */
+    double t_end;
+    double rho_min, rho_max;  /* the instability band (fractions of rho0) */
+    double dt_min;
+    int outflow;              /* particles leaving the domain box are removed */
+} sol_params;
+
+/* A run's statistics (summary.txt, the last log line). */
+typedef struct {
+    double pairs_total;       /* pair interactions in momentum passes */
+    double pstep_total;       /* particle-steps */
+    long reflections;         /* particles put back after crossing a face */
+    long outflow_count;       /* particles removed by the outflow (left the domain box) */
+    double outflow_volume;    /* their volume m/rho0 (m3, per unit depth in 2D) */
+    double wall_start;
+    double output_wall;       /* wall time spent writing snapshots and checkpoints in the loop */
+    double first_step_wall;   /* wall time of this run's first step (page faults, first sort) */
+} sol_stats;
+
+/* The solver: its parameters, the state (particles, time, the modules' own state), its
+ * statistics and its buffers. */
+typedef struct solver {
+    case_t cs;                /* the case as read (set-up and outputs only) */
+    const char *case_path, *part_path, *bnd_path, *run_dir, *scene_path;
+    char *crs_wkt;            /* the study's CRS and local origin (from the particle file), */
+    double origin[3];         /* written into every run file */
+    sol_params par;
+    sol_stats stats;
+    /* state */
     part_set ps;
     boundary_set bnd;
     cells_grid grid;
-    /* per-particle derived arrays (same order as ps) */
-    double *a[3];             /* acceleration */
-    double *drho;             /* density rate */
-    float *sp, *gam;          /* pressure smoothing sum, Shepard sum (with boundary; float32 like */
-    float *su[3];             /* the pair sums) and velocity smoothing sum */
     int wall_kind;            /* the boundary method (enum sol_wall_kind, wall.h) */
     wall_sa_state sa;         /* SA-SPH's state (wall_sa.h) */
-    sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
     sol_vis vis;              /* the faces seen from both sides, the masked cells (visibility.c) */
     balance_set bal;          /* measured load balance (balance_cuts) */
-    /* Heun stage copies */
-    double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
-    int stage_live;           /* the stage copies hold a state and must follow the sort */
-    /* spare buffers the sort gathers through (cells.c, cells_permute_all, and the scratch of
-     * cells_moved_gather): SOL_SPARES for the double arrays, one each for ids and kinds */
-    double *alt_f64[SOL_SPARES];
-    int32_t *alt_id;
-    uint8_t *alt_kind;
-    /* time */
     double t, dt, dt_prev;
     long step;
     int first_step;           /* leapfrog: v holds v^0, not v^(-1/2) */
@@ -151,19 +168,25 @@ typedef struct solver {
     int snap_count;
     double *snap_times;
     double *snap_n;           /* particles in each snapshot (outflow changes the count) */
-    /* stats */
-    double pairs_total;       /* pair interactions in momentum passes */
-    double pstep_total;       /* particle-steps */
-    long reflections;         /* particles put back after crossing a face */
     size_t n_ids;             /* particle ids are 0 .. n_ids - 1 (the initial count) */
-    long outflow_count;       /* particles removed by the outflow (left the domain box) */
-    double outflow_volume;    /* their volume m/rho0 (m3, per unit depth in 2D) */
-    double wall_start;
-    double output_wall;       /* wall time spent writing snapshots and checkpoints in the loop */
-    double first_step_wall;   /* wall time of this run's first step (page faults, first sort) */
-    long max_steps;           /* stop after this many steps (0 = no limit), for tests */
     struct flood_state *flood; /* terrain studies: the flood grids (flood.c), else NULL */
     struct monitor_state *monitor; /* sections and monitor points (monitors.c), else NULL */
+    /* buffers: per-particle derived arrays (same order as ps) */
+    double *a[3];             /* acceleration */
+    double *drho;             /* density rate */
+    float *sp, *gam;          /* pressure smoothing sum, Shepard sum (with boundary; float32 like */
+    float *su[3];             /* the pair sums) and velocity smoothing sum */
+    sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
+    /* Heun stage copies */
+    double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
+    int stage_live;           /* the stage copies hold a state and must follow the sort */
+    /* spare buffers the sort gathers through (cells.c, cells_permute_all, and the scratch of
+     * cells_moved_gather): SOL_SPARES for the double arrays, one each for ids and kinds */
+    double *alt_f64[SOL_SPARES];
+    int32_t *alt_id;
+    uint8_t *alt_kind;
+    /* the run's controls */
+    long max_steps;           /* stop after this many steps (0 = no limit), for tests */
     int threads;
 } solver;
 
@@ -334,27 +357,27 @@ void monitor_free(solver *s);
  * EOS type as an argument (pass a constant for a specialised loop). */
 static inline double sol_eos_p_t(const solver *s, double rho, int eos) {
     if (eos == CASE_EOS_TAIT) {
-        double B = s->c0 * s->c0 * s->rho0 / 7, r = rho / s->rho0;
+        double B = s->par.c0 * s->par.c0 * s->par.rho0 / 7, r = rho / s->par.rho0;
         double r2 = r * r, r3 = r2 * r;
         return B * (r3 * r3 * r - 1);
     }
-    return s->c0 * s->c0 * (rho - s->rho0); /* eq. 2.8 */
+    return s->par.c0 * s->par.c0 * (rho - s->par.rho0); /* eq. 2.8 */
 }
 
 static inline double sol_eos_rho_t(const solver *s, double p, int eos) {
     if (eos == CASE_EOS_TAIT) {
-        double B = s->c0 * s->c0 * s->rho0 / 7, x = 1 + p / B;
-        return s->rho0 * (x > 0 ? pow(x, 1.0 / 7) : 0);
+        double B = s->par.c0 * s->par.c0 * s->par.rho0 / 7, x = 1 + p / B;
+        return s->par.rho0 * (x > 0 ? pow(x, 1.0 / 7) : 0);
     }
-    return s->rho0 + p / (s->c0 * s->c0);
+    return s->par.rho0 + p / (s->par.c0 * s->par.c0);
 }
 
 static inline double sol_eos_p(const solver *s, double rho) {
-    return sol_eos_p_t(s, rho, s->cs.eos);
+    return sol_eos_p_t(s, rho, s->par.eos);
 }
 
 static inline double sol_eos_rho(const solver *s, double p) {
-    return sol_eos_rho_t(s, p, s->cs.eos);
+    return sol_eos_rho_t(s, p, s->par.eos);
 }
 
 #endif

@@ -94,7 +94,7 @@ int vis_mark_cells(solver *s) {
 static void vis_face_load(const solver *s, size_t f, const double xc[3], vis_face *o) {
     const sab_ctx *sc = &s->sa.sab;
     const double *v = sc->fv + 12 * f, *n = sc->fn + 3 * f;
-    double tol = VIS_EDGE_TOL * s->R, c = 0;
+    double tol = VIS_EDGE_TOL * s->par.R, c = 0;
     for (int a = 0; a < 3; a++) {
         o->n[a] = (float)n[a];
         c += n[a] * (v[a] - xc[a]);
@@ -102,14 +102,14 @@ static void vis_face_load(const solver *s, size_t f, const double xc[3], vis_fac
     o->c = (float)c;
     for (int q = 0; q < 4; q++) {
         double m[3] = {0, 0, 0}, off = -1;
-        if (s->dim == 2 && q < 2) { /* the segment's ends, as edges along it */
+        if (s->par.dim == 2 && q < 2) { /* the segment's ends, as edges along it */
             const double *p = v + 3 * q;
             double e[2] = {v[3] - v[0], v[4] - v[1]}, l = hypot(e[0], e[1]);
             double sg = q == 0 ? 1 / l : -1 / l;
             m[0] = sg * e[0];
             m[1] = sg * e[1];
             off = m[0] * (p[0] - xc[0]) + m[1] * (p[1] - xc[1]) - tol;
-        } else if (s->dim == 3 && q < sc->fnv[f]) {
+        } else if (s->par.dim == 3 && q < sc->fnv[f]) {
             const double *fe = sc->fe + 16 * f + 4 * q;
             memcpy(m, fe, sizeof m);
             off = fe[3] - (m[0] * xc[0] + m[1] * xc[1] + m[2] * xc[2]) - tol;

@@ -32,10 +32,10 @@ static int wall_sa_setup(solver *s) {
     const case_t *c = &s->cs;
     /* Monaghan viscosity equals nu = alpha h c / (2 (d + 2)) in the continuum limit (Monaghan
      * 2005); the wall term uses that equivalent viscosity */
-    w->nu_art_wall = c->alpha * s->h * s->c0 / (2.0 * (s->dim + 2));
+    w->nu_art_wall = c->alpha * s->par.h * s->par.c0 / (2.0 * (s->par.dim + 2));
     w->refresh = c->boundary_refresh;
     w->drag = c->wall_drag;
-    if (sab_init(&w->sab, &s->k, c->boundary_rays) || sab_set_faces(&w->sab, &s->bnd)) {
+    if (sab_init(&w->sab, &s->par.k, c->boundary_rays) || sab_set_faces(&w->sab, &s->bnd)) {
         log_error("%s: cannot set up the boundary integrals", s->bnd_path);
         return -1;
     }
@@ -85,7 +85,7 @@ static void wall_sa_release(solver *s) {
 /* the faces of particle i's cell, or none */
 static inline int wall_sa_faces(const solver *s, size_t i, const int32_t **cand) {
     const cells_grid *g = &s->grid;
-    size_t c = cells_cell_of(g, s->dim, s->ps.x, i);
+    size_t c = cells_cell_of(g, s->par.dim, s->ps.x, i);
     *cand = g->fidx + g->fstart[c];
     return (int)(g->fstart[c + 1] - g->fstart[c]);
 }
@@ -109,7 +109,7 @@ static inline void wall_sa_note(solver *s, const sab_seen *seen) {
 static int wall_sa_update_by_id(solver *s) {
     wall_sa_state *w = &s->sa;
     size_t n = s->ps.n;
-    double lim2 = w->refresh * s->dx * w->refresh * s->dx;
+    double lim2 = w->refresh * s->par.dx * w->refresh * s->par.dx;
     long sweeps = 0;
     int err = 0;
 #pragma omp parallel reduction(+ : sweeps, err)
@@ -127,7 +127,7 @@ static int wall_sa_update_by_id(solver *s) {
                 continue;
             }
             if (err) continue;
-            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
+            double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->par.dim == 3 ? s->ps.x[2][i] : 0};
             if (w->bcv[id]) {
                 const double *xr = w->bcx + 3 * (size_t)id;
                 double d2 = (x0[0] - xr[0]) * (x0[0] - xr[0]) + (x0[1] - xr[1]) * (x0[1] - xr[1]) +
@@ -222,7 +222,7 @@ static int wall_sa_update_compact(solver *s) {
                     err = 1;
                     break;
                 }
-                double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->dim == 3 ? s->ps.x[2][i] : 0};
+                double x0[3] = {s->ps.x[0][i], s->ps.x[1][i], s->par.dim == 3 ? s->ps.x[2][i] : 0};
                 int kind = sab_compute_seen(&w->sab, x0, cand, ncand, &w->pool[t][k], &seen);
                 if (kind < 0) err = 1;
                 else wall_sa_note(s, &seen);

@@ -41,11 +41,11 @@ wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, 
     if (!t) return;
     const part_set *ps = &s->ps;
     const double vi[3] = {ps->v[0][i], ps->v[1][i], dim == 3 ? ps->v[2][i] : 0};
-    const double rhoi = ps->rho[i], pi = ps->p[i], nu = s->nu;
+    const double rhoi = ps->rho[i], pi = ps->p[i], nu = s->par.nu;
     if (flags & SOL_MOMENTUM) {
         double pr2 = 2 * pi / rhoi;
         double mg3[3];
-        sab_sym_mul(t->mg, s->g, mg3);
+        sab_sym_mul(t->mg, s->par.g, mg3);
         for (int a = 0; a < dim; a++) acc[a] += pr2 * t->gv[a] + mg3[a];
         if (nu > 0) {
             double lf[3];
@@ -54,7 +54,7 @@ wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, 
                 acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
         }
         if (s->sa.drag > 0) wall_sa_drag(s, t, vi, dim, acc);
-        if (s->alpha > 0) {
+        if (s->par.alpha > 0) {
             const double *uw = s->sa.sab.fvel + 3 * t->fmin;
             double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +
                         (vi[2] - uw[2]) * t->nmin[2];
@@ -70,7 +70,7 @@ wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, 
         *dr += 2 * rhoi * (t->qw - (vi[0] * t->q[0] + vi[1] * t->q[1] + vi[2] * t->q[2]));
     if (flags & SOL_SMOOTHING) {
         *gm += t->gamma;
-        *spp += rhoi * (s->g[0] * t->pm[0] + s->g[1] * t->pm[1] + s->g[2] * t->pm[2]);
+        *spp += rhoi * (s->par.g[0] * t->pm[0] + s->par.g[1] * t->pm[1] + s->par.g[2] * t->pm[2]);
     }
 }
 
@@ -91,11 +91,11 @@ static inline __attribute__((always_inline)) long wall_sa_move(solver *s, size_t
     if (!t) return 0;
     if (terms_here && s->sa.refresh <= 0) {
         double l2 = 0;
-        for (int d = 0; d < s->dim; d++) l2 += (b[d] - a[d]) * (b[d] - a[d]);
+        for (int d = 0; d < s->par.dim; d++) l2 += (b[d] - a[d]) * (b[d] - a[d]);
         if (l2 < t->dmin * t->dmin) return 0;
     }
     long refl = 0;
-    size_t cell = cells_cell_of(g, s->dim, (double *const *)xfrom, i);
+    size_t cell = cells_cell_of(g, s->par.dim, (double *const *)xfrom, i);
     for (size_t q = g->fstart[cell]; q < g->fstart[cell + 1]; q++) {
         int32_t f = g->fidx[q];
         double frac;
@@ -103,11 +103,11 @@ static inline __attribute__((always_inline)) long wall_sa_move(solver *s, size_t
         const double *nf = sab->fn + 3 * f, *v0 = sab->fv + 12 * f;
         const double *uw = sab->fvel + 3 * f;
         double sd = 0, vn = 0;
-        for (int d = 0; d < s->dim; d++) {
+        for (int d = 0; d < s->par.dim; d++) {
             sd += (b[d] - v0[d]) * nf[d];
             vn += (s->ps.v[d][i] - uw[d]) * nf[d];
         }
-        for (int d = 0; d < s->dim; d++) {
+        for (int d = 0; d < s->par.dim; d++) {
             b[d] -= 2 * sd * nf[d];
             s->ps.v[d][i] -= 2 * vn * nf[d];
         }

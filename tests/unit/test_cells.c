@@ -33,9 +33,9 @@ static void cells_scene(int dim, size_t n, int periodic_y, int stage) {
     memset(&s, 0, sizeof s);
     log_init("test");
     log_set_quiet(1);
-    s.dim = dim;
-    s.vert = dim - 1;
-    s.R = 1;
+    s.par.dim = dim;
+    s.par.vert = dim - 1;
+    s.par.R = 1;
     s.case_path = "test.ini";
     s.cs.has_box = 1;
     double hi[3] = {24, 12, 8};
@@ -134,7 +134,7 @@ static void cells_fewest_moves(const uint32_t *cell, int32_t *want) {
  * local one) and every array against its particle's values before the sort (found by id). */
 static void cells_sort_and_check(void) {
     size_t n = s.ps.n, nid = 0;
-    int dim = s.dim;
+    int dim = s.par.dim;
     for (size_t i = 0; i < n; i++) nid = (size_t)s.ps.id[i] + 1 > nid ? (size_t)s.ps.id[i] + 1 : nid;
     uint64_t *key = malloc((n + 1) * sizeof *key);
     int nf = 0;
@@ -186,7 +186,7 @@ static void cells_sort_and_check(void) {
  * periodic axis) */
 static void cells_move(double amp) {
     for (size_t i = 0; i < s.ps.n; i++)
-        for (int a = 0; a < s.dim; a++) {
+        for (int a = 0; a < s.par.dim; a++) {
             double L = s.cs.box_hi[a], x = s.ps.x[a][i] + amp * (2 * cells_uniform() - 1);
             s.ps.x[a][i] = fmin(fmax(x, 0), L * (1 - 1e-12));
         }

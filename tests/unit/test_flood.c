@@ -58,12 +58,12 @@ static void make_solver(size_t n, int spray) {
     s.cs.outputs.threshold = 0.05;
     s.cs.outputs.grid_interval = 1;
     s.cs.outputs.spray_filter = spray;
-    s.dim = 3;
-    s.dx = 1;
-    s.h = 1.3;
-    s.R = 2.6;
-    s.rho0 = 1000;
-    kern_init(&s.k, KERN_CUBIC, 3, s.h);
+    s.par.dim = 3;
+    s.par.dx = 1;
+    s.par.h = 1.3;
+    s.par.R = 2.6;
+    s.par.rho0 = 1000;
+    kern_init(&s.par.k, KERN_CUBIC, 3, s.par.h);
     assert_int_equal(part_alloc(&s.ps, 3, n), 0);
     s.ps.n = n;
     s.n_ids = n;

@@ -26,22 +26,22 @@ static void pair_scene(double alpha, double nu, const double v0[2], const double
     memset(&s, 0, sizeof s);
     log_init("test");
     log_set_quiet(1);
-    s.dim = 2;
-    s.vert = 1;
-    s.h = 0.013;
-    s.R = 2 * s.h;
-    s.dx = 0.01;
-    s.rho0 = 1000;
-    s.c0 = 30;
-    s.alpha = alpha;
-    s.nu = nu;
+    s.par.dim = 2;
+    s.par.vert = 1;
+    s.par.h = 0.013;
+    s.par.R = 2 * s.par.h;
+    s.par.dx = 0.01;
+    s.par.rho0 = 1000;
+    s.par.c0 = 30;
+    s.par.alpha = alpha;
+    s.par.nu = nu;
     s.case_path = "test.ini";
     s.cs.has_box = 1;
     s.cs.box_hi[0] = s.cs.box_hi[1] = 0.2;
-    kern_init(&s.k, KERN_CUBIC, 2, s.h);
+    kern_init(&s.par.k, KERN_CUBIC, 2, s.par.h);
     assert_int_equal(part_alloc(&s.ps, 2, 2), 0);
     s.ps.n = 2;
-    const double dir[2] = {0.6, 0.8}, r = 0.8 * s.h;
+    const double dir[2] = {0.6, 0.8}, r = 0.8 * s.par.h;
     for (int i = 0; i < 2; i++) {
         s.ps.x[0][i] = 0.1 + i * r * dir[0];
         s.ps.x[1][i] = 0.1 + i * r * dir[1];
@@ -84,10 +84,10 @@ static void expected_accel(double alpha, double nu, double out[2]) {
         r[a] = s.ps.x[a][i] - s.ps.x[a][j];
         v[a] = s.ps.v[a][i] - s.ps.v[a][j];
     }
-    double r2 = r[0] * r[0] + r[1] * r[1], eta2 = 0.01 * s.h * s.h;
-    double dwr = kern_dwr(&s.k, sqrt(r2)), vr = v[0] * r[0] + v[1] * r[1];
+    double r2 = r[0] * r[0] + r[1] * r[1], eta2 = 0.01 * s.par.h * s.par.h;
+    double dwr = kern_dwr(&s.par.k, sqrt(r2)), vr = v[0] * r[0] + v[1] * r[1];
     double rhoi = s.ps.rho[i], rhoj = s.ps.rho[j], mj = s.ps.mass[j];
-    double pi_ij = vr < 0 ? -alpha * s.c0 * s.h * vr / ((r2 + eta2) * 0.5 * (rhoi + rhoj)) : 0;
+    double pi_ij = vr < 0 ? -alpha * s.par.c0 * s.par.h * vr / ((r2 + eta2) * 0.5 * (rhoi + rhoj)) : 0;
     double fv = nu * mj * (1 / rhoi + 1 / rhoj) * dwr * r2 / (r2 + eta2);
     for (int a = 0; a < 2; a++) out[a] = -mj * pi_ij * dwr * r[a] + fv * v[a];
 }

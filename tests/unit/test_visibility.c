@@ -20,11 +20,11 @@ static solver s; /* big */
 /* s with the faces of b (dim 2 or 3, R = 2h, h = 0.013) */
 static void vis_setup(boundary_set *b, int dim) {
     memset(&s, 0, sizeof s);
-    s.dim = dim;
-    s.h = 0.013;
-    s.R = 2 * s.h;
-    kern_init(&s.k, KERN_CUBIC, dim, s.h);
-    assert_int_equal(sab_init(&s.sa.sab, &s.k, 0), 0);
+    s.par.dim = dim;
+    s.par.h = 0.013;
+    s.par.R = 2 * s.par.h;
+    kern_init(&s.par.k, KERN_CUBIC, dim, s.par.h);
+    assert_int_equal(sab_init(&s.sa.sab, &s.par.k, 0), 0);
     assert_int_equal(sab_set_faces(&s.sa.sab, b), 0);
     s.bnd = *b;
 }
@@ -47,7 +47,7 @@ static void mask_of(const int32_t *fl, int nfl, const double xc[3], const double
         Y[j] = (float)(xs[j][1] - xc[1]);
         Z[j] = (float)(xs[j][2] - xc[2]);
     }
-    vis_mask(fc, nfl, xr, X, Y, Z, (size_t)n, s.dim, K);
+    vis_mask(fc, nfl, xr, X, Y, Z, (size_t)n, s.par.dim, K);
 }
 
 /* A wall 0.01 thick, 0.6 high at x = 0.5 .. 0.51 (its two sides and top), seen from x = 0.49. */
@@ -164,7 +164,7 @@ static void test_sa_thin_wall_2d(void **state) {
         assert_true(sab_compute(&s.sa.sab, x0, all, 3, &tw) != SAB_NONE);
         assert_true(sab_compute(&s.sa.sab, x0, near, 1, &t1) != SAB_NONE);
         /* the sweep against the plane tables: their quadratures differ by ~1e-4 (gv ~ 1/h) */
-        double sc = 1 / s.h;
+        double sc = 1 / s.par.h;
         assert_true(fabs(tw.gamma - t1.gamma) < 1e-3);
         assert_true(fabs(tw.gv[0] - t1.gv[0]) < 1e-3 * sc);
         assert_true(fabs(tw.gv[1]) < 1e-3 * sc);
