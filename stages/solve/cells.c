@@ -118,9 +118,9 @@ void cells_free(cells_grid *g) {
     memset(g, 0, sizeof *g);
 }
 
-/* The per-particle double arrays the sort must carry along (the state, and Heun's stage
- * copies while they hold one), into fld; returns their count. */
-enum { CELLS_FIELDS_MAX = 24 };
+/* The per-particle double arrays the sort must carry along (the state, and the arrays modules
+ * registered in s->carry while they are live), into fld; returns their count. */
+enum { CELLS_FIELDS_MAX = 12 + SOL_CARRY_MAX };
 static int cells_fields(solver *s, double **fld[CELLS_FIELDS_MAX]) {
     part_set *ps = &s->ps;
     int nf = 0;
@@ -131,15 +131,8 @@ static int cells_fields(solver *s, double **fld[CELLS_FIELDS_MAX]) {
     fld[nf++] = &ps->rho;
     fld[nf++] = &ps->p;
     fld[nf++] = &ps->mass;
-    if (s->stage_live) {
-        for (int a = 0; a < s->par.dim; a++) {
-            fld[nf++] = &s->x0[a];
-            fld[nf++] = &s->v0[a];
-            fld[nf++] = &s->a0[a];
-        }
-        fld[nf++] = &s->rho0v;
-        fld[nf++] = &s->drho0;
-    }
+    if (s->carry.live)
+        for (int k = 0; k < s->carry.n; k++) fld[nf++] = s->carry.arr[k];
     return nf;
 }
 

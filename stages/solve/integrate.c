@@ -3,6 +3,7 @@
  * and the move of the particles (with periodic wrap, and put back if a move crossed a face). */
 #include <math.h>
 #include <omp.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "log.h"
@@ -298,7 +299,7 @@ static int integ_heun(solver *s) {
     if (np < 0) return -1;
     s->stats.pairs_total += np;
     double dt = integrate_dt(s);
-    s->stage_live = 1;
+    s->carry.live = 1;
     integ_copy(s->x0, s->ps.x, dim, n);
     integ_copy(s->v0, s->ps.v, dim, n);
     integ_copy(s->a0, s->a, dim, n);
@@ -330,8 +331,28 @@ static int integ_heun(solver *s) {
     if (integ_update_and_drift(s, dt, sm, 0, (const double *const *)s->x0,
                                (const double *const *)s->a, 0))
         return -1;
-    s->stage_live = 0;
+    s->carry.live = 0;
     s->dt = dt;
+    return 0;
+}
+
+/* Heun's stage copies: x0, v0, a0 per axis, rho0v, drho0, carried by the sort during a step
+ * (the order the sort moves them in) */
+int integrate_alloc(solver *s) {
+    if (s->par.integrator != CASE_INT_HEUN) return 0;
+    size_t n = s->ps.n + 1;
+    for (int a = 0; a < s->par.dim; a++) {
+        double **arr[3] = {&s->x0[a], &s->v0[a], &s->a0[a]};
+        for (int k = 0; k < 3; k++) {
+            if (!(*arr[k] = calloc(n, sizeof(double)))) return -1;
+            sol_carry_add(&s->carry, arr[k]);
+        }
+    }
+    double **arr[2] = {&s->rho0v, &s->drho0};
+    for (int k = 0; k < 2; k++) {
+        if (!(*arr[k] = calloc(n, sizeof(double)))) return -1;
+        sol_carry_add(&s->carry, arr[k]);
+    }
     return 0;
 }
 

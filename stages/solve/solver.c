@@ -15,28 +15,16 @@ static double *sol_alloc_f64(size_t n) { return calloc(n + 1, sizeof(double)); }
 
 static int sol_alloc_arrays(solver *s) {
     size_t n = s->ps.n;
-    int heun = s->cs.integrator == CASE_INT_HEUN;
     for (int a = 0; a < s->par.dim; a++) {
         s->a[a] = sol_alloc_f64(n);
         s->su[a] = calloc(n + 1, sizeof(float));
         if (!s->a[a] || !s->su[a]) return -1;
-        if (heun) {
-            s->x0[a] = sol_alloc_f64(n);
-            s->v0[a] = sol_alloc_f64(n);
-            s->a0[a] = sol_alloc_f64(n);
-            if (!s->x0[a] || !s->v0[a] || !s->a0[a]) return -1;
-        }
     }
     s->drho = sol_alloc_f64(n);
     s->sp = calloc(n + 1, sizeof(float));
     s->gam = calloc(n + 1, sizeof(float));
     if (!s->drho || !s->sp || !s->gam) return -1;
-    if (heun) {
-        s->rho0v = sol_alloc_f64(n);
-        s->drho0 = sol_alloc_f64(n);
-        if (!s->rho0v || !s->drho0) return -1;
-    }
-    return 0;
+    return integrate_alloc(s);
 }
 
 static int sol_mkdir(const char *dir) {

@@ -85,6 +85,19 @@ typedef struct {
     float *block;
 } sol_pairdata;
 
+/* Per-particle double arrays besides the state that a module keeps in particle order: the sort
+ * moves them with the particles while `live` is set (cells.c). A module registers its arrays
+ * at set-up (sol_carry_add) and sets `live` while they hold values (Heun's stage copies during
+ * a step); the sort knows nothing else of them. */
+enum { SOL_CARRY_MAX = 12 };
+typedef struct {
+    double **arr[SOL_CARRY_MAX];
+    int n, live;
+} sol_carry;
+static inline void sol_carry_add(sol_carry *c, double **arr) {
+    if (c->n < SOL_CARRY_MAX) c->arr[c->n++] = arr;
+}
+
 /* Loops balanced by measured time (balance_cuts): per kind of loop (the pair-pass kinds 1 .. 7,
  * the boundary terms, the streaming loops), thread t of nt takes the particles from cut[t] n
  * to cut[t + 1] n. */
@@ -177,9 +190,9 @@ typedef struct solver {
     float *sp, *gam;          /* pressure smoothing sum, Shepard sum (with boundary; float32 like */
     float *su[3];             /* the pair sums) and velocity smoothing sum */
     sol_pairdata pd;          /* float32 pair-loop inputs (interact.c) */
-    /* Heun stage copies */
+    /* Heun's stage copies (integrate.c), carried by the sort while a step holds them */
     double *x0[3], *v0[3], *rho0v, *a0[3], *drho0;
-    int stage_live;           /* the stage copies hold a state and must follow the sort */
+    sol_carry carry;
     /* spare buffers the sort gathers through (cells.c, cells_permute_all, and the scratch of
      * cells_moved_gather): SOL_SPARES for the double arrays, one each for ids and kinds */
     double *alt_f64[SOL_SPARES];
@@ -322,6 +335,9 @@ void interact_free(solver *s);
  * times); integrate_step() one step of the case's integrator (sort, boundary terms, passes,
  * update, drift), 0 or -1 after log_error; integrate_name() is the integrator's case-file name;
  * integrate_check() warns when cfl is above its measured stability limit. */
+/* integrate_alloc() allocates the integrator's own per-particle arrays (Heun's stage copies)
+ * and registers them with the sort (s->carry); 0 or -1. */
+int integrate_alloc(solver *s);
 double integrate_dt(const solver *s);
 int integrate_step(solver *s);
 const char *integrate_name(const solver *s);

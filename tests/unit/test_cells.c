@@ -62,7 +62,7 @@ static void cells_scene(int dim, size_t n, int periodic_y, int stage) {
         s.ps.kind[i] = (uint8_t)(i % 3);
     }
     if (stage) {
-        s.stage_live = 1;
+        s.carry.live = 1;
         for (int a = 0; a < dim; a++) {
             s.x0[a] = malloc((n + 1) * sizeof(double));
             s.v0[a] = malloc((n + 1) * sizeof(double));
@@ -79,6 +79,14 @@ static void cells_scene(int dim, size_t n, int periodic_y, int stage) {
             s.rho0v[i] = 7.0 * (double)i;
             s.drho0[i] = 11.0 * (double)i;
         }
+        /* registered as integrate_alloc does: the sort carries what s.carry lists */
+        for (int a = 0; a < dim; a++) {
+            sol_carry_add(&s.carry, &s.x0[a]);
+            sol_carry_add(&s.carry, &s.v0[a]);
+            sol_carry_add(&s.carry, &s.a0[a]);
+        }
+        sol_carry_add(&s.carry, &s.rho0v);
+        sol_carry_add(&s.carry, &s.drho0);
     }
     assert_int_equal(cells_setup(&s), 0);
 }
