@@ -167,7 +167,6 @@ int out_restart(solver *s) {
         rc = h5f_attr_get_i64(f, "solver/scalars", "initial_particles", &nid, 1) ||
              h5f_attr_get_str(f, ".", "inputs", &inputs);
     if (!rc && h5f_exists(f, "solver/cells")) rc = h5f_read_i32(f, "solver/cells", &cells, &ncells);
-    h5f_close(f);
     /* the checkpoint must continue a run of this particle file (outflow may have removed
      * particles since, so its count is at most the initial one) */
     char mine[512] = "";
@@ -182,6 +181,8 @@ int out_restart(solver *s) {
         rc = -1;
     }
     free(inputs);
+    if (!rc) rc = wall_of(s)->restart(s, f, path); /* the boundary method's own state */
+    h5f_close(f);
     if (rc) {
         part_free(&ps);
         free(d);
@@ -214,7 +215,6 @@ int out_restart(solver *s) {
     free(s->snap_n);
     s->snap_n = sn;
     free(d);
-    if (wall_of(s)->restart(s, path)) return -1;
     log_info("restarting from %s at t = %.6g s, step %ld", path, s->t, s->step);
     return 0;
 }

@@ -12,7 +12,8 @@
  *                   pair passes: the terms of every particle near a frontier; 0 or -1;
  *   checkpoint(s,f) adds the method's state that a restart needs to the checkpoint file being
  *                   written (nothing when it is recomputed every step); 0 or -1;
- *   restart(s,path) reads that state back after the particles are restored; 0 or -1;
+ *   restart(s,f,path) reads that state back from the open checkpoint f (named path, for
+ *                   messages) once it is known to continue this run; 0 or -1;
  *   stats(s,b,cap)  a short text for the run's last log line ("1234 boundary sweeps");
  *   release(s)      frees the method's state (safe after a failed setup).
  *
@@ -35,11 +36,10 @@
 
 typedef struct wall_method {
     const char *name;  /* [numerics] boundary = NAME */
-    const char *title; /* for the log: "SA-SPH (semi-analytic)" */
     int (*setup)(solver *s);
     int (*update)(solver *s);
     int (*checkpoint)(const solver *s, hid_t file);
-    int (*restart)(solver *s, const char *path);
+    int (*restart)(solver *s, hid_t file, const char *path);
     void (*stats)(const solver *s, char *buf, size_t cap);
     void (*release)(solver *s);
 } wall_method;
@@ -80,8 +80,5 @@ static inline __attribute__((always_inline)) long wall_move(solver *s, size_t i,
     default: return wall_sa_move(s, i, xfrom, a, b, terms_here);
     }
 }
-
-/* the method named `name`, as enum sol_wall_kind, or -1 */
-int wall_find(const char *name);
 
 #endif

@@ -23,25 +23,7 @@
 #include "log.h"
 #include "wall.h"
 
-/* The method's set-up: the faces' geometry and the integral tables (sab_init, sab_set_faces),
- * the wall's equivalent of Monaghan's viscosity, and the per-particle term pointers and pools
- * (wall_sa_alloc). */
-static int wall_sa_alloc(solver *s);
-static int wall_sa_setup(solver *s) {
-    wall_sa_state *w = &s->sa;
-    const case_t *c = &s->cs;
-    /* Monaghan viscosity equals nu = alpha h c / (2 (d + 2)) in the continuum limit (Monaghan
-     * 2005); the wall term uses that equivalent viscosity */
-    w->nu_art_wall = c->alpha * s->par.h * s->par.c0 / (2.0 * (s->par.dim + 2));
-    w->refresh = c->boundary_refresh;
-    w->drag = c->wall_drag;
-    if (sab_init(&w->sab, &s->par.k, c->boundary_rays) || sab_set_faces(&w->sab, &s->bnd)) {
-        log_error("%s: cannot set up the boundary integrals", s->bnd_path);
-        return -1;
-    }
-    return wall_sa_alloc(s);
-}
-
+/* The per-particle term pointers and pools, and the visibility rule's state. */
 static int wall_sa_alloc(solver *s) {
     wall_sa_state *w = &s->sa;
     size_t n = s->ps.n;
@@ -62,6 +44,24 @@ static int wall_sa_alloc(solver *s) {
         return -1;
     }
     return vis_alloc(s);
+}
+
+/* The method's set-up: the faces' geometry and the integral tables (sab_init, sab_set_faces),
+ * the wall's equivalent of Monaghan's viscosity, and the per-particle term pointers and pools
+ * (wall_sa_alloc). */
+static int wall_sa_setup(solver *s) {
+    wall_sa_state *w = &s->sa;
+    const case_t *c = &s->cs;
+    /* Monaghan viscosity equals nu = alpha h c / (2 (d + 2)) in the continuum limit (Monaghan
+     * 2005); the wall term uses that equivalent viscosity */
+    w->nu_art_wall = c->alpha * s->par.h * s->par.c0 / (2.0 * (s->par.dim + 2));
+    w->refresh = c->boundary_refresh;
+    w->drag = c->wall_drag;
+    if (sab_init(&w->sab, &s->par.k, c->boundary_rays) || sab_set_faces(&w->sab, &s->bnd)) {
+        log_error("%s: cannot set up the boundary integrals", s->bnd_path);
+        return -1;
+    }
+    return wall_sa_alloc(s);
 }
 
 static void wall_sa_release(solver *s) {
@@ -259,17 +259,14 @@ static int wall_sa_checkpoint(const solver *s, hid_t file) {
            h5f_write_u8(file, "solver/bcv", w->bcv, s->n_ids);
 }
 
-static int wall_sa_restart(solver *s, const char *path) {
+static int wall_sa_restart(solver *s, hid_t f, const char *path) {
     wall_sa_state *w = &s->sa;
     if (w->refresh <= 0) return 0;
-    hid_t f = h5f_open(path, "checkpoint", SOL_CHECKPOINT_VERSION);
-    if (f < 0) return -1;
     uint8_t *bt = NULL, *bcv = NULL;
     double *bcx = NULL;
     size_t nbt = 0, nbcv = 0, nbcx = 0;
     int rc = h5f_read_u8(f, "solver/bt", &bt, &nbt) || h5f_read_u8(f, "solver/bcv", &bcv, &nbcv) ||
              h5f_read_f64(f, "solver/bcx", &bcx, &nbcx);
-    h5f_close(f);
     size_t n = s->n_ids;
     if (!rc && (nbt != n * sizeof(sab_terms) || nbcv != n || nbcx != 3 * n)) {
         log_error("%s: /solver/bt: boundary-term state of the wrong size", path);
@@ -292,7 +289,6 @@ static void wall_sa_stats(const solver *s, char *buf, size_t cap) {
 
 const wall_method wall_sa_method = {
     .name = "sa",
-    .title = "SA-SPH walls",
     .setup = wall_sa_setup,
     .update = wall_sa_update,
     .checkpoint = wall_sa_checkpoint,

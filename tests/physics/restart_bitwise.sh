@@ -9,6 +9,9 @@
 # otherwise the attempt is repeated. Then `spate-solve --restart` in the same run directory.
 # Pass: `analyze same` finds the last snapshots bitwise identical, and both runs have the same
 # number of snapshots.
+# The same with [numerics] boundary_refresh = 0.2 (a 3D box, below), whose reused boundary terms
+# are checkpoint state of the boundary method (/solver/bt, bcx, bcv): a run stopped half-way by
+# --max-steps and resumed with --restart ends like the uninterrupted one, bitwise.
 set -u
 source "$(dirname "$0")/common.bash"
 
@@ -32,6 +35,28 @@ open = top
 
 [block:column]
 box = 0 0 1 2
+INI
+}
+
+# a 3D box with the water sliding into its corners: corner particles get swept terms, which
+# boundary_refresh = 0.2 reuses (82 sweeps in 122 steps)
+write_refresh_case() {
+    mkdir -p "$1"
+    cat >"$1/case.ini" <<'INI'
+[domain]
+dim = 3
+dx = 0.05
+[run]
+t_end = 0.1
+output_interval = 0.05
+checkpoint_interval = 0.05
+[wall:tank]
+box = 0 0 0 0.5 0.5 0.8
+[block:water]
+box = 0 0 0 0.5 0.5 0.5
+velocity = 0.2 0.1 0
+[numerics]
+boundary_refresh = 0.2
 INI
 }
 
@@ -85,5 +110,16 @@ nsnap_b=$(ls "$T/b/run"/snap_*.h5 | wc -l)
 echo "snapshots: uninterrupted $nsnap_a, killed + restarted $nsnap_b"
 [ "$nsnap_a" -eq "$nsnap_b" ] || { echo "FAIL: snapshot counts differ"; fail=1; }
 ls "$T/b/run"/*.tmp >/dev/null 2>&1 && { echo "FAIL: tmp files left: $(ls "$T/b/run"/*.tmp)"; fail=1; }
+
+write_refresh_case "$T/c"
+write_refresh_case "$T/d"
+run_case "$T/c" --threads 1 >/dev/null || { echo "FAIL: refresh run c"; exit 1; }
+steps=$(awk -F' = ' '$1 == "steps" {print $2}' "$T/c/run/summary.txt")
+run_case "$T/d" --threads 1 --max-steps $((steps / 2)) >/dev/null || { echo "FAIL: refresh run d"; exit 1; }
+rm -f "$T/d/run/summary.txt"
+(cd "$T/d" && "$SOLVE" --quiet --threads 1 --run run --restart case.ini) ||
+    { echo "FAIL: refresh restart"; exit 1; }
+echo "boundary_refresh = 0.2: $steps steps, stopped at $((steps / 2)) and restarted"
+"$ANALYZE" same "$T/c/run" "$T/d/run" || fail=1
 [ $fail -eq 0 ] && echo "restart_bitwise: pass"
 exit $fail
