@@ -3,8 +3,9 @@
  * kern_w(k, r) is W(r); kern_dwr(k, r) is W'(r)/r, so that grad_i W_ij = kern_dwr * (x_i - x_j).
  * Both return 0 for r >= R. kern_wq_f and kern_dwrq_f are the same kernels in float32 for the
  * pair loop, in q = r/h and without the normalisation. One enum (kern_type) names the kernels
- * everywhere: the case file's [numerics] kernel holds one. The functions are static inline: the solver's pair loop calls them
- * with a constant kernel type so that the compiler drops the other branch. */
+ * everywhere: the case file's [numerics] kernel holds one. The functions are static inline:
+ * the solver's pair loop calls them with a constant kernel type so that the compiler drops the
+ * other branch. */
 #ifndef SPATE_KERNEL_H
 #define SPATE_KERNEL_H
 

@@ -15,46 +15,46 @@
 /* What makes particle i unstable, as bits (0: nothing), without branches so that the scan over
  * all particles vectorises: a NaN or infinite position or velocity, a position outside the
  * domain box on a non-periodic axis, a NaN density, a density outside [rho_lo, rho_hi]. */
-enum { SOL_BAD_NAN = 1, SOL_BAD_BOX = 2, SOL_BAD_RHO_NAN = 4, SOL_BAD_RHO = 8 };
-static const char *const sol_bad_why[] = {"position or velocity is NaN", "left the domain box",
+enum { CHECK_BAD_NAN = 1, CHECK_BAD_BOX = 2, CHECK_BAD_RHO_NAN = 4, CHECK_BAD_RHO = 8 };
+static const char *const check_bad_why[] = {"position or velocity is NaN", "left the domain box",
                                           "density is NaN", "density outside the allowed band"};
 
-static inline __attribute__((always_inline)) uint64_t sol_axis_flags(double x, double v,
+static inline __attribute__((always_inline)) uint64_t check_axis_flags(double x, double v,
                                                                       double lo, double hi) {
-    return (uint64_t)!((fabs(x) <= DBL_MAX) & (fabs(v) <= DBL_MAX)) * SOL_BAD_NAN |
-           (uint64_t)((x < lo) | (x > hi)) * SOL_BAD_BOX;
+    return (uint64_t)!((fabs(x) <= DBL_MAX) & (fabs(v) <= DBL_MAX)) * CHECK_BAD_NAN |
+           (uint64_t)((x < lo) | (x > hi)) * CHECK_BAD_BOX;
 }
 
 /* the limits the check applies: the domain box (infinite on periodic axes and, in 2D, on z)
  * and the density band */
 typedef struct {
     double lo[3], hi[3], rho_lo, rho_hi;
-} sol_limits;
+} check_limits;
 
 static inline __attribute__((always_inline)) uint64_t
-sol_particle_flags(const sol_limits *L, double x, double y, double z, double vx, double vy,
+check_particle_flags(const check_limits *L, double x, double y, double z, double vx, double vy,
                    double vz, double rho) {
-    return sol_axis_flags(x, vx, L->lo[0], L->hi[0]) | sol_axis_flags(y, vy, L->lo[1], L->hi[1]) |
-           sol_axis_flags(z, vz, L->lo[2], L->hi[2]) | (uint64_t)(rho != rho) * SOL_BAD_RHO_NAN |
-           (uint64_t)((rho < L->rho_lo) | (rho > L->rho_hi)) * SOL_BAD_RHO;
+    return check_axis_flags(x, vx, L->lo[0], L->hi[0]) | check_axis_flags(y, vy, L->lo[1], L->hi[1]) |
+           check_axis_flags(z, vz, L->lo[2], L->hi[2]) | (uint64_t)(rho != rho) * CHECK_BAD_RHO_NAN |
+           (uint64_t)((rho < L->rho_lo) | (rho > L->rho_hi)) * CHECK_BAD_RHO;
 }
 
 /* the union of the flags of the particles i0 .. i1 - 1 (a vector loop) */
-SPATE_HOT static uint64_t sol_flags_any(const sol_limits *limits, const double *const x[3],
+SPATE_HOT static uint64_t check_flags_any(const check_limits *limits, const double *const x[3],
                                         const double *const v[3], const double *rho, size_t i0,
                                         size_t i1) {
-    const sol_limits L = *limits;
+    const check_limits L = *limits;
     const double *x0 = x[0], *x1 = x[1], *x2 = x[2], *v0 = v[0], *v1 = v[1], *v2 = v[2];
     uint64_t any = 0;
 #pragma omp simd reduction(| : any)
     for (size_t i = i0; i < i1; i++)
-        any |= sol_particle_flags(&L, x0[i], x1[i], x2[i], v0[i], v1[i], v2[i], rho[i]);
+        any |= check_particle_flags(&L, x0[i], x1[i], x2[i], v0[i], v1[i], v2[i], rho[i]);
     return any;
 }
 
 /* the check's view of the particles: 3 axes (2D: the first axis again, never out of bounds) */
-static void sol_check_view(const solver *s, const double *x[3], const double *v[3],
-                           sol_limits *L) {
+static void check_view(const solver *s, const double *x[3], const double *v[3],
+                           check_limits *L) {
     const cells_grid *g = &s->grid;
     for (int a = 0; a < 3; a++) {
         int on = a < s->par.dim;
@@ -69,9 +69,9 @@ static void sol_check_view(const solver *s, const double *x[3], const double *v[
 
 uint64_t check_flags_range(const solver *s, size_t i0, size_t i1) {
     const double *x[3], *v[3];
-    sol_limits L;
-    sol_check_view(s, x, v, &L);
-    return sol_flags_any(&L, x, v, s->ps.rho, i0, i1);
+    check_limits L;
+    check_view(s, x, v, &L);
+    return check_flags_any(&L, x, v, s->ps.rho, i0, i1);
 }
 
 /* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
@@ -89,8 +89,8 @@ int check_state(solver *s) {
     }
     size_t n = ps->n;
     const double *x[3], *v[3];
-    sol_limits L;
-    sol_check_view(s, x, v, &L);
+    check_limits L;
+    check_view(s, x, v, &L);
     uint64_t any = s->scan_flags;
     if (!s->scan_valid) {
         any = 0;
@@ -98,22 +98,22 @@ int check_state(solver *s) {
         {
             size_t i0, i1;
             balance_static_range(n, &i0, &i1);
-            any |= sol_flags_any(&L, x, v, ps->rho, i0, i1);
+            any |= check_flags_any(&L, x, v, ps->rho, i0, i1);
         }
     }
     if (any == 0) return 0;
     long bad = -1;
     uint64_t why = 0;
     for (size_t i = 0; i < n; i++) {
-        uint64_t f = sol_flags_any(&L, x, v, ps->rho, i, i + 1);
+        uint64_t f = check_flags_any(&L, x, v, ps->rho, i, i + 1);
         if (f && (bad < 0 || ps->id[i] < ps->id[bad])) {
             bad = (long)i;
             why = f;
         }
     }
     int k = 0;
-    while (!(why & (uint64_t)1 << k)) k++; /* the first cause in sol_bad_why's order */
-    const char *cause = sol_bad_why[k];
+    while (!(why & (uint64_t)1 << k)) k++; /* the first cause in check_bad_why's order */
+    const char *cause = check_bad_why[k];
     size_t i = (size_t)bad;
     log_error("unstable: step %ld, t = %.6g s: particle %d at (%.6g, %.6g, %.6g) v = (%.4g, %.4g, "
               "%.4g) rho = %.6g kg/m3: %s (band %.6g-%.6g rho0, domain [%.4g, %.4g] x [%.4g, %.4g])",
@@ -124,11 +124,11 @@ int check_state(solver *s) {
 }
 
 /* outside the domain box on a non-periodic axis, at a finite position (a NaN is left to
- * sol_check): the check's box rule and limits (sol_axis_flags, sol_check_view) */
-static int sol_outside(const sol_limits *L, const double *const x[3], size_t i) {
+ * check_state): the check's box rule and limits (check_axis_flags, check_view) */
+static int check_outside(const check_limits *L, const double *const x[3], size_t i) {
     for (int a = 0; a < 3; a++) {
         double xa = x[a][i];
-        if (fabs(xa) <= DBL_MAX && (sol_axis_flags(xa, 0, L->lo[a], L->hi[a]) & SOL_BAD_BOX))
+        if (fabs(xa) <= DBL_MAX && (check_axis_flags(xa, 0, L->lo[a], L->hi[a]) & CHECK_BAD_BOX))
             return 1;
     }
     return 0;
@@ -139,10 +139,10 @@ void check_outflow(solver *s) {
     part_set *ps = &s->ps;
     size_t n = ps->n, k = 0;
     const double *x[3], *v[3];
-    sol_limits L;
-    sol_check_view(s, x, v, &L);
+    check_limits L;
+    check_view(s, x, v, &L);
     for (size_t i = 0; i < n; i++) {
-        if (sol_outside(&L, x, i)) {
+        if (check_outside(&L, x, i)) {
             s->stats.outflow_count++;
             s->stats.outflow_volume += ps->mass[i] / s->par.rho0;
             continue;

@@ -171,14 +171,13 @@ static long integ_drift_range(solver *s, const double *const *xfrom, const doubl
     return refl;
 }
 
-/* The end of every integrator's step, in one parallel region: each thread's block of
- * particles gets the pressure update and smoothing (integ_pressure_block, a vector loop), the
- * drift from xfrom with the velocity vel (integ_drift_range), and the scan of the new state
- * that the check and the next step's dt read (check_state, integrate_dt: s->scan_*). Each touches only
- * its own particle, so no barrier is needed between them; they go in chunks of INTEG_CHUNK
- * particles, so that a chunk's arrays are still in the core's cache for the next part. The
- * blocks are those of the streaming cut (balance_stream_cut). Returns 0 or -1 when out of memory
- * (after log_error). */
+/* The end of every integrator's step, in one parallel region: each thread's block of particles
+ * gets the pressure update and smoothing (integ_pressure_block, a vector loop), the drift from
+ * xfrom with the velocity vel (integ_drift_range), and the scan of the new state that the check
+ * and the next step's dt read (check_state, integrate_dt: s->scan_*). Each touches only its own
+ * particle, so no barrier is needed between them; they go in chunks of INTEG_CHUNK particles, so
+ * that a chunk's arrays are still in the core's cache for the next part. The blocks are those of
+ * the streaming cut (balance_stream_cut). Returns 0 or -1 when out of memory (after log_error). */
 enum { INTEG_CHUNK = 2048 };
 static int integ_update_and_drift(solver *s, double dt, int have_sums, int add_drho,
                                    const double *const *xfrom, const double *const *vel,
@@ -354,6 +353,16 @@ int integrate_alloc(solver *s) {
         sol_carry_add(&s->carry, arr[k]);
     }
     return 0;
+}
+
+void integrate_free(solver *s) {
+    for (int a = 0; a < 3; a++) {
+        free(s->x0[a]);
+        free(s->v0[a]);
+        free(s->a0[a]);
+    }
+    free(s->rho0v);
+    free(s->drho0);
 }
 
 /* The integrators, one row each in enum case_integrator's order: the case file's name, the

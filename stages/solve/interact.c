@@ -42,10 +42,11 @@
  * opposite sides of a face's plane and the segment between them crosses it inside the face
  * (visibility.h). A hidden candidate's mass and volume count as zero in all of i's sums; the SA
  * terms already treat what lies behind the face as solid. Only faces seen from both sides this
- * evaluation can hide a pair (the boundary method lists them: wall_sa.c), and only the cells whose face lists hold one
- * run the mask: there a pass built with PH_VIS computes each particle's mask over the cell's
- * candidates (vis_mask) and multiplies it into m_j and V_j. A step with no such face runs the
- * passes without PH_VIS, the code and results of a scene without thin walls unchanged. */
+ * evaluation can hide a pair (the boundary method lists them: wall_sa.c), and only the cells
+ * whose face lists hold one run the mask: there a pass built with PH_VIS computes each
+ * particle's mask over the cell's candidates (vis_mask) and multiplies it into m_j and V_j. A
+ * step with no such face runs the passes without PH_VIS, the code and results of a scene
+ * without thin walls unchanged. */
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -271,7 +272,8 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
     /* Monaghan's Pi_ij = -alpha c0 h mu_ij / rho_mean with 1/rho_mean taken as the mean of
      * 1/rho_i and 1/rho_j (no division per pair; equal to 2/(rho_i + rho_j) to second order in
      * the density difference): alpha_c carries the mean's 1/2 */
-    const float alpha_c = (float)(0.5 * s->par.alpha * s->par.c0 * s->par.h), nu = (float)s->par.nu;
+    const float alpha_c = (float)(0.5 * s->par.alpha * s->par.c0 * s->par.h);
+    const float nu = (float)s->par.nu;
     const float delta_c = (float)(2 * s->par.delta * s->par.h * s->par.c0);
     const float hyd = (float)(s->par.rho0 / (s->par.c0 * s->par.c0));
     const float g0 = (float)s->par.g[0], g1 = (float)s->par.g[1], g2 = (float)s->par.g[2];

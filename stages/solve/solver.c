@@ -84,14 +84,13 @@ int sol_setup(solver *s) {
     /* a terrain study's particle file names its deepest water column, for c0 = auto; its CRS
      * and local origin pass on to every run file */
     hid_t pf = h5f_open(s->part_path, "particles", PART_SCHEMA_VERSION);
-    if (pf < 0 || sol_read_georef(s, pf)) {
-        if (pf >= 0) h5f_close(pf);
-        return -1;
-    }
-    if (pf >= 0 && h5f_exists(pf, "particles") > 0 &&
+    if (pf < 0) return -1;
+    int bad = sol_read_georef(s, pf);
+    if (!bad && h5f_exists(pf, "particles") > 0 &&
         H5Aexists_by_name(pf, "particles", "water_column", H5P_DEFAULT) > 0)
         h5f_attr_get_f64(pf, "particles", "water_column", &s->cs.water_column, 1);
-    if (pf >= 0) h5f_close(pf);
+    h5f_close(pf);
+    if (bad) return -1;
     s->par.c0 = case_sound_speed(c);
     if (!(s->par.c0 > 0)) return -1;
     for (int a = 0; a < 3; a++) {
@@ -117,8 +116,8 @@ int sol_setup(solver *s) {
     const char *scene = s->scene_path ? s->scene_path : "scene.h5";
     if (flood_setup(s, scene) || monitor_setup(s, scene)) return -1;
     log_info("%zu particles, %zu faces, dx %.4g m, h %.4g m, c0 %.4g m/s, %s kernel, %s", s->ps.n,
-             s->bnd.nf, s->par.dx, s->par.h, s->par.c0, s->par.k.type == KERN_CUBIC ? "cubic" : "Wendland",
-             integrate_name(s));
+             s->bnd.nf, s->par.dx, s->par.h, s->par.c0,
+             s->par.k.type == KERN_CUBIC ? "cubic" : "Wendland", integrate_name(s));
     return 0;
 }
 
@@ -126,16 +125,12 @@ void sol_free(solver *s) {
     for (int a = 0; a < 3; a++) {
         free(s->a[a]);
         free(s->su[a]);
-        free(s->x0[a]);
-        free(s->v0[a]);
-        free(s->a0[a]);
     }
     free(s->drho);
     free(s->sp);
     free(s->gam);
     wall_of(s)->release(s);
-    free(s->rho0v);
-    free(s->drho0);
+    integrate_free(s);
     for (int k = 0; k < SOL_SPARES; k++) free(s->alt_f64[k]);
     free(s->alt_id);
     free(s->alt_kind);
@@ -160,7 +155,8 @@ static void sol_summary(solver *s, double wall, double psteps) {
     log_info("done: %ld steps, %zu particles, t = %.6g s, wall %.3f s, %.4g particle-steps/s, "
              "%.4g pair interactions/s, %s, %ld wall reflections, %ld evaluations masked "
              "behind thin walls",
-             s->step, s->ps.n, s->t, wall, rate, prate, wstats, s->stats.reflections, s->vis.masked);
+             s->step, s->ps.n, s->t, wall, rate, prate, wstats, s->stats.reflections,
+             s->vis.masked);
     if (s->cs.outflow)
         log_info("outflow: %ld particles, %.6g m3 left the domain", s->stats.outflow_count,
                  s->stats.outflow_volume);
@@ -173,8 +169,8 @@ static void sol_summary(solver *s, double wall, double psteps) {
                "outflow_particles = %ld\noutflow_volume_m3 = %.9g\noutput_wall_s = %.6f\n"
                "first_step_wall_s = %.6f\nmasked_evaluations = %ld\n",
             s->step, s->ps.n, s->t, wall, rate, prate, s->threads, s->stats.reflections,
-            s->stats.outflow_count, s->stats.outflow_volume, s->stats.output_wall, s->stats.first_step_wall,
-            s->vis.masked);
+            s->stats.outflow_count, s->stats.outflow_volume, s->stats.output_wall,
+            s->stats.first_step_wall, s->vis.masked);
     fclose(f);
 }
 
@@ -208,7 +204,8 @@ int sol_run(solver *s) {
     log_progress pr;
     log_progress_start(&pr, s->t, t_end);
     double w0 = log_wall(), ps0 = s->stats.pstep_total;
-    s->stats.output_wall = 0; /* the loop's outputs only: not the snapshot of the state at rest above */
+    /* the loop's outputs only: not the snapshot of the state at rest above */
+    s->stats.output_wall = 0;
     long steps_run = 0;
     while (s->t < t_end - eps) {
         if (integrate_step(s)) {

@@ -336,8 +336,9 @@ void interact_free(solver *s);
  * update, drift), 0 or -1 after log_error; integrate_name() is the integrator's case-file name;
  * integrate_check() warns when cfl is above its measured stability limit. */
 /* integrate_alloc() allocates the integrator's own per-particle arrays (Heun's stage copies)
- * and registers them with the sort (s->carry); 0 or -1. */
+ * and registers them with the sort (s->carry); 0 or -1. integrate_free() frees them. */
 int integrate_alloc(solver *s);
+void integrate_free(solver *s);
 double integrate_dt(const solver *s);
 int integrate_step(solver *s);
 const char *integrate_name(const solver *s);

@@ -87,7 +87,8 @@ static void expected_accel(double alpha, double nu, double out[2]) {
     double r2 = r[0] * r[0] + r[1] * r[1], eta2 = 0.01 * s.par.h * s.par.h;
     double dwr = kern_dwr(&s.par.k, sqrt(r2)), vr = v[0] * r[0] + v[1] * r[1];
     double rhoi = s.ps.rho[i], rhoj = s.ps.rho[j], mj = s.ps.mass[j];
-    double pi_ij = vr < 0 ? -alpha * s.par.c0 * s.par.h * vr / ((r2 + eta2) * 0.5 * (rhoi + rhoj)) : 0;
+    double rho_mean = 0.5 * (rhoi + rhoj);
+    double pi_ij = vr < 0 ? -alpha * s.par.c0 * s.par.h * vr / ((r2 + eta2) * rho_mean) : 0;
     double fv = nu * mj * (1 / rhoi + 1 / rhoj) * dwr * r2 / (r2 + eta2);
     for (int a = 0; a < 2; a++) out[a] = -mj * pi_ij * dwr * r[a] + fv * v[a];
 }
