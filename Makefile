@@ -17,7 +17,7 @@ BINS       := $(STAGES:%=bin/spate-%)
 UNIT_SRC   := $(wildcard tests/unit/test_*.c)
 UNIT_BINS  := $(UNIT_SRC:tests/unit/%.c=build/tests/%)
 
-.PHONY: all deps test demo bench bench-quick clean
+.PHONY: all deps test test-field demo bench bench-quick clean
 # objects are kept (they are not intermediate files to delete after linking)
 .SECONDARY:
 all: build/.deps $(BINS)
@@ -58,6 +58,11 @@ build/tests/analyze: tests/physics/analyze.c build/libspate.a | build/.deps
 
 test: all $(UNIT_BINS) build/tests/analyze
 	@tests/run.sh
+
+# the field tier: the demo and Malpasset studies to their ends, with checks on what they wrote
+# (tests/field/run.sh; about 40 minutes on 2 cores, most of it Malpasset)
+test-field: all
+	@tests/field/run.sh
 
 # the default study: the georeferenced demo valley (every stage, about a minute on 2 cores)
 DEMO ?= pipelines/demo

@@ -116,7 +116,9 @@ int sol_setup(solver *s) {
     s->next_ckpt = c->checkpoint_interval;
     if (sol_mkdir(s->run_dir)) return -1;
     const char *scene = s->scene_path ? s->scene_path : "scene.h5";
-    if (flood_setup(s, scene) || monitor_setup(s, scene) || bed_setup(s, scene)) return -1;
+    if (flood_setup(s, scene) || monitor_setup(s, scene) || bed_setup(s, scene) ||
+        ground_setup(s, scene))
+        return -1;
     if (c->numerics_note[0])
         log_info("numerics of a terrain study (SPHERA's set for field-scale dam breaks; a key in "
                  "[numerics] wins): %s", c->numerics_note);
@@ -143,6 +145,7 @@ void sol_free(solver *s) {
     free(s->snap_times);
     free(s->snap_n);
     flood_free(s);
+    ground_free(s);
     bed_free(s);
     monitor_free(s);
     inout_free(s);
@@ -168,6 +171,7 @@ static void sol_summary(solver *s, double wall, double psteps) {
         log_info("outflow: %ld particles, %.6g m3 left the domain", s->stats.outflow_count,
                  s->stats.outflow_volume);
     inout_summary(s, NULL);
+    ground_summary(s, NULL);
     char path[1100];
     snprintf(path, sizeof path, "%s/summary.txt", s->run_dir);
     FILE *f = fopen(path, "w");
@@ -180,6 +184,7 @@ static void sol_summary(solver *s, double wall, double psteps) {
             s->stats.outflow_count, s->stats.outflow_volume, s->stats.output_wall,
             s->stats.first_step_wall, s->vis.masked, bed_limited(s));
     inout_summary(s, f);
+    ground_summary(s, f);
     fclose(f);
 }
 
@@ -192,6 +197,7 @@ static int sol_snapshot(solver *s) {
     h5f_set_deflate(s->cs.snapshot_deflate);
     int rc = out_snapshot(s);
     h5f_set_deflate(H5F_DEFLATE_DEFAULT);
+    ground_check(s);
     s->stats.output_wall += log_wall() - w;
     return rc;
 }

@@ -189,6 +189,7 @@ typedef struct solver {
     struct monitor_state *monitor; /* sections and monitor points (monitors.c), else NULL */
     struct bed_state *bed;    /* Manning's bed roughness (bed.h), else NULL */
     struct inout_state *inout; /* inlets and outlets (inout.c), else NULL */
+    struct ground_state *ground; /* terrain studies: particles below the terrain (ground.c) */
     /* buffers: per-particle derived arrays (same order as ps) */
     double *a[3];             /* acceleration */
     double *drho;             /* density rate */
@@ -373,6 +374,15 @@ double flood_depth_at(const solver *s, double x, double y);
 int flood_write(solver *s);
 int flood_restart(solver *s);
 void flood_free(solver *s);
+
+/* ground.c: the fluid particles below the terrain of a terrain study. ground_setup reads the
+ * scene's terrain (a no-op without [terrain]; 0 or -1 after log_error); ground_check counts them
+ * at a snapshot and warns with the deepest one's place; ground_summary writes the run's totals
+ * to f (NULL: a log line when there were any); ground_free releases the state. */
+int ground_setup(solver *s, const char *scene_path);
+void ground_check(solver *s);
+void ground_summary(const solver *s, FILE *f);
+void ground_free(solver *s);
 
 /* monitors.c: flow-rate sections (every crossing, every step) and monitor points of a terrain
  * study, run/monitors.h5 + run/sections.csv + run/monitors.csv. Same life cycle as flood.c;
