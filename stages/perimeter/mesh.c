@@ -19,7 +19,14 @@ typedef struct {
     int32_t *f;       /* nf x 3 vertex indices */
     size_t nv, vcap, nf, fcap;
     double raw_max;   /* largest |coordinate| in the file, before any transform */
+    /* the first fault mesh_collect found (MESH_BAD_*): the mesh, its face or vertex, the index */
+    int bad;
+    unsigned bad_mesh, bad_item, bad_index, bad_count;
 } mesh_soup;
+
+/* what mesh_collect refuses: a face naming a vertex the mesh does not have, a vertex that is
+ * not a finite number */
+enum { MESH_BAD_INDEX = 1, MESH_BAD_VERTEX = 2 };
 
 /* Placement of mesh coordinates: local = R (scale p) + shift, R about +z. */
 typedef struct {
@@ -55,7 +62,19 @@ static void mesh_matmul(const double a[16], const double b[16], double c[16]) {
 
 /* Appends the triangles of every mesh of node n and its children, vertices transformed by the
  * accumulated node transforms (in double) and then placed. Point and line primitives are
- * counted in rep->ignored. */
+ * counted in rep->ignored. -1 out of memory; -2 a face index out of range or a vertex that is
+ * not finite (m->bad and what follows it say which). */
+/* Records fault `what` in item `item` (a face or vertex) of mesh `mesh`; returns -2. */
+static int mesh_fault(mesh_soup *m, int what, unsigned mesh, unsigned item, unsigned index,
+                      unsigned count) {
+    m->bad = what;
+    m->bad_mesh = mesh;
+    m->bad_item = item;
+    m->bad_index = index;
+    m->bad_count = count;
+    return -2;
+}
+
 static int mesh_collect(const struct aiScene *sc, const struct aiNode *n, const double parent[16],
                         const mesh_place *pl, mesh_soup *m, perim_mesh_report *rep) {
     const struct aiMatrix4x4 *t = &n->mTransformation;
@@ -74,6 +93,8 @@ static int mesh_collect(const struct aiScene *sc, const struct aiNode *n, const 
             return -1;
         for (unsigned j = 0; j < me->mNumVertices; j++) {
             double p[3] = {me->mVertices[j].x, me->mVertices[j].y, me->mVertices[j].z}, q[3];
+            if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2])))
+                return mesh_fault(m, MESH_BAD_VERTEX, n->mMeshes[i], j, 0, me->mNumVertices);
             for (int r = 0; r < 3; r++) m->raw_max = fmax(m->raw_max, fabs(p[r]));
             for (int r = 0; r < 3; r++)
                 q[r] = (g[4 * r] * p[0] + g[4 * r + 1] * p[1] + g[4 * r + 2] * p[2] + g[4 * r + 3]) *
@@ -89,13 +110,19 @@ static int mesh_collect(const struct aiScene *sc, const struct aiNode *n, const 
                 rep->ignored++;
                 continue;
             }
+            for (int k = 0; k < 3; k++)
+                if (fa->mIndices[k] >= me->mNumVertices)
+                    return mesh_fault(m, MESH_BAD_INDEX, n->mMeshes[i], j, fa->mIndices[k],
+                                      me->mNumVertices);
             int32_t *f = m->f + 3 * m->nf++;
             for (int k = 0; k < 3; k++) f[k] = (int32_t)(base + fa->mIndices[k]);
             rep->faces_read++;
         }
     }
-    for (unsigned i = 0; i < n->mNumChildren; i++)
-        if (mesh_collect(sc, n->mChildren[i], g, pl, m, rep) < 0) return -1;
+    for (unsigned i = 0; i < n->mNumChildren; i++) {
+        int rc = mesh_collect(sc, n->mChildren[i], g, pl, m, rep);
+        if (rc < 0) return rc;
+    }
     return 0;
 }
 
@@ -410,11 +437,42 @@ static int mesh_store(const mesh_soup *m, const case_structure *s, int group, bo
     return rc;
 }
 
+#define MESH_PLY_HEADER_MAX 65536 /* bytes: a PLY header longer than this is refused */
+
+/* Refuses a PLY file whose header has no end_header line within MESH_PLY_HEADER_MAX bytes:
+ * Assimp's PLY reader loops forever on such a header. Other files pass (their own readers
+ * judge them). 0, or -1 after log_error. */
+static int mesh_check_ply_header(const case_t *c, const case_structure *s) {
+    FILE *f = fopen(s->mesh, "rb");
+    if (!f) return 0; /* Assimp names the file it cannot open */
+    char *buf = malloc(MESH_PLY_HEADER_MAX + 1);
+    size_t n = buf ? fread(buf, 1, MESH_PLY_HEADER_MAX, f) : 0;
+    fclose(f);
+    if (!buf) return 0;
+    buf[n] = 0;
+    int rc = 0;
+    if (n >= 4 && !memcmp(buf, "ply", 3) && (buf[3] == '\n' || buf[3] == '\r')) {
+        const char *e = buf;
+        while ((e = strstr(e, "end_header")) && !(e > buf && (e[-1] == '\n' || e[-1] == '\r')))
+            e++;
+        if (!e) {
+            log_error("%s:%d: [structure:%s]: %s: a PLY file whose header has no end_header line "
+                      "in its first %d bytes (a truncated or damaged file)",
+                      c->path, s->line, s->name, s->mesh, MESH_PLY_HEADER_MAX);
+            rc = -1;
+        }
+    }
+    free(buf);
+    return rc;
+}
+
 /* Reads the file into m, placed; -1 after log_error. */
 static int mesh_read(const case_t *c, const case_structure *s, const ter_grid *t, mesh_soup *m,
                      perim_mesh_report *rep) {
+    if (mesh_check_ply_header(c, s)) return -1;
     const struct aiScene *sc =
-        aiImportFile(s->mesh, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+        aiImportFile(s->mesh, aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                   aiProcess_JoinIdenticalVertices);
     if (!sc) {
         log_error("%s:%d: [structure:%s]: %s: cannot read the mesh: %s", c->path, s->line, s->name,
                   s->mesh, aiGetErrorString());
@@ -427,7 +485,16 @@ static int mesh_read(const case_t *c, const case_structure *s, const ter_grid *t
     static const double eye[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
     int rc = sc->mRootNode ? mesh_collect(sc, sc->mRootNode, eye, &pl, m, rep) : 0;
     aiReleaseImport(sc);
-    if (rc < 0) log_error("%s: out of memory reading the mesh", s->mesh);
+    if (rc == -1) log_error("%s: out of memory reading the mesh", s->mesh);
+    if (rc == -2 && m->bad == MESH_BAD_INDEX)
+        log_error("%s:%d: [structure:%s]: %s: mesh %u, face %u uses vertex %u, but the mesh has "
+                  "%u vertices (0 to %u)",
+                  c->path, s->line, s->name, s->mesh, m->bad_mesh, m->bad_item, m->bad_index,
+                  m->bad_count, m->bad_count ? m->bad_count - 1 : 0);
+    if (rc == -2 && m->bad == MESH_BAD_VERTEX)
+        log_error("%s:%d: [structure:%s]: %s: mesh %u, vertex %u is not a finite number",
+                  c->path, s->line, s->name, s->mesh, m->bad_mesh, m->bad_item);
+    if (rc < 0) return -1;
     /* Assimp stores coordinates in single precision (ai_real = float): relative spacing 2^-23 */
     double ulp = m->raw_max * 0x1p-23;
     if (rc == 0 && ulp > MESH_ULP_WARN)

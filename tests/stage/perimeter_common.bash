@@ -64,9 +64,10 @@ terrain() {
         { echo "spate-dem failed: $(cat "$T/dem.out")"; exit 1; }
 }
 
-# run_perim ARGS...: the stage in $T; output in $T/out, status in $rc
+# run_perim ARGS...: the stage in $T, stopped after $SPATE_TIMEOUT s (default 300; status 124);
+# output in $T/out, status in $rc
 run_perim() {
-    (cd "$T" && "$BIN" "$@" >"$T/out" 2>&1)
+    (cd "$T" && timeout "${SPATE_TIMEOUT:-300}" "$BIN" "$@" >"$T/out" 2>&1)
     rc=$?
 }
 

@@ -81,6 +81,7 @@ bad() {
     shift 2
     checks=$((checks + 1))
     run_perim --terrain terrain.h5 "$ini"
+    [ $rc -ne 124 ] || fail "$what: still running after ${SPATE_TIMEOUT}s"
     [ $rc -eq 1 ] || fail "$what: exit $rc, expected 1: $(cat "$T/out")"
     grep -q "error" "$T/out" || fail "$what: no error message"
     for want in "$@"; do
@@ -99,5 +100,21 @@ struct_case missing.ini nothere.ply
 bad "missing mesh" missing.ini "nothere.ply" "cannot read the mesh"
 case_file far.ini plain "[structure:cube]" "mesh = cube.ply" "position = 600000 5000000 100"
 bad "outside the terrain" far.ini "[structure:cube]" "outside the terrain"
+# a face naming vertex 99 of 8 (the first and the last face; the last was a SIGSEGV in mesh_weld)
+for face in "0 2 1" "3 4 7"; do
+    cube_ply "$T/index.ply" "" ""
+    sed -i "s/^3 $face\$/3 ${face% *} 99/" "$T/index.ply"
+    struct_case index.ini index.ply
+    bad "face $face index out of range" index.ini "[structure:cube]" "index.ply" "cannot read the mesh" "is out of range"
+done
+# a vertex that is not a number
+cube_ply "$T/nan.ply" "" ""
+sed -i 's/^1 1 1$/1 nan 1/' "$T/nan.ply"
+struct_case nan.ini nan.ply
+bad "NaN vertex" nan.ini "[structure:cube]" "nan.ply" "vertex 6 is not a finite number"
+# a header cut short (Assimp's PLY reader looped forever on it)
+printf 'ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nend_hea' >"$T/cut.ply"
+struct_case cut.ini cut.ply
+SPATE_TIMEOUT=20 bad "truncated PLY header" cut.ini "[structure:cube]" "cut.ply" "no end_header line"
 
 finish perimeter_structures
