@@ -48,11 +48,25 @@ typedef struct {
     size_t cap;
 } cause_buf;
 
+/* HDF5's file-driver messages carry the system's message inside a long text ("file write
+ * failed: time = ..., error message = 'No space left on device', ..."): the head and that
+ * message are kept. */
+static void cause_from_desc(cause_buf *c, const char *desc) {
+    const char *m = strstr(desc, "error message = '"), *colon = strchr(desc, ':');
+    if (!m || !colon || colon > m) {
+        snprintf(c->buf, c->cap, "%s", desc);
+        return;
+    }
+    m += strlen("error message = '");
+    const char *q = strchr(m, '\'');
+    snprintf(c->buf, c->cap, "%.*s: %.*s", (int)(colon - desc), desc, (int)(q ? q - m : (long)strlen(m)), m);
+}
+
 static herr_t cause_cb(unsigned n, const H5E_error2_t *e, void *data) {
     cause_buf *c = data;
     if (n == 0) {
         if (e->desc && e->desc[0]) {
-            snprintf(c->buf, c->cap, "%s", e->desc);
+            cause_from_desc(c, e->desc);
         } else {
             char msg[256];
             if (H5Eget_msg(e->min_num, NULL, msg, sizeof msg) > 0) snprintf(c->buf, c->cap, "%s", msg);
@@ -560,6 +574,13 @@ out:
 }
 
 /* ---- files ---- */
+
+/* HDF5's own exit handler closes the files still open, and a file whose close failed (a full
+ * disk) stays open with a cache it cannot flush: the handler then crashes in H5F__close_cb or
+ * loops ("infinite loop closing library"). Every spate file is closed or aborted explicitly
+ * (h5f_commit, h5f_abort, h5f_close), so the handler has nothing to do but that: it is turned
+ * off before main, ahead of any other HDF5 call. */
+__attribute__((constructor)) static void h5f_no_exit_handler(void) { H5dont_atexit(); }
 
 /* File access: closing the file also closes objects left open, so commit really finishes it. */
 static hid_t strong_fapl(void) {

@@ -1,0 +1,66 @@
+#!/bin/bash
+# Black-box test of the stages on a full disk, simulated by a file-size limit (ulimit -f with
+# SIGXFSZ ignored, so that a write past it fails with EFBIG as a full disk fails with ENOSPC):
+# spate-particles and spate-solve must exit 1 (HDF5's exit handler once crashed, exit 139, or
+# looped, on the file whose close had failed) with an error that names the file and the
+# system's cause, leave no .tmp file, and leave the outputs already there unchanged.
+# Run from the repository root: tests/stage/full_disk.sh
+set -u
+ROOT=$(pwd)
+for b in spate-particles spate-solve; do
+    [ -x "bin/$b" ] || { echo "full_disk: bin/$b not found; run make first" >&2; exit 1; }
+done
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+checks=0
+fail() {
+    echo "FAIL: $*"
+    fails=$((fails + 1))
+}
+cat >"$T/case.ini" <<'INI'
+[domain]
+dim = 2
+dx = 0.02
+[run]
+t_end = 0.01
+output_interval = 0.005
+[wall:tank]
+box = 0 0 1 0.5
+[block:column]
+box = 0 0 0.3 0.3
+INI
+(cd "$T" && "$ROOT/bin/spate-particles" --quiet case.ini && "$ROOT/bin/spate-solve" --quiet case.ini) ||
+    { echo "full_disk: the case does not run: fix that first"; exit 1; }
+md5sum "$T/particles.h5" "$T/boundary.h5" "$T"/run/* >"$T/before.md5"
+
+# limited KB STAGE ARGS...: the stage in $T with files limited to KB kilobytes
+limited() {
+    local kb=$1
+    shift
+    (cd "$T" && trap '' XFSZ && ulimit -f "$kb" && "$ROOT/bin/$@" >"$T/out" 2>&1)
+    rc=$?
+}
+
+# refused WHAT FILE: the last limited run exited 1 naming FILE and the cause, nothing changed
+refused() {
+    checks=$((checks + 1))
+    [ $rc -eq 1 ] || fail "$1: exit $rc, expected 1: $(head -c 400 "$T/out")"
+    grep -qF "$2" "$T/out" || fail "$1: the error does not name $2: $(head -c 400 "$T/out")"
+    grep -qF "File too large" "$T/out" || fail "$1: the error does not give the cause: $(head -c 400 "$T/out")"
+    grep -q "infinite loop" "$T/out" && fail "$1: HDF5 looped closing the library"
+    md5sum --quiet -c "$T/before.md5" >/dev/null 2>&1 || fail "$1: an existing output changed"
+    [ -z "$(find "$T" -name '*.tmp')" ] || fail "$1: left $(find "$T" -name '*.tmp')"
+}
+
+limited 8 spate-particles case.ini
+refused "spate-particles" "not written"
+limited 8 spate-solve --restart case.ini
+refused "spate-solve" "not written"
+
+if [ $fails -eq 0 ]; then
+    echo "full_disk: $checks checks passed"
+    exit 0
+fi
+echo "full_disk: $fails failure(s)"
+exit 1
