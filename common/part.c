@@ -3,6 +3,7 @@
 #include "part.h"
 
 #include <inttypes.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -193,6 +194,61 @@ int part_read_group(hid_t file, const char *fname, part_set *ps) {
 fail:
     part_free(ps);
     return -1;
+}
+
+/* The first particle of field f (a double array) whose value is not finite, or with positive
+ * set, not > 0; n when none. */
+static size_t part_first_bad(const double *a, size_t n, int positive) {
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(a[i]) || (positive && !(a[i] > 0))) return i;
+    return n;
+}
+
+static int part_cmp_i32(const void *a, const void *b) {
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return (x > y) - (x < y);
+}
+
+int part_check(const part_set *ps, const char *fname) {
+    for (int f = 0; f < F_COUNT; f++) {
+        if (!field_used(ps->dim, f) || f == F_ID || f == F_KIND) continue;
+        int positive = f == F_RHO || f == F_MASS;
+        const double *a = *(double **)field_ptr((part_set *)ps, f);
+        size_t i = part_first_bad(a, ps->n, positive);
+        if (i < ps->n) {
+            log_error("%s: dataset /particles/%s: particle %zu (id %d) is %.17g: must be %s", fname,
+                      field_name[f], i, ps->id[i], a[i], positive ? "positive and finite" : "finite");
+            return -1;
+        }
+    }
+    for (size_t i = 0; i < ps->n; i++) {
+        if (ps->kind[i] != PART_FLUID) {
+            log_error("%s: dataset /particles/kind: particle %zu has kind %u: must be %d (fluid)",
+                      fname, i, ps->kind[i], PART_FLUID);
+            return -1;
+        }
+        if (ps->id[i] < 0) {
+            log_error("%s: dataset /particles/id: particle %zu has id %d: must be >= 0", fname, i,
+                      ps->id[i]);
+            return -1;
+        }
+    }
+    int32_t *ids = malloc((ps->n ? ps->n : 1) * sizeof *ids);
+    if (!ids) {
+        log_error("%s: out of memory checking %zu particle ids", fname, ps->n);
+        return -1;
+    }
+    memcpy(ids, ps->id, ps->n * sizeof *ids);
+    qsort(ids, ps->n, sizeof *ids, part_cmp_i32);
+    int rc = 0;
+    for (size_t k = 1; k < ps->n && !rc; k++)
+        if (ids[k] == ids[k - 1]) {
+            log_error("%s: dataset /particles/id: id %d is given to more than one particle", fname,
+                      ids[k]);
+            rc = -1;
+        }
+    free(ids);
+    return rc;
 }
 
 int part_write_file(const char *path, const part_set *ps, const h5f_meta *meta) {

@@ -46,6 +46,12 @@ void part_move(part_set *ps, size_t to, size_t from);
 int part_write_group(hid_t file, const part_set *ps);
 int part_read_group(hid_t file, const char *fname, part_set *ps);
 
+/* Refuses a set the solver cannot start from: a position, velocity, density, pressure or mass
+ * that is not finite, a density or mass that is not positive, an unknown kind, an id that is
+ * negative or repeated. The error names fname, the dataset and the particle's index.
+ * 0, or -1 after log_error. */
+int part_check(const part_set *ps, const char *fname);
+
 /* Whole-file helpers for kind "particles". */
 int part_write_file(const char *path, const part_set *ps, const h5f_meta *meta);
 int part_read_file(const char *path, part_set *ps);

@@ -29,6 +29,18 @@ static int out_state_attrs(hid_t f, const solver *s) {
     return h5f_attr_set_f64(f, ".", "time", &t, 1) || h5f_attr_set_i64(f, ".", "step", &step, 1);
 }
 
+/* The physical constants a checkpoint was written with (attribute "physics" of /solver/scalars:
+ * rho0, c0, the kernel's h; dx is the particles' own attribute); a restart continues the
+ * same run, so none may change. */
+enum { OUT_PHYS_RHO0, OUT_PHYS_C0, OUT_PHYS_H, OUT_PHYS_N };
+static const char *const out_phys_name[OUT_PHYS_N] = {"rho0 (kg/m3)", "c0 (m/s)", "h (m)"};
+
+static void out_physics(const solver *s, double ph[OUT_PHYS_N]) {
+    ph[OUT_PHYS_RHO0] = s->par.rho0;
+    ph[OUT_PHYS_C0] = s->par.c0;
+    ph[OUT_PHYS_H] = s->par.h;
+}
+
 int out_snapshot(solver *s) {
     char path[1100], inputs[4096];
     snprintf(path, sizeof path, "%s/snap_%05d.h5", s->run_dir, s->snap_count);
@@ -129,6 +141,9 @@ int out_checkpoint(solver *s) {
              h5f_attr_set_i64(w.file, "solver/scalars", "flags", iv, 4);
     int64_t nid = (int64_t)s->n_ids;
     if (!rc) rc = h5f_attr_set_i64(w.file, "solver/scalars", "initial_particles", &nid, 1);
+    double ph[OUT_PHYS_N];
+    out_physics(s, ph);
+    if (!rc) rc = h5f_attr_set_f64(w.file, "solver/scalars", "physics", ph, OUT_PHYS_N);
     /* the cells of the last sort, per slot, which the next one moves the particles from */
     if (!rc && s->grid.cell_of && s->grid.act_n == s->ps.n && s->ps.n > 0)
         rc = h5f_write_i32(w.file, "solver/cells", (const int32_t *)s->grid.cell_of, s->ps.n);
@@ -139,6 +154,34 @@ int out_checkpoint(solver *s) {
         return -1;
     }
     return h5f_commit(&w);
+}
+
+/* 0 when the checkpoint f (at path, its particles ps) was written with this case's dx and
+ * physics (a checkpoint without the attribute, from before it was written, is checked on dx
+ * only); else -1 after log_error naming the first that changed. */
+static int out_restart_same_physics(const solver *s, hid_t f, const char *path, const part_set *ps) {
+    double was[OUT_PHYS_N], now[OUT_PHYS_N];
+    out_physics(s, now);
+    const char *what = NULL;
+    double a = 0, b = 0;
+    if (fabs(ps->dx - s->par.dx) > 1e-9 * s->par.dx) {
+        what = "dx (m)";
+        a = ps->dx;
+        b = s->par.dx;
+    } else if (H5Aexists_by_name(f, "solver/scalars", "physics", H5P_DEFAULT) > 0) {
+        if (h5f_attr_get_f64(f, "solver/scalars", "physics", was, OUT_PHYS_N)) return -1;
+        for (int k = 0; k < OUT_PHYS_N && !what; k++)
+            if (fabs(was[k] - now[k]) > 1e-12 * fabs(now[k])) {
+                what = out_phys_name[k];
+                a = was[k];
+                b = now[k];
+            }
+    }
+    if (!what) return 0;
+    log_error("%s: written with %s = %.9g, but the case now gives %.9g: a restart continues the "
+              "same run; run without --restart to start afresh with the new value",
+              path, what, a, b);
+    return -1;
 }
 
 int out_restart(solver *s) {
@@ -184,6 +227,7 @@ int out_restart(solver *s) {
         rc = -1;
     }
     free(inputs);
+    if (!rc) rc = out_restart_same_physics(s, f, path, &ps);
     if (!rc) rc = wall_of(s)->restart(s, f, path); /* the boundary method's own state */
     h5f_close(f);
     if (rc) {

@@ -48,6 +48,21 @@ static int sol_read_georef(solver *s, hid_t pf) {
     return 0;
 }
 
+/* The particle file must be made at the case's dx and h: the solver's h follows the case, and a
+ * file made at another spacing would run with particles of the wrong volume. 0, or -1 after
+ * log_error. */
+static int sol_check_spacing(const solver *s) {
+    const case_t *c = &s->cs;
+    double h = c->h_over_dx * c->dx;
+    if (fabs(s->ps.dx - c->dx) > 1e-9 * c->dx || fabs(s->ps.h - h) > 1e-9 * h) {
+        log_error("%s: dx %g m and h %g m, but %s was made with dx %g m and h %g m: rerun "
+                  "spate-particles on this case",
+                  s->case_path, c->dx, h, s->part_path, s->ps.dx, s->ps.h);
+        return -1;
+    }
+    return 0;
+}
+
 int sol_setup(solver *s) {
     if (case_load(s->case_path, &s->cs)) return -1;
     const case_t *c = &s->cs;
@@ -62,6 +77,7 @@ int sol_setup(solver *s) {
         log_error("%s: no particles", s->part_path);
         return -1;
     }
+    if (part_check(&s->ps, s->part_path) || sol_check_spacing(s)) return -1;
     s->par.dim = c->dim;
     s->par.vert = case_vertical(c);
     s->par.dx = c->dx;

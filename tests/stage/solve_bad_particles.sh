@@ -1,0 +1,94 @@
+#!/bin/bash
+# Black-box test of spate-solve on particle files and restarts it must refuse before running:
+# a position, velocity or density that is not finite, a density or mass that is not positive,
+# an id that is negative or given twice (the solver once ran with all of these, or read past an
+# array on a NaN position); a particle file made at another dx or h than the case's; and a
+# --restart after the case changed rho0 or c0 (it once continued, or failed as a "density
+# instability"). Each must exit 1 with an error naming the file, the dataset or constant and
+# the particle, and leave the run directory as it was.
+# Run from the repository root: tests/stage/solve_bad_particles.sh
+set -u
+ROOT=$(pwd)
+for b in spate-particles spate-solve; do
+    [ -x "bin/$b" ] || { echo "solve_bad_particles: bin/$b not found; run make first" >&2; exit 1; }
+done
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+checks=0
+fail() {
+    echo "FAIL: $*"
+    fails=$((fails + 1))
+}
+# shellcheck disable=SC2046
+cc -std=c11 -D_DEFAULT_SOURCE -Icommon $(pkg-config --cflags hdf5-serial inih gdal) \
+    -o "$T/editpart" tests/stage/solve_editpart.c build/libspate.a \
+    $(pkg-config --libs hdf5-serial inih gdal assimp) -lm -fopenmp ||
+    { echo "solve_bad_particles: cannot build the helper" >&2; exit 1; }
+
+# case FILE [FLUID LINES...]: a small 2D dam break
+case_file() {
+    local f=$1
+    shift
+    { printf '[domain]\ndim = 2\ndx = 0.05\n[fluid]\n'; printf '%s\n' "$@"
+      printf '[run]\nt_end = 0.02\noutput_interval = 0.01\n[wall:tank]\nbox = 0 0 1 0.5\n[block:column]\nbox = 0 0 0.3 0.3\n'; } >"$T/$f"
+}
+case_file good.ini
+(cd "$T" && "$ROOT/bin/spate-particles" --quiet good.ini && "$ROOT/bin/spate-solve" --quiet good.ini) ||
+    { echo "FAIL: the good case does not run"; exit 1; }
+(cd "$T" && md5sum run/*) >"$T/run.md5"
+
+# refused WHAT ARGS... -- WANT...: spate-solve ARGS exits 1, its error holding every WANT
+refused() {
+    local what=$1 args=() want
+    shift
+    while [ $# -gt 0 ] && [ "$1" != -- ]; do args+=("$1"); shift; done
+    shift
+    checks=$((checks + 1))
+    (cd "$T" && timeout 60 "$ROOT/bin/spate-solve" "${args[@]}" >"$T/out" 2>&1)
+    local rc=$?
+    [ $rc -eq 1 ] || fail "$what: exit $rc, expected 1: $(cat "$T/out")"
+    for want in "$@"; do
+        grep -qF -- "$want" "$T/out" || fail "$what: the error lacks '$want': $(cat "$T/out")"
+    done
+    (cd "$T" && md5sum --quiet -c run.md5 >/dev/null 2>&1) || fail "$what: the run directory changed"
+}
+
+# edited WHAT FIELD INDEX VALUE WANT...: particles.h5 with one value changed is refused
+edited() {
+    local what=$1 field=$2 i=$3 v=$4
+    shift 4
+    "$T/editpart" "$T/particles.h5" "$T/bad.h5" "$field" "$i" "$v" || { fail "$what: cannot edit"; return; }
+    refused "$what" --particles bad.h5 --run run good.ini -- "bad.h5" "$@"
+}
+edited "x NaN" x 3 nan "/particles/x" "particle 3" "must be finite"
+edited "vy inf" vy 0 inf "/particles/vy" "particle 0" "must be finite"
+edited "rho 0" rho 5 0 "/particles/rho" "particle 5" "must be positive"
+edited "mass 0" mass 2 0 "/particles/mass" "particle 2" "must be positive"
+edited "mass < 0" mass 1 -1 "/particles/mass" "particle 1"
+edited "id < 0" id 4 -7 "/particles/id" "particle 4 has id -7"
+edited "id twice" id 4 3 "/particles/id" "id 3 is given to more than one particle"
+
+case_file dx.ini
+sed -i 's/^dx = 0.05/dx = 0.04/' "$T/dx.ini"
+refused "case dx 0.04, particles at 0.05" --run run dx.ini -- "dx.ini" "dx 0.04 m" "dx 0.05 m" "rerun spate-particles"
+case_file hdx.ini
+sed -i 's/^dx = 0.05/dx = 0.05\nh_over_dx = 1.5/' "$T/hdx.ini"
+refused "case h 1.5 dx, particles at 1.3 dx" --run run hdx.ini -- "h 0.075 m" "h 0.065 m"
+
+case_file rho.ini "rho0 = 1020"
+refused "restart with another rho0" --restart rho.ini -- "checkpoint.h5" "rho0 (kg/m3) = 1000" "1020" "without --restart"
+case_file c0.ini "c0 = 40"
+refused "restart with another c0" --restart c0.ini -- "checkpoint.h5" "c0 (m/s)" "40"
+
+# the same case restarts (the checks do not refuse a good restart)
+checks=$((checks + 1))
+sed -i 's/^t_end = 0.02/t_end = 0.03/' "$T/good.ini"
+(cd "$T" && "$ROOT/bin/spate-solve" --quiet --restart good.ini >"$T/out" 2>&1) || fail "good restart: $(cat "$T/out")"
+
+if [ $fails -eq 0 ]; then
+    echo "solve_bad_particles: $checks checks passed"
+    exit 0
+fi
+echo "solve_bad_particles: $fails failure(s)"
+exit 1
