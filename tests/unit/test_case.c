@@ -14,54 +14,30 @@
 
 #include "case.h"
 #include "log.h"
+#include "test_util.h"
 
-#define assert_near(a, b, tol) assert_true(fabs((double)(a) - (double)(b)) <= (tol))
-
-static char tmpdir[64];
 static char casepath[128];
-static char errbuf[4096];
 static case_t cs; /* big: keep off the stack */
 
 static int group_setup(void **state) {
     (void)state;
-    strcpy(tmpdir, "/tmp/spate_test_case_XXXXXX");
-    if (!mkdtemp(tmpdir)) return -1;
-    snprintf(casepath, sizeof casepath, "%s/case.ini", tmpdir);
+    if (tmpdir_make("case")) return -1;
+    path_in(casepath, sizeof casepath, "case.ini");
     log_init("test");
     return 0;
 }
 
 static int group_teardown(void **state) {
     (void)state;
-    unlink(casepath);
-    char p[160];
-    snprintf(p, sizeof p, "%s/err.txt", tmpdir);
-    unlink(p);
-    rmdir(tmpdir);
-    return 0;
+    return tmpdir_remove();
 }
 
 /* Writes text to case.ini, loads it with stderr captured into errbuf; returns case_load's rc. */
 static int load_text(const char *text) {
-    FILE *f = fopen(casepath, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-    char ep[160];
-    snprintf(ep, sizeof ep, "%s/err.txt", tmpdir);
-    fflush(stderr);
-    int saved = dup(2);
-    FILE *e = fopen(ep, "w+");
-    assert_non_null(e);
-    dup2(fileno(e), 2);
+    write_text(casepath, text);
+    capture_begin();
     int rc = case_load(casepath, &cs);
-    fflush(stderr);
-    dup2(saved, 2);
-    close(saved);
-    rewind(e);
-    size_t n = fread(errbuf, 1, sizeof errbuf - 1, e);
-    errbuf[n] = 0;
-    fclose(e);
+    capture_end();
     return rc;
 }
 
@@ -682,20 +658,9 @@ static void test_sound_speed(void **state) {
 
     /* no gravity, no flow: -1 with a message */
     assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n"), 0);
-    fflush(stderr);
-    int saved = dup(2);
-    char ep[160];
-    snprintf(ep, sizeof ep, "%s/err.txt", tmpdir);
-    FILE *e = fopen(ep, "w+");
-    dup2(fileno(e), 2);
+    capture_begin();
     double c0 = case_sound_speed(&cs);
-    fflush(stderr);
-    dup2(saved, 2);
-    close(saved);
-    rewind(e);
-    size_t n = fread(errbuf, 1, sizeof errbuf - 1, e);
-    errbuf[n] = 0;
-    fclose(e);
+    capture_end();
     assert_true(c0 == -1);
     assert_non_null(strstr(errbuf, "case.ini: [fluid] c0: cannot be 'auto' without gravity or flow; set it"));
 }

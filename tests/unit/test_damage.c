@@ -25,18 +25,13 @@
 #include <string.h>
 #include <unistd.h>
 
-static char tmpdir[64];
-static char errbuf[8192];
-static char *utm_wkt; /* EPSG:32632 */
+#include "test_util.h"
 
-static void path_in(char *buf, size_t cap, const char *name) {
-    snprintf(buf, cap, "%s/%s", tmpdir, name);
-}
+static char *utm_wkt; /* EPSG:32632 */
 
 static int group_setup(void **state) {
     (void)state;
-    strcpy(tmpdir, "/tmp/spate_test_damage_XXXXXX");
-    if (!mkdtemp(tmpdir)) return -1;
+    if (tmpdir_make("damage")) return -1;
     log_init("test");
     OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
     if (OSRImportFromEPSG(srs, 32632) != OGRERR_NONE ||
@@ -48,42 +43,15 @@ static int group_setup(void **state) {
 
 static int group_teardown(void **state) {
     (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
     CPLFree(utm_wkt);
-    return getenv("KEEP") || system(cmd) == 0 ? 0 : -1;
+    return tmpdir_remove();
 }
 
+/* writes text to tmpdir/name */
 static void write_file(const char *name, const char *text) {
     char p[200];
     path_in(p, sizeof p, name);
-    FILE *f = fopen(p, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-}
-
-/* stderr of the last capture_* call */
-static int cap_fd = -1, cap_saved = -1;
-static FILE *cap_file;
-static void capture_begin(void) {
-    char ep[200];
-    path_in(ep, sizeof ep, "err.txt");
-    fflush(stderr);
-    cap_saved = dup(2);
-    cap_file = fopen(ep, "w+");
-    assert_non_null(cap_file);
-    cap_fd = fileno(cap_file);
-    dup2(cap_fd, 2);
-}
-static void capture_end(void) {
-    fflush(stderr);
-    dup2(cap_saved, 2);
-    close(cap_saved);
-    rewind(cap_file);
-    size_t n = fread(errbuf, 1, sizeof errbuf - 1, cap_file);
-    errbuf[n] = 0;
-    fclose(cap_file);
+    write_text(p, text);
 }
 
 static void expect_in_err(const char *want) {

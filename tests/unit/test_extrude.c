@@ -19,18 +19,13 @@
 #include <string.h>
 #include <unistd.h>
 
-static char tmpdir[64];
-static char errbuf[8192];
-static char *utm_wkt; /* EPSG:32632 */
+#include "test_util.h"
 
-static void path_in(char *buf, size_t cap, const char *name) {
-    snprintf(buf, cap, "%s/%s", tmpdir, name);
-}
+static char *utm_wkt; /* EPSG:32632 */
 
 static int group_setup(void **state) {
     (void)state;
-    strcpy(tmpdir, "/tmp/spate_test_extrude_XXXXXX");
-    if (!mkdtemp(tmpdir)) return -1;
+    if (tmpdir_make("extrude")) return -1;
     log_init("test");
     OGRSpatialReferenceH srs = OSRNewSpatialReference(NULL);
     if (OSRImportFromEPSG(srs, 32632) != OGRERR_NONE || OSRExportToWkt(srs, &utm_wkt) != OGRERR_NONE)
@@ -41,11 +36,8 @@ static int group_setup(void **state) {
 
 static int group_teardown(void **state) {
     (void)state;
-    char cmd[200];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
-    if (system(cmd) != 0) return -1;
     VSIFree(utm_wkt);
-    return 0;
+    return tmpdir_remove();
 }
 
 /* ------------------------------------------------------------ the synthetic lake
@@ -263,21 +255,9 @@ static case_water *add_water(const char *name, const char *file) {
 
 /* Runs extrude_build with stderr captured in errbuf. */
 static int build(const ter_grid *t, scene_t *s) {
-    char ep[200];
-    path_in(ep, sizeof ep, "err.txt");
-    fflush(stderr);
-    int saved = dup(2);
-    FILE *e = fopen(ep, "w+");
-    assert_non_null(e);
-    dup2(fileno(e), 2);
+    capture_begin();
     int rc = extrude_build(&cs, t, s);
-    fflush(stderr);
-    dup2(saved, 2);
-    close(saved);
-    rewind(e);
-    size_t n = fread(errbuf, 1, sizeof errbuf - 1, e);
-    errbuf[n] = 0;
-    fclose(e);
+    capture_end();
     return rc;
 }
 
@@ -354,9 +334,7 @@ static void test_build_volume_region_dam(void **state) {
     char tp[200];
     path_in(tp, sizeof tp, "terrain.h5");
     assert_int_equal(ter_write_file(tp, &t, NULL), 0);
-    FILE *f = fopen(cs.path, "w");
-    fputs("; case\n", f);
-    fclose(f);
+    write_text(cs.path, "; case\n");
     assert_int_equal(build(&t, &s), 0);
     assert_int_equal(extrude_write(&cs, tp, &s, out), 0);
     scene_free(&s);

@@ -17,27 +17,18 @@
 #include "grids.h"
 #include "log.h"
 #include "terrain.h"
-
-static char tmpdir[64];
-static char errbuf[8192];
+#include "test_util.h"
 
 static int group_setup(void **state) {
     (void)state;
     log_init("test");
     log_set_quiet(1);
-    strcpy(tmpdir, "/tmp/spate_test_grids_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return tmpdir_make("grids");
 }
 
 static int group_teardown(void **state) {
     (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
-    return system(cmd) == 0 ? 0 : -1;
-}
-
-static void path_in(char *buf, size_t cap, const char *name) {
-    snprintf(buf, cap, "%s/%s", tmpdir, name);
+    return tmpdir_remove();
 }
 
 /* 6 x 4 cells of 10 m, lower-left corner (500000, 5000000) */
@@ -70,21 +61,9 @@ static void make_set(grd_set *g) {
 
 /* Runs grd_read_file with stderr captured in errbuf. */
 static int read_capture(const char *path, grd_set *g) {
-    char ep[200];
-    path_in(ep, sizeof ep, "err.txt");
-    fflush(stderr);
-    int saved = dup(2);
-    FILE *e = fopen(ep, "w+");
-    assert_non_null(e);
-    dup2(fileno(e), 2);
+    capture_begin();
     int rc = grd_read_file(path, g);
-    fflush(stderr);
-    dup2(saved, 2);
-    close(saved);
-    rewind(e);
-    size_t n = fread(errbuf, 1, sizeof errbuf - 1, e);
-    errbuf[n] = 0;
-    fclose(e);
+    capture_end();
     return rc;
 }
 

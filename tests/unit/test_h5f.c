@@ -430,6 +430,26 @@ static void test_boundary_bad_index_rejected(void **state) {
 
 /* ---- kind, version and missing data ---- */
 
+/* Fills a (fill_particles: dim, n) and starts the particle file p of schema `version` with it,
+ * left open in w for the test to change before h5f_commit; the caller frees a. */
+static void start_particle_file(h5f_writer *w, const char *p, int version, part_set *a, int dim,
+                                size_t n) {
+    fill_particles(a, dim, n);
+    assert_int_equal(h5f_create(w, p, "particles", version, NULL), 0);
+    assert_int_equal(part_write_group(w->file, a), 0);
+}
+
+/* Reads the particle file p into b: it must fail with `want` in the message on stderr. Returns
+ * the whole message (malloc'ed) for further checks. */
+static char *read_fails(const char *p, part_set *b, const char *want) {
+    capture_start();
+    int rc = part_read_file(p, b);
+    char *msg = capture_end();
+    assert_int_equal(rc, -1);
+    assert_contains(msg, want);
+    return msg;
+}
+
 static void test_wrong_kind_rejected(void **state) {
     const char *p = path_in(state, "scene.h5");
     boundary_set a;
@@ -461,20 +481,13 @@ static void test_wrong_kind_rejected(void **state) {
 static void test_wrong_version_rejected(void **state) {
     const char *p = path_in(state, "future.h5");
     part_set a, b;
-    fill_particles(&a, 2, 3);
     h5f_writer w;
-    assert_int_equal(h5f_create(&w, p, "particles", PART_SCHEMA_VERSION + 1, NULL), 0);
-    assert_int_equal(part_write_group(w.file, &a), 0);
+    start_particle_file(&w, p, PART_SCHEMA_VERSION + 1, &a, 2, 3);
     assert_int_equal(h5f_commit(&w), 0);
     part_free(&a);
 
-    capture_start();
-    int rc = part_read_file(p, &b);
-    char *msg = capture_end();
-    assert_int_equal(rc, -1);
-    assert_contains(msg, "future.h5: expected a 'particles' file (schema 1), found kind 'particles' "
-                         "(schema 2)");
-    free(msg);
+    free(read_fails(p, &b, "future.h5: expected a 'particles' file (schema 1), found kind "
+                           "'particles' (schema 2)"));
     hid_t f = h5f_open(p, "particles", PART_SCHEMA_VERSION + 1);
     assert_true(f >= 0);
     h5f_close(f);
@@ -483,19 +496,13 @@ static void test_wrong_version_rejected(void **state) {
 static void test_missing_dataset_rejected(void **state) {
     const char *p = path_in(state, "particles.h5");
     part_set a, b;
-    fill_particles(&a, 3, 4);
     h5f_writer w;
-    assert_int_equal(h5f_create(&w, p, "particles", PART_SCHEMA_VERSION, NULL), 0);
-    assert_int_equal(part_write_group(w.file, &a), 0);
+    start_particle_file(&w, p, PART_SCHEMA_VERSION, &a, 3, 4);
     assert_int_equal(H5Ldelete(w.file, "particles/rho", H5P_DEFAULT), 0);
     assert_int_equal(h5f_commit(&w), 0);
     part_free(&a);
 
-    capture_start();
-    int rc = part_read_file(p, &b);
-    char *msg = capture_end();
-    assert_int_equal(rc, -1);
-    assert_contains(msg, "particles.h5: dataset /particles/rho: not found");
+    char *msg = read_fails(p, &b, "particles.h5: dataset /particles/rho: not found");
     assert_null(strstr(msg, "HDF5-DIAG")); /* HDF5's own error stack is not printed */
     free(msg);
     assert_null(b.x[0]);
@@ -505,40 +512,26 @@ static void test_missing_dataset_rejected(void **state) {
 static void test_length_mismatch_rejected(void **state) {
     const char *p = path_in(state, "short.h5");
     part_set a, b;
-    fill_particles(&a, 2, 6);
     h5f_writer w;
-    assert_int_equal(h5f_create(&w, p, "particles", PART_SCHEMA_VERSION, NULL), 0);
-    assert_int_equal(part_write_group(w.file, &a), 0);
+    start_particle_file(&w, p, PART_SCHEMA_VERSION, &a, 2, 6);
     assert_int_equal(H5Ldelete(w.file, "particles/p", H5P_DEFAULT), 0);
     assert_int_equal(h5f_write_f64(w.file, "particles/p", a.p, 5), 0);
     assert_int_equal(h5f_commit(&w), 0);
     part_free(&a);
 
-    capture_start();
-    int rc = part_read_file(p, &b);
-    char *msg = capture_end();
-    assert_int_equal(rc, -1);
-    assert_contains(msg, "short.h5: dataset /particles/p: length 5 differs from /particles count 6");
-    free(msg);
+    free(read_fails(p, &b, "short.h5: dataset /particles/p: length 5 differs from /particles count 6"));
 }
 
 static void test_bad_dim_rejected(void **state) {
     const char *p = path_in(state, "dim.h5");
     part_set a, b;
-    fill_particles(&a, 2, 2);
     h5f_writer w;
-    assert_int_equal(h5f_create(&w, p, "particles", PART_SCHEMA_VERSION, NULL), 0);
-    assert_int_equal(part_write_group(w.file, &a), 0);
+    start_particle_file(&w, p, PART_SCHEMA_VERSION, &a, 2, 2);
     int64_t dim = 4;
     assert_int_equal(h5f_attr_set_i64(w.file, "particles", "dim", &dim, 1), 0); /* replaces */
     assert_int_equal(h5f_commit(&w), 0);
     part_free(&a);
-    capture_start();
-    int rc = part_read_file(p, &b);
-    char *msg = capture_end();
-    assert_int_equal(rc, -1);
-    assert_contains(msg, "dim.h5: group /particles: attribute 'dim' is 4: must be 2 or 3");
-    free(msg);
+    free(read_fails(p, &b, "dim.h5: group /particles: attribute 'dim' is 4: must be 2 or 3"));
 }
 
 static void test_missing_and_non_hdf5_files(void **state) {

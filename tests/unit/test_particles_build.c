@@ -16,27 +16,16 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define assert_near(a, b, tol) \
-    do { \
-        double a_ = (a), b_ = (b); \
-        if (!(fabs(a_ - b_) <= (tol))) fail_msg("%s = %.17g, expected %.17g", #a, a_, b_); \
-    } while (0)
+#include "test_util.h"
 
-static char tmpdir[64];
 static char casepath[128];
-static char errbuf[4096];
 static case_t cs;
 static part_set ps;
 static boundary_set bs;
 
-static void path_in(char *buf, size_t cap, const char *name) {
-    snprintf(buf, cap, "%s/%s", tmpdir, name);
-}
-
 static int group_setup(void **state) {
     (void)state;
-    strcpy(tmpdir, "/tmp/spate_test_pbuild_XXXXXX");
-    if (!mkdtemp(tmpdir)) return -1;
+    if (tmpdir_make("pbuild")) return -1;
     path_in(casepath, sizeof casepath, "case.ini");
     log_init("test");
     return 0;
@@ -44,38 +33,16 @@ static int group_setup(void **state) {
 
 static int group_teardown(void **state) {
     (void)state;
-    const char *names[] = {"case.ini", "err.txt", "p.h5", "b.h5", "p.h5.tmp", "b.h5.new.tmp"};
-    char p[200];
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        path_in(p, sizeof p, names[i]);
-        unlink(p);
-    }
-    rmdir(tmpdir);
-    return 0;
+    return tmpdir_remove();
 }
 
 /* Loads text as the case and runs particles_build with stderr captured in errbuf. */
 static int build_text(const char *text) {
-    FILE *f = fopen(casepath, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-    char ep[200];
-    path_in(ep, sizeof ep, "err.txt");
-    fflush(stderr);
-    int saved = dup(2);
-    FILE *e = fopen(ep, "w+");
-    assert_non_null(e);
-    dup2(fileno(e), 2);
+    write_text(casepath, text);
+    capture_begin();
     int rc = case_load(casepath, &cs);
     if (rc == 0) rc = particles_build(&cs, &ps, &bs);
-    fflush(stderr);
-    dup2(saved, 2);
-    close(saved);
-    rewind(e);
-    size_t n = fread(errbuf, 1, sizeof errbuf - 1, e);
-    errbuf[n] = 0;
-    fclose(e);
+    capture_end();
     return rc;
 }
 

@@ -18,25 +18,16 @@
 #include <string.h>
 #include <unistd.h>
 
-#define assert_near(a, b, tol) \
-    do { \
-        double a_ = (a), b_ = (b); \
-        if (!(fabs(a_ - b_) <= (tol))) fail_msg("%s = %.17g, expected %.17g", #a, a_, b_); \
-    } while (0)
-
-static char tmpdir[64];
+#include "test_util.h"
 
 static int group_setup(void **state) {
     (void)state;
-    strcpy(tmpdir, "/tmp/spate_test_perim_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return tmpdir_make("perim");
 }
 
 static int group_teardown(void **state) {
     (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
-    return system(cmd) == 0 ? 0 : -1;
+    return tmpdir_remove();
 }
 
 /* nx x ny grid of 2 m cells, lower-left corner at (x0, y0), origin at that corner. */
@@ -578,20 +569,16 @@ static void test_structure_errors(void **state) {
     boundary_free(&b);
     /* not a mesh */
     snprintf(path, sizeof path, "%s/junk.ply", tmpdir);
-    FILE *f = fopen(path, "w");
-    fputs("this is not a mesh\n", f);
-    fclose(f);
+    write_text(path, "this is not a mesh\n");
     snprintf(c->structures[0].mesh, sizeof c->structures[0].mesh, "%s", path);
     boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), -1);
     boundary_free(&b);
     /* no face left: only degenerate faces */
     snprintf(path, sizeof path, "%s/flat.ply", tmpdir);
-    f = fopen(path, "w");
-    fputs("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-          "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-          "end_header\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n", f);
-    fclose(f);
+    write_text(path, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                     "end_header\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n");
     snprintf(c->structures[0].mesh, sizeof c->structures[0].mesh, "%s", path);
     boundary_init(&b, 3);
     assert_int_equal(perim_structure(c, 0, &t, &b, &rep), -1);
@@ -630,9 +617,7 @@ static void test_build_and_write(void **state) {
     c->perimeter.wall_height = 0; /* default 10 dx */
     /* the case file and the terrain must exist for the inputs lines */
     snprintf(c->path, sizeof c->path, "%s/case.ini", tmpdir);
-    FILE *f = fopen(c->path, "w");
-    fputs("; test\n", f);
-    fclose(f);
+    write_text(c->path, "; test\n");
     boundary_set b;
     perim_report rep;
     assert_int_equal(perimeter_build(c, &t, "terrain.h5", NULL, &b, &rep), 0);

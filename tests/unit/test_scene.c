@@ -15,31 +15,18 @@
 
 #include "log.h"
 #include "scene.h"
-
-static char tmpdir[64];
-
-static void path_in(char *buf, size_t cap, const char *name) {
-    snprintf(buf, cap, "%s/%s", tmpdir, name);
-}
+#include "test_util.h"
 
 static int group_setup(void **state) {
     (void)state;
-    strcpy(tmpdir, "/tmp/spate_test_scene_XXXXXX");
-    if (!mkdtemp(tmpdir)) return -1;
+    if (tmpdir_make("scene")) return -1;
     log_init("test");
     return 0;
 }
 
 static int group_teardown(void **state) {
     (void)state;
-    const char *names[] = {"s.h5", "s.h5.tmp", "t.h5", "bad.h5", "s.ref"};
-    char p[200];
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        path_in(p, sizeof p, names[i]);
-        unlink(p);
-    }
-    rmdir(tmpdir);
-    return 0;
+    return tmpdir_remove();
 }
 
 /* A 5 x 4 scene with two bodies, a dam and a NaN terrain cell. */

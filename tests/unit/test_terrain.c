@@ -16,29 +16,18 @@
 #include "log.h"
 #include "terrain.h"
 #include "vector.h"
-
-static char tmpdir[64];
+#include "test_util.h"
 
 static int group_setup(void **state) {
     (void)state;
     log_init("test");
     log_set_quiet(1);
-    strcpy(tmpdir, "/tmp/spate_test_terrain_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return tmpdir_make("terrain");
 }
 
 static int group_teardown(void **state) {
     (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
-    return system(cmd) == 0 ? 0 : -1;
-}
-
-static void write_text(const char *path, const char *text) {
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
+    return tmpdir_remove();
 }
 
 /* a 5 x 4 grid of 10 m cells, lower-left corner (500000, 5000000) */
