@@ -4,23 +4,10 @@
 # reruns both stages, `make -B solve` reruns both (without rebuilding spate), and a run
 # interrupted before its summary is rerun.
 set -u
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+source "$(dirname "$0")/../lib.bash"
 cd "$T" || exit 1
 printf 'SPATE := %s\ninclude $(SPATE)/pipelines/rules.mk\n' "$ROOT" > Makefile
-cat > case.ini <<'CASE'
-[domain]
-dim = 2
-dx = 0.1
-[run]
-t_end = 0.05
-output_interval = 0.025
-[wall:tank]
-box = 0 0 2 1.5
-[block:water]
-box = 0 0 1 1
-CASE
+small_tank_case case.ini
 fail=0
 ran() { grep -c "bin/spate-$1 " make.log; }
 check() { # check WHAT EXPECTED_PARTICLES EXPECTED_SOLVE

@@ -9,10 +9,7 @@
 # some water left; the flood reaches the downstream point later than the upstream one; the
 # GeoTIFFs of spate-maxfields carry the terrain's CRS and grid and agree with run/grids.h5.
 set -u
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-export OMP_WAIT_POLICY=passive
+source "$(dirname "$0")/../lib.bash"
 cd "$T" || exit 1
 cp "$ROOT"/data/demo/valley.tif "$ROOT"/data/demo/reservoir.geojson "$ROOT"/data/demo/dam.geojson .
 cat > points.geojson <<'JSON'

@@ -11,25 +11,12 @@
 # Exits 0 only if every check passes; prints each failed check.
 set -u
 
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+source "$(dirname "$0")/../lib.bash"
 STAGES="dem extrude perimeter particles solve points maxfields damage"
 for s in $STAGES; do
-    if [ ! -x "$ROOT/bin/spate-$s" ]; then
-        echo "cli_all_stages: $ROOT/bin/spate-$s not found; run make first" >&2
-        exit 1
-    fi
+    need_bin STAGE_BIN "$ROOT/bin/spate-$s"
 done
-
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
 cd "$T" || exit 1
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
 
 # run BIN ARGS...: runs the stage with stdout in $T/out, stderr in $T/err; rc = its status
 run() {
@@ -121,9 +108,4 @@ for s in $STAGES; do
         fail "spate-$s: short usage does not end with \"try 'spate-$s --help'\""
 done
 
-if [ $fails -eq 0 ]; then
-    echo "cli_all_stages: $checks checks passed"
-    exit 0
-fi
-echo "cli_all_stages: $fails failure(s)"
-exit 1
+finish cli_all_stages

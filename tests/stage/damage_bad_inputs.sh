@@ -100,4 +100,4 @@ run_damage --grids grids.h5 --outdir afile case.ini
 [ $rc -eq 1 ] || fail "outdir is a file: exit $rc, expected 1"
 expect_in "$T/out" "afile: not a folder"
 
-finish
+finish damage_bad_inputs

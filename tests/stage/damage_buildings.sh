@@ -85,4 +85,4 @@ sed 's/^currency,EUR$/currency,CHF/' data/damage/jrc_europe.csv >"$T/data/damage
     fail "SPATE_DATA run failed: $(cat "$T/out")"
 expect_in "$T/chf/buildings.csv" "CHF 2010"
 
-finish
+finish damage_buildings

@@ -12,33 +12,11 @@
 #   collection FILE FEATURE...       a GeoJSON file in EPSG:32632
 #   write_case FILE [KEY = VALUE]... a case with [terrain] and [damage] and the given keys
 #   run_damage ARGS...     runs the stage in $T; output in $T/out, exit status in $rc
+#   finish NAME            (and $T, checks, fails: tests/lib.bash)
 set -u
-
-BIN=${SPATE_DAMAGE:-./bin/spate-damage}
-if [ ! -x "$BIN" ] || [ ! -f build/libspate.a ]; then
-    echo "$(basename "$0" .sh): $BIN or build/libspate.a not found; run make first" >&2
-    exit 1
-fi
-BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
-ROOT=$(pwd)
-
-T=$(mktemp -d)
-if [ -n "${KEEP:-}" ]; then echo "keeping $T"; else trap 'rm -rf "$T"' EXIT; fi
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
-# shellcheck disable=SC2046
-cc -std=c11 -D_DEFAULT_SOURCE -Icommon $(pkg-config --cflags hdf5-serial inih gdal) \
-    -o "$T/mkgrids" tests/stage/damage_mkgrids.c build/libspate.a \
-    $(pkg-config --libs hdf5-serial inih gdal assimp) -lm -fopenmp || {
-    echo "$(basename "$0" .sh): cannot build the grids helper" >&2
-    exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.bash"
+need_bin BIN "${SPATE_DAMAGE:-./bin/spate-damage}"
+build_helper "$ROOT/tests/stage/damage_mkgrids.c" "$T/mkgrids"
 
 write_grids() {
     {
@@ -99,13 +77,4 @@ expect_in() {
     for want in "$@"; do
         grep -qF -- "$want" "$file" || fail "$(basename "$file") lacks '$want': $(head -c 2000 "$file")"
     done
-}
-
-finish() {
-    if [ $fails -eq 0 ]; then
-        echo "$(basename "$0" .sh): $checks checks passed"
-        exit 0
-    fi
-    echo "$(basename "$0" .sh): $fails failure(s)"
-    exit 1
 }

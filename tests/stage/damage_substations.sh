@@ -21,15 +21,7 @@ collection "$T/subs.geojson" \
 write_case "$T/case.ini" "substations = subs.geojson"
 
 # --help and bad usage
-checks=$((checks + 1))
-out=$("$BIN" --help 2>&1) || fail "--help exited $?"
-for opt in --grids --outdir --quiet --help; do
-    case $out in *"$opt"*) ;; *) fail "--help does not mention $opt" ;; esac
-done
-"$BIN" >/dev/null 2>&1
-[ $? -eq 2 ] || fail "no case file: expected exit 2"
-"$BIN" --bogus case.ini >/dev/null 2>&1
-[ $? -eq 2 ] || fail "unknown option: expected exit 2"
+check_help_and_usage --grids --outdir --quiet --help
 
 # the default model
 checks=$((checks + 1))
@@ -108,4 +100,4 @@ expect_in "$T/peak/summary.md" "No depth series in the grids file"
 rows=$(grep -c '^[0-9]' "$T/peak/substations.csv")
 [ "$rows" -eq 0 ] || fail "peak substations.csv: $rows rows, expected none"
 
-finish
+finish damage_substations

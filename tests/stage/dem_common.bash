@@ -1,36 +1,10 @@
 # Shared set-up of the spate-dem stage tests (tests/stage/dem_*.sh); sourced, not run.
-# Provides: $BIN (absolute), $T (temporary folder, removed on exit), fail, checks/fails counters,
-# finish NAME, and helpers to write grids and case files and to read terrain.h5 values.
+# Provides: $BIN (absolute), tests/lib.bash ($T, fail, checks/fails counters, finish NAME), and
+# helpers to write grids and case files and to read terrain.h5 values.
 set -u
-
-BIN=${SPATE_DEM:-./bin/spate-dem}
-if [ ! -x "$BIN" ]; then
-    echo "$(basename "$0" .sh): $BIN not found; run make first" >&2
-    exit 1
-fi
-BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
-for tool in gdal_translate h5dump; do
-    command -v $tool >/dev/null 2>&1 || { echo "$(basename "$0" .sh): $tool not found" >&2; exit 1; }
-done
-
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
-finish() {
-    if [ $fails -eq 0 ]; then
-        echo "$1: $checks checks passed"
-        exit 0
-    fi
-    echo "$1: $fails failure(s)"
-    exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.bash"
+need_bin BIN "${SPATE_DEM:-./bin/spate-dem}"
+need_tools gdal_translate h5dump
 
 # asc FILE NCOLS NROWS XLL YLL CELL ROWS...: an ESRI ASCII grid, one string per row (north first)
 asc() {
@@ -96,4 +70,34 @@ same_values() {
                   if (w ~ /nan/) { if (g !~ /nan/) bad++ }
                   else if (g ~ /nan/ || g - w > 1e-9 || w - g > 1e-9) bad++ }
         END { exit bad > 0 }'
+}
+
+# reference_terrain: the 4 x 4 DEM $T/a.asc (z = 1 .. 16, 10 m cells, corner 500000 5000000) as
+# $T/dem.tif (EPSG:32632), the case $T/good.ini reading it, and its terrain.h5, copied to
+# $T/terrain.ref for dem_fails (a failure if the good case fails).
+reference_terrain() {
+    asc "$T/a.asc" 4 4 500000 5000000 10 "1 2 3 4" "5 6 7 8" "9 10 11 12" "13 14 15 16"
+    tif "$T/a.asc" "$T/dem.tif" EPSG:32632
+    case_file "$T/good.ini" "dem = dem.tif"
+    run_dem "$T" good.ini
+    [ $rc -eq 0 ] || fail "good case exited $rc: $(cat "$T/out")"
+    cp "$T/terrain.h5" "$T/terrain.ref"
+}
+
+# dem_fails NAME EXPECT...: one check: the stage on $T/NAME.ini exits 1 with an error holding
+# every EXPECT, no raw GDAL error, terrain.h5 unchanged (against reference_terrain's copy) and no
+# tmp file left.
+dem_fails() {
+    local name=$1 want
+    shift
+    checks=$((checks + 1))
+    run_dem "$T" "$name.ini"
+    [ $rc -eq 1 ] || fail "$name: exit $rc, expected 1: $(cat "$T/out")"
+    grep -q "error" "$T/out" || fail "$name: no error message: $(cat "$T/out")"
+    for want; do
+        grep -qF -- "$want" "$T/out" || fail "$name: message lacks '$want': $(cat "$T/out")"
+    done
+    grep -q "^ERROR [0-9]" "$T/out" && fail "$name: raw GDAL error on the output: $(cat "$T/out")"
+    cmp -s "$T/terrain.h5" "$T/terrain.ref" || fail "$name: terrain.h5 changed"
+    ls "$T"/*.tmp >/dev/null 2>&1 && fail "$name: tmp file left"
 }

@@ -6,28 +6,14 @@
 # leaves an existing terrain.h5 byte-identical.
 . "$(dirname "$0")/dem_common.bash"
 
-asc "$T/a.asc" 4 4 500000 5000000 10 "1 2 3 4" "5 6 7 8" "9 10 11 12" "13 14 15 16"
-tif "$T/a.asc" "$T/dem.tif" EPSG:32632
-case_file "$T/good.ini" "dem = dem.tif"
-run_dem "$T" good.ini
-[ $rc -eq 0 ] || fail "good case exited $rc: $(cat "$T/out")"
-cp "$T/terrain.h5" "$T/terrain.ref"
+reference_terrain
 
 # bad NAME MAP EXPECT...: the case NAME.ini with manning_map = MAP must fail with every EXPECT
 bad() {
     local name=$1 map=$2
     shift 2
-    checks=$((checks + 1))
     case_file "$T/$name.ini" "dem = dem.tif" "manning_map = $map"
-    run_dem "$T" "$name.ini"
-    [ $rc -eq 1 ] || fail "$name: exit $rc, expected 1: $(cat "$T/out")"
-    grep -q "error" "$T/out" || fail "$name: no error message: $(cat "$T/out")"
-    for want in "$@"; do
-        grep -qF -- "$want" "$T/out" || fail "$name: message lacks '$want': $(cat "$T/out")"
-    done
-    grep -q "^ERROR [0-9]" "$T/out" && fail "$name: raw GDAL error on the output: $(cat "$T/out")"
-    cmp -s "$T/terrain.h5" "$T/terrain.ref" || fail "$name: terrain.h5 changed"
-    ls "$T"/*.tmp >/dev/null 2>&1 && fail "$name: tmp file left"
+    dem_fails "$name" "$@"
 }
 
 asc "$T/n.asc" 4 4 500000 5000000 10 "0.03 0.03 0.03 0.03" "0.03 0.03 0.03 0.03" \

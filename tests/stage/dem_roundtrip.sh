@@ -5,15 +5,7 @@
 . "$(dirname "$0")/dem_common.bash"
 
 # --help and bad usage
-checks=$((checks + 1))
-out=$("$BIN" --help 2>&1) || fail "--help exited $?"
-for opt in --output --quiet --help; do
-    case $out in *"$opt"*) ;; *) fail "--help does not mention $opt" ;; esac
-done
-"$BIN" >/dev/null 2>&1
-[ $? -eq 2 ] || fail "no case file: expected exit 2"
-"$BIN" --bogus x.ini >/dev/null 2>&1
-[ $? -eq 2 ] || fail "unknown option: expected exit 2"
+check_help_and_usage --output --quiet --help
 
 Z=("1.5 2.5 3.5 4.5" "5.25 6 7 8" "9 10 11 12" "13 14 15 16.75")
 asc "$T/a.asc" 4 4 500000 5000000 10 "${Z[@]}"

@@ -7,15 +7,7 @@
 . "$(dirname "$0")/extrude_common.bash"
 
 # --help and bad usage
-checks=$((checks + 1))
-out=$("$BIN" --help 2>&1) || fail "--help exited $?"
-for opt in --terrain --output --quiet --help; do
-    case $out in *"$opt"*) ;; *) fail "--help does not mention $opt" ;; esac
-done
-"$BIN" >/dev/null 2>&1
-[ $? -eq 2 ] || fail "no case file: expected exit 2"
-"$BIN" --bogus x.ini >/dev/null 2>&1
-[ $? -eq 2 ] || fail "unknown option: expected exit 2"
+check_help_and_usage --terrain --output --quiet --help
 "$BIN" --terrain a.h5 --output a.h5 x.ini >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--terrain = --output: expected exit 2"
 

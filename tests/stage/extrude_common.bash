@@ -1,41 +1,12 @@
 # Shared set-up of the spate-extrude stage tests (tests/stage/extrude_*.sh); sourced, not run.
-# Provides: $BIN and $DEM (absolute), $T (temporary folder, removed on exit), fail, checks/fails
-# counters, finish NAME, and helpers to write the 12 x 12 test DEM, GeoJSON rectangles, case
-# files, to make terrain.h5 and to read datasets of scene.h5.
+# Provides: $BIN and $DEM (absolute), tests/lib.bash ($T, fail, checks/fails counters, finish
+# NAME), and helpers to write the 12 x 12 test DEM, GeoJSON rectangles, case files, to make
+# terrain.h5 and to read datasets of scene.h5.
 set -u
-
-BIN=${SPATE_EXTRUDE:-./bin/spate-extrude}
-DEM=${SPATE_DEM:-./bin/spate-dem}
-for b in "$BIN" "$DEM"; do
-    if [ ! -x "$b" ]; then
-        echo "$(basename "$0" .sh): $b not found; run make first" >&2
-        exit 1
-    fi
-done
-BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
-DEM=$(cd "$(dirname "$DEM")" && pwd)/$(basename "$DEM")
-for tool in gdal_translate h5dump awk; do
-    command -v $tool >/dev/null 2>&1 || { echo "$(basename "$0" .sh): $tool not found" >&2; exit 1; }
-done
-
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
-finish() {
-    if [ $fails -eq 0 ]; then
-        echo "$1: $checks checks passed"
-        exit 0
-    fi
-    echo "$1: $fails failure(s)"
-    exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.bash"
+need_bin BIN "${SPATE_EXTRUDE:-./bin/spate-extrude}"
+need_bin DEM "${SPATE_DEM:-./bin/spate-dem}"
+need_tools gdal_translate h5dump awk
 
 # The test DEM: 12 x 12 cells of 10 m, lower-left corner (500000, 5000000) in EPSG:32632, so
 # column c spans x 500000 + 10 c .. + 10 and row r (0 = north) y 5000120 - 10 r - 10 .. - 10 r.

@@ -5,16 +5,9 @@
 # and the means over the gauges reached; a points CSV without an arrival_s column and a missing
 # file each exit 1 with a message naming the file.
 set -u
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+source "$(dirname "$0")/../lib.bash"
 TOOL=$ROOT/tools/gauge_table.sh
 REF=$ROOT/data/reference/malpasset_edf_gauges.csv
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
 cat >"$T/points.csv" <<'CSV'
 # spate-points: a comment line before the header
 id,x,y,terrain_z_m,arrival_s,max_level_m,max_depth_m,time_of_max_depth_s
@@ -39,5 +32,4 @@ rc=$?
 msg=$("$TOOL" "$T/none.csv" "$REF" 2>&1 >/dev/null)
 rc=$?
 [ $rc = 1 ] && grep -q "none.csv: cannot read" <<<"$msg" || fail "missing file: exit $rc, '$msg'"
-[ $fails = 0 ] && echo "gauge_table: pass"
-exit $((fails > 0))
+finish gauge_table

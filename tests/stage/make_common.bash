@@ -13,20 +13,14 @@
 #   fail MSG             count a failure (the script exits with the count)
 #   snapshot             path, mtime, size and md5 of every file of $STUDY, $S/bin and $S/build
 set -u
-ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.bash"
 # the suite may run under a make of its own: these tests drive make themselves
 unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
 export OMP_WAIT_POLICY=passive
 for b in particles solve; do
-    if [ ! -x "$ROOT/bin/spate-$b" ] || [ ! -f "$ROOT/build/libspate.a" ]; then
-        echo "$(basename "$0" .sh): $ROOT/bin/spate-$b or build/libspate.a not found; run make first" >&2
-        exit 1
-    fi
+    need_bin STAGE_BIN "$ROOT/bin/spate-$b"
 done
-T=$(mktemp -d)
-if [ -n "${KEEP:-}" ]; then echo "keeping $T"; else trap 'rm -rf "$T"' EXIT; fi
-fails=0
-fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+[ -f "$ROOT/build/libspate.a" ] || { echo "$(basename "$0" .sh): build/libspate.a not found; run make first" >&2; exit 1; }
 
 S=$T/spate
 mkdir -p "$S/pipelines" "$S/build"
@@ -72,19 +66,7 @@ export CC=cc
 STUDY=$T/study
 mkdir -p "$STUDY"
 printf 'SPATE := %s\ninclude $(SPATE)/pipelines/rules.mk\n' "$S" > "$STUDY/Makefile"
-cat > "$STUDY/case.ini" <<'CASE'
-; a 2D tank, 100 particles
-[domain]
-dim = 2
-dx = 0.1
-[run]
-t_end = 0.05
-output_interval = 0.025
-[wall:tank]
-box = 0 0 2 1.5
-[block:water]
-box = 0 0 1 1
-CASE
+small_tank_case "$STUDY/case.ini"
 
 snapshot() {
     (cd "$T" && find study spate/bin spate/build -type f -printf '%p %T@ %s ' -exec md5sum {} \; | sort)

@@ -4,15 +4,11 @@
 # spate-dem and the stages after it, and `make -q` exit 1. Dry runs only: the products are
 # empty files with their mtimes set, no stage runs and nothing is written.
 set -u
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+source "$(dirname "$0")/../lib.bash"
 unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
 for b in dem extrude perimeter particles solve maxfields; do
-    [ -x "$ROOT/bin/spate-$b" ] || { echo "make_manning: bin/spate-$b not found; run make first" >&2; exit 1; }
+    need_bin STAGE_BIN "$ROOT/bin/spate-$b"
 done
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 cd "$T" || exit 1
 printf 'SPATE := %s\nDEM := dem.tif\nMANNING := n.geojson\ninclude $(SPATE)/pipelines/rules.mk\n' \
     "$ROOT" >Makefile
@@ -33,6 +29,5 @@ for s in dem extrude perimeter particles solve; do
 done
 [ -z "$(find . -newer n.geojson)" ] || fail "the dry runs wrote $(find . -newer n.geojson)"
 
-[ $fails -eq 0 ] && { echo "make_manning: 3 checks passed"; exit 0; }
-echo "make_manning: $fails failure(s)"
-exit 1
+checks=3
+finish make_manning

@@ -92,19 +92,7 @@ ls "$T/busy"/*.tmp* >/dev/null 2>&1 && fail "busy: tmp files left: $(ls "$T/busy
 diff -r "$T/busy" "$T/busy.ref" >/dev/null || fail "busy: outputs changed: $(diff -rq "$T/busy" "$T/busy.ref")"
 
 # a spate file of another kind (a particle file of a tiny lab case)
-cat >"$T/case.ini" <<'EOF'
-[domain]
-dim = 2
-dx = 0.1
-[fluid]
-c0 = auto
-[run]
-t_end = 1
-[wall:tank]
-box = 0 0 4 2
-[block:column]
-box = 0 0 1 1
-EOF
+small_tank_case "$T/case.ini"
 if [ -x ./bin/spate-particles ] && (cd "$T" && "$OLDPWD/bin/spate-particles" --quiet case.ini >/dev/null 2>&1); then
     bad_run "$T/particles.h5" "expected a 'grids' file" "found kind 'particles'" -- \
         --grids "$T/particles.h5" --outdir "$O"

@@ -4,34 +4,11 @@
 set -u
 cd "$(dirname "${BASH_SOURCE[0]}")/../.." || exit 1
 
-BIN=${SPATE_MAXFIELDS:-./bin/spate-maxfields}
-if [ ! -x "$BIN" ] || [ ! -f build/libspate.a ]; then
-    echo "$(basename "$0" .sh): $BIN or build/libspate.a not found; run make first" >&2
-    exit 1
-fi
-BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
-for tool in gdalinfo gdallocationinfo gdal_translate pkg-config; do
-    command -v $tool >/dev/null || { echo "$(basename "$0" .sh): $tool not installed" >&2; exit 1; }
-done
-
-T=$(mktemp -d)
-if [ "${KEEP:-0}" = 1 ]; then echo "scratch folder kept: $T"; else trap 'rm -rf "$T"' EXIT; fi
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
+source tests/lib.bash
+need_bin BIN "${SPATE_MAXFIELDS:-./bin/spate-maxfields}"
+need_tools gdalinfo gdallocationinfo gdal_translate pkg-config
 MK=$T/mkgrids
-# shellcheck disable=SC2046
-if ! cc -std=c11 -D_DEFAULT_SOURCE -Icommon $(pkg-config --cflags hdf5-serial gdal) \
-    -o "$MK" tests/stage/maxfields_mkgrids.c build/libspate.a \
-    $(pkg-config --libs hdf5-serial inih gdal assimp) -lm -fopenmp 2>"$T/cc.log"; then
-    echo "$(basename "$0" .sh): cannot compile the grids helper: $(head -5 "$T/cc.log")"
-    exit 1
-fi
+build_helper tests/stage/maxfields_mkgrids.c "$MK"
 
 # val FILE COL ROW: the raster value of pixel (COL, ROW), from gdallocationinfo
 val() { gdallocationinfo -valonly "$1" "$2" "$3" 2>&1; }
@@ -51,13 +28,3 @@ uncache() { rm -rf "$T/cache"; }
 
 # near A B [TOL]: |A - B| <= TOL (default 1e-5)
 near() { awk -v a="$1" -v b="$2" -v t="${3:-1e-5}" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
-
-# finish NAME: the summary line and exit status
-finish() {
-    if [ $fails -eq 0 ]; then
-        echo "$1: $checks checks passed"
-        exit 0
-    fi
-    echo "$1: $fails failure(s) in $checks checks"
-    exit 1
-}

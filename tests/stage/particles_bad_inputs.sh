@@ -6,22 +6,8 @@
 # Exits 0 only if every check passes; prints each failed check.
 set -u
 
-BIN=${SPATE_PARTICLES:-./bin/spate-particles}
-if [ ! -x "$BIN" ]; then
-    echo "particles_bad_inputs: $BIN not found; run make first" >&2
-    exit 1
-fi
-BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
-
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
+source "$(dirname "$0")/../lib.bash"
+need_bin BIN "${SPATE_PARTICLES:-./bin/spate-particles}"
 
 write_good() {
     cat >"$1" <<'EOF'
@@ -143,9 +129,4 @@ rc=$?
 cmp -s "$T/particles.h5" "$T/particles.ref" || fail "unwritable boundary: particles.h5 changed"
 ls "$T"/*.tmp >/dev/null 2>&1 && fail "unwritable boundary: left tmp files"
 
-if [ $fails -eq 0 ]; then
-    echo "particles_bad_inputs: $checks checks passed"
-    exit 0
-fi
-echo "particles_bad_inputs: $fails failure(s)"
-exit 1
+finish particles_bad_inputs

@@ -1,43 +1,12 @@
 # Shared set-up of the spate-perimeter stage tests (tests/stage/perimeter_*.sh); sourced, not run.
-# Provides: $BIN, $DEM, $EXTRUDE (absolute), $T (temporary folder, removed on exit), fail,
-# checks/fails counters, finish NAME, and helpers for DEMs, case files, PLY meshes and
-# boundary.h5 values.
+# Provides: $BIN, $DEM, $EXTRUDE (absolute), tests/lib.bash ($T, fail, checks/fails counters,
+# finish NAME), and helpers for DEMs, case files, PLY meshes and boundary.h5 values.
 set -u
-
-BIN=${SPATE_PERIMETER:-./bin/spate-perimeter}
-DEM=${SPATE_DEM:-./bin/spate-dem}
-EXTRUDE=${SPATE_EXTRUDE:-./bin/spate-extrude}
-for b in "$BIN" "$DEM" "$EXTRUDE"; do
-    if [ ! -x "$b" ]; then
-        echo "$(basename "$0" .sh): $b not found; run make first" >&2
-        exit 1
-    fi
-done
-BIN=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
-DEM=$(cd "$(dirname "$DEM")" && pwd)/$(basename "$DEM")
-EXTRUDE=$(cd "$(dirname "$EXTRUDE")" && pwd)/$(basename "$EXTRUDE")
-for tool in gdal_translate h5dump; do
-    command -v $tool >/dev/null 2>&1 || { echo "$(basename "$0" .sh): $tool not found" >&2; exit 1; }
-done
-
-T=$(mktemp -d)
-trap '[ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
-finish() {
-    if [ $fails -eq 0 ]; then
-        echo "$1: $checks checks passed"
-        exit 0
-    fi
-    echo "$1: $fails failure(s)"
-    exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.bash"
+need_bin BIN "${SPATE_PERIMETER:-./bin/spate-perimeter}"
+need_bin DEM "${SPATE_DEM:-./bin/spate-dem}"
+need_bin EXTRUDE "${SPATE_EXTRUDE:-./bin/spate-extrude}"
+need_tools gdal_translate h5dump
 
 # dem NAME NCOLS NROWS XLL YLL CELL ROWS...: $T/NAME.tif (EPSG:32632) from an ESRI ASCII grid,
 # one string per row (north first), NODATA -9999

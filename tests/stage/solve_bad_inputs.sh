@@ -8,27 +8,9 @@
 # Exits 0 only if every check passes; prints each failed check.
 set -u
 
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-SOLVE=${SPATE_SOLVE:-$ROOT/bin/spate-solve}
-PART=${SPATE_PARTICLES:-$ROOT/bin/spate-particles}
-for b in "$SOLVE" "$PART"; do
-    if [ ! -x "$b" ]; then
-        echo "solve_bad_inputs: $b not found; run make first" >&2
-        exit 1
-    fi
-done
-SOLVE=$(cd "$(dirname "$SOLVE")" && pwd)/$(basename "$SOLVE")
-PART=$(cd "$(dirname "$PART")" && pwd)/$(basename "$PART")
-
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-checks=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
+source "$(dirname "$0")/../lib.bash"
+need_bin SOLVE "${SPATE_SOLVE:-$ROOT/bin/spate-solve}"
+need_bin PART "${SPATE_PARTICLES:-$ROOT/bin/spate-particles}"
 
 write_good() {
     cat >"$1" <<'INI'
@@ -132,9 +114,4 @@ cp "$T/other.ini" "$T/other/case.ini"
 bad "--restart with a checkpoint of another case" 1 "checkpoint" -- --quiet --restart \
     --particles other/particles.h5 --boundary other/boundary.h5 other.ini
 
-if [ $fails -eq 0 ]; then
-    echo "solve_bad_inputs: $checks checks passed"
-    exit 0
-fi
-echo "solve_bad_inputs: $fails failure(s)"
-exit 1
+finish solve_bad_inputs

@@ -8,24 +8,9 @@
 # A good case runs. Exits 0 only if every check passes; prints each failed check.
 set -u
 
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-SOLVE=${SPATE_SOLVE:-$ROOT/bin/spate-solve}
-PART=${SPATE_PARTICLES:-$ROOT/bin/spate-particles}
-for b in "$SOLVE" "$PART"; do
-    if [ ! -x "$b" ]; then
-        echo "solve_inlet_bad_inputs: $b not found; run make first" >&2
-        exit 1
-    fi
-done
-export OMP_WAIT_POLICY=passive
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
+source "$(dirname "$0")/../lib.bash"
+need_bin SOLVE "${SPATE_SOLVE:-$ROOT/bin/spate-solve}"
+need_bin PART "${SPATE_PARTICLES:-$ROOT/bin/spate-particles}"
 
 # write_case DIR INLET_KEYS [DIM3]: a small flume (inlet on its left wall, outlet at x = 0.8)
 write_case() {

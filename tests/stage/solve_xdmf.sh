@@ -2,24 +2,11 @@
 # The ParaView index run/particles.xdmf: one timestep per snapshot, with the right times, and
 # every HDF5 dataset it names exists in the named file with the stated length.
 set -u
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+source "$(dirname "$0")/../lib.bash"
 cd "$T" || exit 1
-cat > case.ini <<'CASE'
-[domain]
-dim = 2
-dx = 0.1
-[run]
-t_end = 0.1
-output_interval = 0.025
-[wall:tank]
-box = 0 0 3 2
-[block:water]
-box = 0 0 1 1
-CASE
+small_tank_case case.ini 0.1
 "$ROOT/bin/spate-particles" --quiet case.ini || exit 1
-OMP_WAIT_POLICY=passive "$ROOT/bin/spate-solve" --quiet case.ini || exit 1
+"$ROOT/bin/spate-solve" --quiet case.ini || exit 1
 x=run/particles.xdmf
 fail=0
 nsnap=$(ls run/snap_*.h5 | wc -l)
