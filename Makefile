@@ -50,6 +50,7 @@ bin/spate-%: $$(addprefix build/,$$(subst .c,.o,$$(wildcard stages/$$*/*.c))) bu
 build/tests/%: tests/unit/%.c build/libspate.a $(wildcard stages/*/*.c stages/*/*.h) | build/.deps
 	@mkdir -p build/tests
 	$(CC) $(CFLAGS) -o $@ $< build/libspate.a $(LDLIBS) -lcmocka
+$(UNIT_BINS): tests/unit/test_util.h # the unit tests' shared fixtures
 
 # measurement tool of the physics tests (tests/physics/*.sh); not named test_* so run.sh skips it
 build/tests/analyze: tests/physics/analyze.c build/libspate.a | build/.deps

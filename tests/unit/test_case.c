@@ -41,6 +41,11 @@ static int load_text(const char *text) {
     return rc;
 }
 
+/* Loads text, which must load without an error (else the test fails showing the message). */
+static void load_ok(const char *text) {
+    if (load_text(text) != 0) fail_msg("expected no error, got: %s", errbuf);
+}
+
 /* the message must contain "case.ini:<line>: " (line > 0) and `what` */
 static void expect_error(const char *text, int line, const char *what) {
     int rc = load_text(text);
@@ -59,6 +64,28 @@ static void expect_error(const char *text, int line, const char *what) {
 
 /* ---------------------------------------------------------------- defaults and keys */
 
+/* what the [numerics] section of cs must hold */
+typedef struct {
+    int kernel, integrator;
+    double cfl, cv, alpha, theta_p, theta_u, delta, rho_min, rho_max, dt_min;
+} numerics_want;
+
+/* Fails the test unless every [numerics] value of cs is the one in w, exactly. */
+static void expect_numerics(numerics_want w) {
+    assert_int_equal(cs.kernel, w.kernel);
+    assert_int_equal(cs.integrator, w.integrator);
+    const struct {
+        const char *name;
+        double got, want;
+    } v[] = {{"cfl", cs.cfl, w.cfl},         {"cv", cs.cv, w.cv},
+             {"alpha", cs.alpha, w.alpha},   {"theta_p", cs.theta_p, w.theta_p},
+             {"theta_u", cs.theta_u, w.theta_u}, {"delta", cs.delta, w.delta},
+             {"rho_min", cs.rho_min, w.rho_min}, {"rho_max", cs.rho_max, w.rho_max},
+             {"dt_min", cs.dt_min, w.dt_min}};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (!(v[i].got == v[i].want)) fail_msg("%s = %.17g, expected %.17g", v[i].name, v[i].got, v[i].want);
+}
+
 static void test_defaults(void **state) {
     (void)state;
     case_defaults(&cs);
@@ -68,17 +95,10 @@ static void test_defaults(void **state) {
     assert_near(cs.nu, 0, 0);
     assert_near(cs.c0, 0, 0);
     assert_int_equal(cs.eos, CASE_EOS_LINEAR);
-    assert_int_equal(cs.kernel, KERN_CUBIC);
-    assert_int_equal(cs.integrator, CASE_INT_LEAPFROG);
-    assert_near(cs.cfl, 0.2, 0);
-    assert_near(cs.cv, 0.05, 0);
-    assert_near(cs.alpha, 0.02, 0);
-    assert_near(cs.theta_p, 0.2, 0);
-    assert_near(cs.theta_u, 0.2, 0);
-    assert_near(cs.delta, 0, 0);
-    assert_near(cs.rho_min, 0.8, 0);
-    assert_near(cs.rho_max, 1.2, 0);
-    assert_near(cs.dt_min, 1e-9, 0);
+    expect_numerics((numerics_want){.kernel = KERN_CUBIC, .integrator = CASE_INT_LEAPFROG,
+                                    .cfl = 0.2, .cv = 0.05, .alpha = 0.02, .theta_p = 0.2,
+                                    .theta_u = 0.2, .delta = 0, .rho_min = 0.8, .rho_max = 1.2,
+                                    .dt_min = 1e-9});
     assert_int_equal(cs.nwalls, 0);
     assert_int_equal(cs.nblocks, 0);
     assert_int_equal(cs.has_box, 0);
@@ -92,7 +112,7 @@ static void test_defaults(void **state) {
 
 static void test_minimal_derived_defaults(void **state) {
     (void)state;
-    assert_int_equal(load_text(BASE2 "[wall:tank]\nbox = 0 0 4 2\n[block:w]\nbox = 0 0 1 1\n"), 0);
+    load_ok(BASE2 "[wall:tank]\nbox = 0 0 4 2\n[block:w]\nbox = 0 0 1 1\n");
     assert_int_equal(cs.dim, 2);
     assert_near(cs.dx, 0.05, 0);
     assert_near(cs.gravity[0], 0, 0);
@@ -110,9 +130,8 @@ static void test_minimal_derived_defaults(void **state) {
     assert_int_equal(cs.blocks[0].line, 8);
     assert_true(strstr(cs.path, "case.ini") != NULL);
 
-    assert_int_equal(load_text("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 2\noutput_interval = 0.5\n"
-                               "[wall:t]\nbox = 0 0 0 1 1 1\n"),
-                     0);
+    load_ok("[domain]\ndim = 3\ndx = 0.1\n[run]\nt_end = 2\noutput_interval = 0.5\n"
+            "[wall:t]\nbox = 0 0 0 1 1 1\n");
     assert_near(cs.gravity[2], -9.81, 0);
     assert_near(cs.gravity[1], 0, 0);
     assert_near(cs.checkpoint_interval, 0.5, 0);
@@ -166,8 +185,7 @@ static void test_every_key_2d(void **state) {
         "box = 0 0 1 2\n"
         "level = 1.5\n"
         "velocity = 0.5 -0.25\n";
-    int rc = load_text(text);
-    if (rc) fail_msg("%s", errbuf);
+    load_ok(text);
     assert_int_equal(cs.dim, 2);
     assert_near(cs.dx, 0.05, 0);
     assert_near(cs.h_over_dx, 2, 0);
@@ -188,17 +206,10 @@ static void test_every_key_2d(void **state) {
     assert_near(cs.gravity[1], -9.8, 0);
     assert_near(cs.gravity[2], 0, 0);
     assert_near(cs.body_force[0], 1, 0);
-    assert_int_equal(cs.kernel, KERN_WENDLAND);
-    assert_int_equal(cs.integrator, CASE_INT_HEUN);
-    assert_near(cs.cfl, 0.3, 0);
-    assert_near(cs.cv, 0.1, 0);
-    assert_near(cs.alpha, 0.05, 0);
-    assert_near(cs.theta_p, 0.5, 0);
-    assert_near(cs.theta_u, 1, 0);
-    assert_near(cs.delta, 0.1, 0);
-    assert_near(cs.rho_min, 0.5, 0);
-    assert_near(cs.rho_max, 1.5, 0);
-    assert_near(cs.dt_min, 1e-8, 0);
+    expect_numerics((numerics_want){.kernel = KERN_WENDLAND, .integrator = CASE_INT_HEUN,
+                                    .cfl = 0.3, .cv = 0.1, .alpha = 0.05, .theta_p = 0.5,
+                                    .theta_u = 1, .delta = 0.1, .rho_min = 0.5, .rho_max = 1.5,
+                                    .dt_min = 1e-8});
     assert_near(cs.t_end, 3, 0);
     assert_near(cs.output_interval, 0.1, 0);
     assert_near(cs.checkpoint_interval, 1, 0);
@@ -253,8 +264,7 @@ static void test_every_key_3d(void **state) {
                        "       1 1 0  0 1 0\n"
                        "[block:w]\n"
                        "box = 0 0 0 0.5 1 0.5\n";
-    int rc = load_text(text);
-    if (rc) fail_msg("%s", errbuf);
+    load_ok(text);
     assert_int_equal(cs.dim, 3);
     assert_near(cs.c0, 0, 0);
     assert_int_equal(cs.integrator, CASE_INT_EULER);
@@ -273,9 +283,8 @@ static void test_every_key_3d(void **state) {
     assert_near(cs.blocks[0].hi[2], 0.5, 0);
 
     /* open = none, CRLF line ends, a BOM, ':' separator */
-    rc = load_text("\xEF\xBB\xBF[domain]\r\ndim: 2\r\ndx = 0.1\r\n[run]\r\nt_end = 1\r\n"
-                   "[wall:t]\r\nbox = 0 0 1 1\r\nopen = none\r\n");
-    if (rc) fail_msg("%s", errbuf);
+    load_ok("\xEF\xBB\xBF[domain]\r\ndim: 2\r\ndx = 0.1\r\n[run]\r\nt_end = 1\r\n"
+            "[wall:t]\r\nbox = 0 0 1 1\r\nopen = none\r\n");
     assert_int_equal(cs.walls[0].open, 0);
 }
 
@@ -440,9 +449,8 @@ static void test_continuation_and_long_lines(void **state) {
     expect_error(BASE2 "[fluid]\ngravity = 0\n  -9.81\n", 8,
                  "[fluid] gravity: indented line continues the value of 'gravity'");
     /* comments on continuation lines; indented keys and section headers after keys */
-    int rc0 = load_text(BASE2 "[wall:t]\npolyline = 0 2 0 0 ; left\n   4 0 ; floor\n   4 2\n"
-                              "  slip = no\n  [block:b]\n  box = 0 0 1 1\n");
-    if (rc0) fail_msg("%s", errbuf);
+    load_ok(BASE2 "[wall:t]\npolyline = 0 2 0 0 ; left\n   4 0 ; floor\n   4 2\n"
+            "  slip = no\n  [block:b]\n  box = 0 0 1 1\n");
     assert_int_equal(cs.walls[0].ncoords, 8);
     assert_int_equal(cs.walls[0].slip, CASE_SLIP_NO);
     assert_int_equal(cs.nblocks, 1);
@@ -451,8 +459,7 @@ static void test_continuation_and_long_lines(void **state) {
     char text[8192];
     int n = snprintf(text, sizeof text, BASE2 "[wall:bed]\npolyline = 0 0\n");
     for (int i = 1; i <= 100; i++) n += snprintf(text + n, sizeof text - n, "   %d %d\n", i, i % 2);
-    int rc = load_text(text);
-    if (rc) fail_msg("%s", errbuf);
+    load_ok(text);
     assert_int_equal(cs.walls[0].ncoords, 202);
     assert_near(cs.walls[0].coords[200], 100, 0);
     /* past CASE_MAX_COORDS */
@@ -473,7 +480,7 @@ static void test_continuation_and_long_lines(void **state) {
 /* the georeferenced sections: every key, paths relative to the case file, defaults */
 static void test_geo_sections(void **state) {
     (void)state;
-    assert_int_equal(load_text(BASE3 "[terrain]\ndem = dem.tif\n"), 0);
+    load_ok(BASE3 "[terrain]\ndem = dem.tif\n");
     char want[256];
     snprintf(want, sizeof want, "%s/dem.tif", tmpdir);
     assert_string_equal(cs.terrain.dem, want);
@@ -494,25 +501,24 @@ static void test_geo_sections(void **state) {
     assert_string_equal(cs.numerics_note,
                         "cfl 0.25, alpha 0.1, theta_p 0.25, theta_u 0, boundary_refresh 0.1");
     /* a key given wins, and is not named */
-    assert_int_equal(load_text(BASE3 "[numerics]\ncfl = 0.1\ntheta_u = 0.3\n[terrain]\ndem = dem.tif\n"), 0);
+    load_ok(BASE3 "[numerics]\ncfl = 0.1\ntheta_u = 0.3\n[terrain]\ndem = dem.tif\n");
     assert_near(cs.cfl, 0.1, 0);
     assert_near(cs.theta_u, 0.3, 0);
     assert_near(cs.alpha, 0.1, 0);
     assert_string_equal(cs.numerics_note, "alpha 0.1, theta_p 0.25, boundary_refresh 0.1");
 
-    assert_int_equal(load_text("[domain]\ndim = 3\ndx = 10\noutflow = no\n[run]\nt_end = 1\n[terrain]\ndem = /d/x.asc\ncrs = EPSG:32632\n"
-                               "clip = 1 2 3 4\ncell = 20\nresample = average\nfill_distance = 0\n"
-                               "study_area = a.gpkg\norigin = 5 6 7\nmanning_map = n/land.gpkg\n"
-                               "manning_attribute = n_2020\n"
-                               "[perimeter]\nsimplify = 0.1\nnodata = outflow\nwall_height = 5\nslip = no\n"
-                               "[water:lake]\npolygons = w/lake.geojson\nlevel_attribute = level_m\n"
-                               "level = 100\nmode = flat_lake\nlake_eps = 0.2\nbathymetry = thalweg\n"
-                               "thalweg = 1 2 3 4\nvolume = 5e6\n"
-                               "[region:dig]\npolygons = r.shp\nz = -3\n"
-                               "[dam:d]\npolygons = dam.geojson\nwidth = 12\n"
-                               "[structure:wall]\nmesh = m.ply\nposition = 500000 5000000 10\n"
-                               "rotation = 90\nscale = 2\nslip = no\n"),
-                     0);
+    load_ok("[domain]\ndim = 3\ndx = 10\noutflow = no\n[run]\nt_end = 1\n[terrain]\ndem = /d/x.asc\ncrs = EPSG:32632\n"
+            "clip = 1 2 3 4\ncell = 20\nresample = average\nfill_distance = 0\n"
+            "study_area = a.gpkg\norigin = 5 6 7\nmanning_map = n/land.gpkg\n"
+            "manning_attribute = n_2020\n"
+            "[perimeter]\nsimplify = 0.1\nnodata = outflow\nwall_height = 5\nslip = no\n"
+            "[water:lake]\npolygons = w/lake.geojson\nlevel_attribute = level_m\n"
+            "level = 100\nmode = flat_lake\nlake_eps = 0.2\nbathymetry = thalweg\n"
+            "thalweg = 1 2 3 4\nvolume = 5e6\n"
+            "[region:dig]\npolygons = r.shp\nz = -3\n"
+            "[dam:d]\npolygons = dam.geojson\nwidth = 12\n"
+            "[structure:wall]\nmesh = m.ply\nposition = 500000 5000000 10\n"
+            "rotation = 90\nscale = 2\nslip = no\n");
     assert_int_equal(cs.outflow, 0);
     assert_string_equal(cs.terrain.dem, "/d/x.asc");
     assert_string_equal(cs.terrain.crs, "EPSG:32632");
@@ -550,15 +556,14 @@ static void test_geo_sections(void **state) {
     assert_int_equal(cs.structures[0].slip, CASE_SLIP_NO);
 
     /* flood outputs and damage */
-    assert_int_equal(load_text(BASE3 "[terrain]\ndem = d.tif\n[outputs]\ngrid_cell = 20\n"
-                               "grid_interval = 5\nthreshold = 0.1\nspray_filter = yes\nmin_particles = 3\n"
-                               "monitor_interval = 0.5\npoints = p.geojson\nlines = l.geojson\n"
-                               "[section:bridge]\nlines = s.geojson\n"
-                               "[damage]\nsubstations = sub.gpkg\ntype_attribute = kind\n"
-                               "value_hv = 50000\nvalue_mv = 20000\nvalue_lv = 10000\ncurrency = USD\n"
-                               "pos_full = 0.5\npos_slope = 2\neos_threshold = 0.4\nrestoration_h = 12\n"
-                               "buildings = b.shp\nclass_attribute = use\ncurves = c.csv\n"),
-                     0);
+    load_ok(BASE3 "[terrain]\ndem = d.tif\n[outputs]\ngrid_cell = 20\n"
+            "grid_interval = 5\nthreshold = 0.1\nspray_filter = yes\nmin_particles = 3\n"
+            "monitor_interval = 0.5\npoints = p.geojson\nlines = l.geojson\n"
+            "[section:bridge]\nlines = s.geojson\n"
+            "[damage]\nsubstations = sub.gpkg\ntype_attribute = kind\n"
+            "value_hv = 50000\nvalue_mv = 20000\nvalue_lv = 10000\ncurrency = USD\n"
+            "pos_full = 0.5\npos_slope = 2\neos_threshold = 0.4\nrestoration_h = 12\n"
+            "buildings = b.shp\nclass_attribute = use\ncurves = c.csv\n");
     assert_near(cs.outputs.grid_cell, 20, 0);
     assert_near(cs.outputs.grid_interval, 5, 0);
     assert_near(cs.outputs.threshold, 0.1, 0);
@@ -575,7 +580,7 @@ static void test_geo_sections(void **state) {
     assert_near(cs.damage.restoration_h, 12, 0);
     assert_string_equal(cs.damage.class_attribute, "use");
     /* defaults */
-    assert_int_equal(load_text(BASE3 "[terrain]\ndem = d.tif\n"), 0);
+    load_ok(BASE3 "[terrain]\ndem = d.tif\n");
     assert_near(cs.outputs.threshold, 0.05, 0);
     assert_near(cs.outputs.min_particles, 1, 0);
     assert_near(cs.outputs.grid_interval, cs.output_interval, 0);
@@ -587,7 +592,7 @@ static void test_geo_sections(void **state) {
     assert_string_equal(cs.damage.type_attribute, "type");
 
     /* a lab case has no terrain and no outflow */
-    assert_int_equal(load_text(BASE2), 0);
+    load_ok(BASE2);
     assert_int_equal(cs.terrain.line, 0);
     assert_int_equal(cs.outflow, 0);
 }
@@ -623,41 +628,36 @@ static void test_geo_errors(void **state) {
 
 static void test_sound_speed(void **state) {
     (void)state;
-    assert_int_equal(load_text(BASE2 "[fluid]\nc0 = 33\n[block:b]\nbox = 0 0 1 2\n"), 0);
+    load_ok(BASE2 "[fluid]\nc0 = 33\n[block:b]\nbox = 0 0 1 2\n");
     assert_near(case_sound_speed(&cs), 33, 0);
 
-    assert_int_equal(load_text(BASE2 "[block:a]\nbox = 0 0 1 2\n[block:b]\nbox = 2 1 3 1.5\nlevel = 3\n"),
-                     0);
+    load_ok(BASE2 "[block:a]\nbox = 0 0 1 2\n[block:b]\nbox = 2 1 3 1.5\nlevel = 3\n");
     /* Hmax = max(2 - 0, 3 - 1) = 2 */
     assert_near(case_sound_speed(&cs), 10 * sqrt(2 * 9.81 * 2), 1e-12);
 
-    assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n"
-                               "velocity = 3 4\n"),
-                     0);
+    load_ok(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n"
+            "velocity = 3 4\n");
     assert_near(case_sound_speed(&cs), 50, 1e-12);
 
     /* faster than free fall: 10 max|v| keeps the Mach number near 0.1 */
-    assert_int_equal(load_text(BASE2 "[block:b]\nbox = 0 0 1 0.1\nvelocity = 6 8\n"), 0);
+    load_ok(BASE2 "[block:b]\nbox = 0 0 1 0.1\nvelocity = 6 8\n");
     assert_near(case_sound_speed(&cs), 100, 1e-12);
     /* a moving lid without gravity (lid-driven cavity) */
-    assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[wall:lid]\npolyline = 0 1 1 1\n"
-                               "velocity = 2 0\n[block:b]\nbox = 0 0 1 1\n"),
-                     0);
+    load_ok(BASE2 "[fluid]\ngravity = 0 0\n[wall:lid]\npolyline = 0 1 1 1\n"
+            "velocity = 2 0\n[block:b]\nbox = 0 0 1 1\n");
     assert_near(case_sound_speed(&cs), 20, 1e-12);
     /* an inlet's water column (level - the section's bottom) and its speed count too */
-    assert_int_equal(load_text(BASE2 "[block:b]\nbox = 0 0 1 0.5\n[inlet:up]\n"
-                               "section = 0 0.25 0 2\nlevel = 1.25\nvelocity = 0.5\n"),
-                     0);
+    load_ok(BASE2 "[block:b]\nbox = 0 0 1 0.5\n[inlet:up]\n"
+            "section = 0 0.25 0 2\nlevel = 1.25\nvelocity = 0.5\n");
     assert_near(case_sound_speed(&cs), 10 * sqrt(2 * 9.81 * 1), 1e-12);
     assert_int_equal(cs.ninlets, 1);
     assert_int_equal(cs.inlets[0].law, CASE_INLET_VELOCITY);
-    assert_int_equal(load_text(BASE2 "[block:b]\nbox = 0 0 1 0.1\n[inlet:up]\n"
-                               "section = 0 0 0 0.1\nvelocity = 30\n"),
-                     0);
+    load_ok(BASE2 "[block:b]\nbox = 0 0 1 0.1\n[inlet:up]\n"
+            "section = 0 0 0 0.1\nvelocity = 30\n");
     assert_near(case_sound_speed(&cs), 300, 1e-12);
 
     /* no gravity, no flow: -1 with a message */
-    assert_int_equal(load_text(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n"), 0);
+    load_ok(BASE2 "[fluid]\ngravity = 0 0\n[block:b]\nbox = 0 0 1 1\n");
     capture_begin();
     double c0 = case_sound_speed(&cs);
     capture_end();

@@ -242,6 +242,23 @@ static void test_local_sort_stage_copies(void **state) {
     cells_rounds(3, 3000, 1, 3);
 }
 
+/* Moves the particles (cells_move 0.3), sorts and checks the order; the global sort must have
+ * run global_sorts times in all since the scene was made. */
+static void move_sort_expect(int global_sorts) {
+    cells_move(0.3);
+    cells_sort_and_check();
+    assert_int_equal(s.grid.global_sorts, global_sorts);
+}
+
+/* A 2D scene of 3000 particles on 2 threads, sorted, moved and sorted again. */
+static void scene_2d_sorted_twice(void) {
+    omp_set_num_threads(2);
+    cells_scene(2, 3000, 0, 0);
+    cells_sort_and_check();
+    cells_move(0.3);
+    cells_sort_and_check();
+}
+
 /* A particle that jumps across the domain, then one that wraps over the periodic y edge: the
  * local sort cannot place them on every thread count (their old slots are far from the cells
  * they reach), so the global sort runs instead, on any thread count (the same order). */
@@ -251,9 +268,7 @@ static void test_far_moves_fall_back(void **state) {
         omp_set_num_threads(t);
         cells_scene(2, 2500, 1, 0);
         cells_sort_and_check();
-        cells_move(0.3);
-        cells_sort_and_check();
-        assert_int_equal(s.grid.global_sorts, 1);
+        move_sort_expect(1);
         size_t i = s.ps.n / 3;
         s.ps.x[0][i] = 23.5 - s.ps.x[0][i] * 0.5;
         s.ps.x[1][i] = 11.5 - s.ps.x[1][i] * 0.5;
@@ -266,9 +281,7 @@ static void test_far_moves_fall_back(void **state) {
             }
         cells_sort_and_check();
         assert_int_equal(s.grid.global_sorts, 3);
-        cells_move(0.3);
-        cells_sort_and_check();
-        assert_int_equal(s.grid.global_sorts, 3);
+        move_sort_expect(3);
         scene_free();
     }
 }
@@ -277,11 +290,7 @@ static void test_far_moves_fall_back(void **state) {
  * sort runs, and the local one again after it. */
 static void test_count_change(void **state) {
     (void)state;
-    omp_set_num_threads(2);
-    cells_scene(2, 3000, 0, 0);
-    cells_sort_and_check();
-    cells_move(0.3);
-    cells_sort_and_check();
+    scene_2d_sorted_twice();
     size_t k = 0;
     part_set *ps = &s.ps;
     for (size_t i = 0; i < ps->n; i++)
@@ -289,9 +298,7 @@ static void test_count_change(void **state) {
     ps->n = k;
     cells_sort_and_check();
     assert_int_equal(s.grid.global_sorts, 2);
-    cells_move(0.3);
-    cells_sort_and_check();
-    assert_int_equal(s.grid.global_sorts, 2);
+    move_sort_expect(2);
     scene_free();
 }
 
@@ -300,11 +307,7 @@ static void test_count_change(void **state) {
  * of the uninterrupted run; cells that do not fit are refused, and the global sort runs. */
 static void test_resume_after_restart(void **state) {
     (void)state;
-    omp_set_num_threads(2);
-    cells_scene(2, 3000, 0, 0);
-    cells_sort_and_check();
-    cells_move(0.3);
-    cells_sort_and_check();
+    scene_2d_sorted_twice();
     size_t n = s.ps.n;
     int32_t *cells = malloc(n * sizeof *cells), *id = malloc(n * sizeof *id);
     double *x[2];
@@ -317,9 +320,7 @@ static void test_resume_after_restart(void **state) {
         memcpy(x[a], s.ps.x[a], n * sizeof(double));
     }
     uint64_t seed = rng;
-    cells_move(0.3); /* the uninterrupted run */
-    cells_sort_and_check();
-    assert_int_equal(s.grid.global_sorts, 1);
+    move_sort_expect(1); /* the uninterrupted run */
     int32_t *want = malloc(n * sizeof *want);
     memcpy(want, s.ps.id, n * sizeof *want);
     for (int round = 0; round < 2; round++) { /* the restart: the checkpoint's state */
@@ -336,9 +337,7 @@ static void test_resume_after_restart(void **state) {
             cells[10] = c;
         }
         rng = seed;
-        cells_move(0.3);
-        cells_sort_and_check();
-        assert_int_equal(s.grid.global_sorts, round);
+        move_sort_expect(round);
         if (round == 0)
             for (size_t i = 0; i < n; i++) assert_int_equal(s.ps.id[i], want[i]);
     }

@@ -298,6 +298,14 @@ static void read_poly(const char *name, const char *geom, vec_layer *L) {
     assert_int_equal(vec_read(p, utm_wkt, L), 0);
 }
 
+/* The cells under one polygon (read_poly: name, geom) on the 3 x 2 grid gt10, in c. */
+static void poly_cells(const char *name, const char *geom, dmg_cells *c) {
+    vec_layer L;
+    read_poly(name, geom, &L);
+    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, c), 0);
+    vec_free(&L);
+}
+
 static double weight_of(const dmg_cells *c, size_t cell) {
     for (size_t k = 0; k < c->n; k++)
         if (c->cell[k] == cell) return c->w[k];
@@ -306,21 +314,17 @@ static double weight_of(const dmg_cells *c, size_t cell) {
 
 static void test_cells_half_cell(void **state) {
     (void)state;
-    vec_layer L;
     dmg_cells c;
     /* the west half of cell (0, 0) */
-    read_poly("h1.geojson", "[[[500000,5000010],[500005,5000010],[500005,5000020],"
-                            "[500000,5000020],[500000,5000010]]]", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("h1.geojson", "[[[500000,5000010],[500005,5000010],[500005,5000020],"
+                             "[500000,5000020],[500000,5000010]]]", &c);
     assert_int_equal(c.n, 1);
     assert_true(fabs(weight_of(&c, 0) - 0.5) < 1e-12);
     assert_true(fabs(c.grid_area - 50) < 1e-9);
     dmg_cells_free(&c);
-    vec_free(&L);
     /* cell (0, 0) and the west half of (0, 1): the mean is (d0 + d1 / 2) / 1.5 */
-    read_poly("h2.geojson", "[[[500000,5000010],[500015,5000010],[500015,5000020],"
-                            "[500000,5000020],[500000,5000010]]]", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("h2.geojson", "[[[500000,5000010],[500015,5000010],[500015,5000020],"
+                             "[500000,5000020],[500000,5000010]]]", &c);
     assert_int_equal(c.n, 2);
     assert_true(fabs(weight_of(&c, 0) - 1) < 1e-12 && fabs(weight_of(&c, 1) - 0.5) < 1e-12);
     double field[6] = {1.0, 0.4, 7, 7, 7, 7}, ws;
@@ -330,63 +334,49 @@ static void test_cells_half_cell(void **state) {
     field[0] = NAN; /* a cell without data drops out of the mean */
     assert_true(fabs(dmg_mean(&c, field, &ws) - 0.4) < 1e-12);
     dmg_cells_free(&c);
-    vec_free(&L);
     /* the south-west triangle of cell (1, 2): half, exactly (straight edges) */
-    read_poly("h3.geojson", "[[[500020,5000000],[500030,5000000],[500020,5000010],"
-                            "[500020,5000000]]]", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("h3.geojson", "[[[500020,5000000],[500030,5000000],[500020,5000010],"
+                             "[500020,5000000]]]", &c);
     assert_int_equal(c.n, 1);
     assert_true(fabs(weight_of(&c, 1 * 3 + 2) - 0.5) < 1e-12);
     dmg_cells_free(&c);
-    vec_free(&L);
 }
 
 static void test_cells_holes_parts_thin(void **state) {
     (void)state;
-    vec_layer L;
     dmg_cells c;
     /* the whole grid less a hole that is cell (0, 0) */
-    read_poly("k1.geojson", "[[[500000,5000000],[500030,5000000],[500030,5000020],"
-                            "[500000,5000020],[500000,5000000]],[[500000,5000010],"
-                            "[500010,5000010],[500010,5000020],[500000,5000020],"
-                            "[500000,5000010]]]", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("k1.geojson", "[[[500000,5000000],[500030,5000000],[500030,5000020],"
+                             "[500000,5000020],[500000,5000000]],[[500000,5000010],"
+                             "[500010,5000010],[500010,5000020],[500000,5000020],"
+                             "[500000,5000010]]]", &c);
     assert_int_equal(c.n, 5);
     assert_true(weight_of(&c, 0) == 0 && fabs(weight_of(&c, 4) - 1) < 1e-12);
     dmg_cells_free(&c);
-    vec_free(&L);
     /* two overlapping squares over cell (0, 1): united, the weight stays 1 */
-    read_poly("k2.geojson", "{\"type\":\"MultiPolygon\",\"coordinates\":["
-                            "[[[500010,5000010],[500020,5000010],[500020,5000020],"
-                            "[500010,5000020],[500010,5000010]]],"
-                            "[[[500012,5000010],[500020,5000010],[500020,5000020],"
-                            "[500012,5000020],[500012,5000010]]]]}", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("k2.geojson", "{\"type\":\"MultiPolygon\",\"coordinates\":["
+                             "[[[500010,5000010],[500020,5000010],[500020,5000020],"
+                             "[500010,5000020],[500010,5000010]]],"
+                             "[[[500012,5000010],[500020,5000010],[500020,5000020],"
+                             "[500012,5000020],[500012,5000010]]]]}", &c);
     assert_int_equal(c.n, 1);
     assert_true(fabs(weight_of(&c, 1) - 1) < 1e-12);
     dmg_cells_free(&c);
-    vec_free(&L);
     /* a sliver 0.1 m high between two sample lines: the cell under it */
-    read_poly("k3.geojson", "[[[500021,5000001.0],[500029,5000001.0],[500029,5000001.1],"
-                            "[500021,5000001.1],[500021,5000001.0]]]", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("k3.geojson", "[[[500021,5000001.0],[500029,5000001.0],[500029,5000001.1],"
+                             "[500021,5000001.1],[500021,5000001.0]]]", &c);
     assert_int_equal(c.n, 1);
     assert_true(fabs(weight_of(&c, 5) - 0.008) < 1e-9);
     dmg_cells_free(&c);
-    vec_free(&L);
     /* off the grid: no cell; an unaligned square: within the sampling bound */
-    read_poly("k4.geojson", "[[[600000,5000000],[600010,5000000],[600010,5000010],"
-                            "[600000,5000010],[600000,5000000]]]", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("k4.geojson", "[[[600000,5000000],[600010,5000000],[600010,5000010],"
+                             "[600000,5000010],[600000,5000000]]]", &c);
     assert_int_equal(c.n, 0);
-    vec_free(&L);
-    read_poly("k5.geojson", "[[[500001,5000001],[500009,5000001],[500009,5000009],"
-                            "[500001,5000009],[500001,5000001]]]", &L);
-    assert_int_equal(dmg_cell_weights(&L, 0, 3, 2, gt10, &c), 0);
+    poly_cells("k5.geojson", "[[[500001,5000001],[500009,5000001],[500009,5000009],"
+                             "[500001,5000009],[500001,5000001]]]", &c);
     assert_true(fabs(c.grid_area - 64) <= c.area_tol);
     assert_true(c.area_tol < 0.1 * 64);
     dmg_cells_free(&c);
-    vec_free(&L);
 }
 
 /* ---- the run */
@@ -459,6 +449,12 @@ static char *slurp(const char *name) {
     return buf;
 }
 
+/* Runs the model into tmpdir/out (run), which must fail with want in the message. */
+static void run_fails(const case_t *c, const char *out, const char *want) {
+    assert_int_equal(run(c, out), -1);
+    expect_in_err(want);
+}
+
 /* Substation A covers cell (0, 0) and half of (0, 1): Y(600 s) = (1 + 0.2) / 1.5 = 0.8;
  * B lies on cell (1, 2), which has no terrain: an error naming it. */
 static void test_run_substations(void **state) {
@@ -482,18 +478,14 @@ static void test_run_substations(void **state) {
     snprintf(before, sizeof before, "%s", slurp("out/substations_summary.csv"));
 
     feature_file("subs.geojson", "\"type\":\"HV\"", ring_ok);
-    assert_int_equal(run(c, "out"), -1);
-    expect_in_err("feature 'B' covers only grid cells without terrain");
+    run_fails(c, "out", "feature 'B' covers only grid cells without terrain");
     feature_file("subs.geojson", "\"type\":\"XV\"", ring_ok);
-    assert_int_equal(run(c, "out"), -1);
-    expect_in_err("feature 'A': unknown substation type 'XV' in field 'type'");
+    run_fails(c, "out", "feature 'A': unknown substation type 'XV' in field 'type'");
     feature_file("subs.geojson", "\"kind\":\"HV\"", ring_ok);
-    assert_int_equal(run(c, "out"), -1);
-    expect_in_err("feature 'A' has no field 'type'");
+    run_fails(c, "out", "feature 'A' has no field 'type'");
     feature_file("subs.geojson", "\"type\":\"HV\"",
                  "[[400000,5000000],[400010,5000000],[400010,5000010],[400000,5000000]]");
-    assert_int_equal(run(c, "out"), -1);
-    expect_in_err("feature 'B' lies outside the grid");
+    run_fails(c, "out", "feature 'B' lies outside the grid");
     assert_string_equal(slurp("out/substations_summary.csv"), before);
     assert_null(slurp("out/substations.csv.tmp"));
     assert_null(slurp("out/assets.tmp.gpkg"));
@@ -518,13 +510,11 @@ static void test_run_buildings(void **state) {
     assert_non_null(strstr(s, want));
     assert_non_null(strstr(s, "\nB,residential,100.00,1,0.0000,0.0000,0.000000,842.00,0.00\n"));
     feature_file("blds.geojson", "\"class\":\"castle\"", ring_ok);
-    assert_int_equal(run(c, "outb"), -1);
-    expect_in_err("feature 'A': unknown class 'castle' in field 'class' (known classes of");
+    run_fails(c, "outb", "feature 'A': unknown class 'castle' in field 'class' (known classes of");
     expect_in_err("residential, residential_landuse, commercial");
     /* no asset file at all */
     c->damage.buildings[0] = 0;
-    assert_int_equal(run(c, "outb"), -1);
-    expect_in_err("[damage] needs substations = FILE or buildings = FILE");
+    run_fails(c, "outb", "[damage] needs substations = FILE or buildings = FILE");
 }
 
 int main(void) {
