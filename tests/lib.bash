@@ -101,3 +101,12 @@ check_help_and_usage() {
     "$BIN" --bogus x.ini >/dev/null 2>&1
     [ $? -eq 2 ] || fail "unknown option: expected exit 2"
 }
+
+# values FILE OBJECT [-a]: the numbers of an HDF5 dataset (or with -a an attribute), one per line,
+# in row order; NaN as "nan"
+values() {
+    local opt=-d
+    [ "${3:-}" = -a ] && opt=-a
+    h5dump -m %.17g -y -w 0 $opt "$2" "$1" 2>/dev/null |
+        sed -n '/DATA {/,/}/p' | sed '1d;$d' | tr ',' '\n' | tr -d ' ' | sed '/^$/d'
+}

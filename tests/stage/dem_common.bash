@@ -27,14 +27,6 @@ case_file() {
     { printf '[domain]\ndim = 3\ndx = 10\n[run]\nt_end = 1\n[terrain]\n'; printf '%s\n' "$@"; } >"$f"
 }
 
-# values FILE OBJECT [-a]: numbers of a dataset (or with -a an attribute), one per line
-values() {
-    local opt=-d
-    [ "${3:-}" = -a ] && opt=-a
-    h5dump -m %.17g -y -w 0 $opt "$2" "$1" 2>/dev/null |
-        sed -n '/DATA {/,/}/p' | sed '1d;$d' | tr ',' '\n' | tr -d ' ' | sed '/^$/d'
-}
-
 # attr_str FILE ATTR: a string attribute
 attr_str() {
     h5dump -a "$2" "$1" 2>/dev/null | sed -n 's/^ *(0): "\(.*\)"$/\1/p'

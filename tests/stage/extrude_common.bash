@@ -86,15 +86,6 @@ run_extrude() {
     rc=$?
 }
 
-# values FILE OBJECT [-a]: numbers of a dataset (or with -a an attribute), one per line, in row
-# order; NaN as "nan"
-values() {
-    local opt=-d
-    [ "${3:-}" = -a ] && opt=-a
-    h5dump -m %.17g -y -w 0 $opt "$2" "$1" 2>/dev/null |
-        sed -n '/DATA {/,/}/p' | sed '1d;$d' | tr ',' '\n' | tr -d ' ' | sed '/^$/d'
-}
-
 # within GOT WANT REL: |GOT - WANT| <= REL |WANT|
 within() {
     awk -v g="$1" -v w="$2" -v e="$3" 'BEGIN { d = g - w; if (d < 0) d = -d; a = w < 0 ? -w : w

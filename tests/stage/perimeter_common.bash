@@ -39,12 +39,6 @@ run_perim() {
     rc=$?
 }
 
-# values FILE OBJECT: numbers of a dataset, one per line, in row order
-values() {
-    h5dump -m %.17g -y -w 0 -d "$2" "$1" 2>/dev/null |
-        sed -n '/DATA {/,/}/p' | sed '1d;$d' | tr ',' '\n' | tr -d ' ' | sed '/^$/d'
-}
-
 # terrain_num FILE PATTERN: the number just before PATTERN on the report's terrain line, e.g. "faces ("
 terrain_num() {
     sed -n "s/.*terrain: .*[^0-9]\([0-9][0-9]*\) $2.*/\1/p" "$1" | head -1

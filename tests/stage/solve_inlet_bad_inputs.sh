@@ -77,20 +77,19 @@ grep -q '^volume_balance_m3 = ' "$d/run/summary.txt" 2>/dev/null ||
     fail "the good case's summary.txt has no volume_balance_m3"
 [ -s "$d/run/flow.csv" ] || fail "the good case wrote no run/flow.csv"
 
-d=$T/time
-write_case "$d" "$good"
-printf '# a comment\nt,Q\n0,0.01\n1,0.02\n0.5,0.02\n' >"$d/q.csv"
-expect "time not increasing" "$d" "q\.csv:5: time 0\.5 does not increase \(1 on line 4"
-
-d=$T/negative
-write_case "$d" "$good"
-printf 't,Q\n0,0.01\n1,-0.02\n' >"$d/q.csv"
-expect "negative discharge" "$d" "q\.csv:3: discharge -0\.02 is negative"
-
-d=$T/row
-write_case "$d" "$good"
-printf 't,Q\n0,0.01\n1;0.02\n' >"$d/q.csv"
-expect "malformed row" "$d" "q\.csv:3: expected a row 't, Q'"
+# bad_hydrograph DIR NAME CSV PATTERN: the good case in $T/DIR with the hydrograph q.csv holding
+# CSV (printf escapes) must fail as expect NAME PATTERN says
+bad_hydrograph() {
+    local d=$T/$1
+    write_case "$d" "$good"
+    printf '%b' "$3" >"$d/q.csv"
+    expect "$2" "$d" "$4"
+}
+bad_hydrograph time "time not increasing" '# a comment\nt,Q\n0,0.01\n1,0.02\n0.5,0.02\n' \
+    "q\.csv:5: time 0\.5 does not increase \(1 on line 4"
+bad_hydrograph negative "negative discharge" 't,Q\n0,0.01\n1,-0.02\n' \
+    "q\.csv:3: discharge -0\.02 is negative"
+bad_hydrograph row "malformed row" 't,Q\n0,0.01\n1;0.02\n' "q\.csv:3: expected a row 't, Q'"
 
 d=$T/missing
 write_case "$d" "$good"
