@@ -14,47 +14,14 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-mkdir -p "$T/couette"
-cat >"$T/couette/case.ini" <<'INI'
+# dx = L / 20, no body force, the upper wall at V0
+morris_channel_case "$T/couette" 5e-5 5e-4 -2e-4 7e-4 "0 0" "2.5e-5 0" <<'INI'
 ; couette_2d (tests/physics/couette_2d.sh): start-up Couette flow of Morris 1997, L = 1 mm,
 ; nu = 1e-6, upper wall at V0 = 2.5e-5 m/s, periodic in x, no-slip walls, dx = L/20.
-[domain]
-dim = 2
-dx = 5e-5                   ; L / 20
-periodic_x = 0 5e-4
-
-[fluid]
-rho0 = 1000
-nu = 1e-6
-c0 = 2.5e-4
-gravity = 0 0
-
-[numerics]
-alpha = 0
-theta_u = 0
-theta_p = 0
-
 [run]
 t_end = 1.0
 output_interval = 0.0225
 checkpoint_interval = 1.0
-
-[wall:bottom]
-polyline = -2e-4 0  7e-4 0
-slip = no
-
-[wall:top]
-polyline = -2e-4 1e-3  7e-4 1e-3
-slip = no
-velocity = 2.5e-5 0
-
-[block:water]
-box = 0 0 5e-4 1e-3
 INI
 run_case "$T/couette" || exit 1
-rc=0
-"$ANALYZE" profile "$T/couette/run" --ref "$REF/morris1997_couette_startup.csv" \
-    --column u_t0.1125s --time 0.1125 --axis y --component x --max-l2 0.025 || rc=1
-"$ANALYZE" profile "$T/couette/run" --ref "$REF/morris1997_couette_startup.csv" \
-    --column u_steady --time 1.0 --axis y --component x --max-l2 0.012 || rc=1
-exit $rc
+morris_profiles "$T/couette/run" "$REF/morris1997_couette_startup.csv" 0.025 0.012

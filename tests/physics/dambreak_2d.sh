@@ -9,25 +9,13 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-mkdir -p "$T/dambreak"
-cat >"$T/dambreak/case.ini" <<'INI'
+dambreak_case "$T/dambreak" 0.05 <<'INI'
 ; dambreak_2d (tests/physics/dambreak_2d.sh): 2D dam break, a = 1 m, column a x 2a on a dry bed
 ; against the left wall of a 15a x 2.5a tank, a/dx = 20, to T = t sqrt(2g/a) = 3.2. Checks the
 ; surge-front position Z(T) against Koshizuka & Oka 1996 and Martin & Moyce 1952 (n^2 = 2).
-[domain]
-dim = 2
-dx = 0.05
-
 [run]
 t_end = 0.7225            ; s: T = 0.7225 sqrt(2 * 9.81) = 3.2002
 output_interval = 0.01
-
-[wall:tank]
-box = 0 0 15 2.5
-open = top
-
-[block:column]
-box = 0 0 1 2
 INI
 run_case "$T/dambreak" || exit 1
 "$ANALYZE" front "$T/dambreak/run" --a 1 --g 9.81 --tmax 3 --max-err 0.10 \

@@ -10,20 +10,12 @@ source "$(dirname "$0")/common.bash"
 fail=0
 variant() {
     local name=$1 opts=$2 max=$3
-    mkdir -p "$T/$name"
-    cat >"$T/$name/case.ini" <<INI
+    dambreak_case "$T/$name" 0.05 <<INI
 ; dambreak_variants (tests/physics/dambreak_variants.sh): variant $name
-[domain]
-dim = 2
-dx = 0.05
 $(printf '%b' "$opts")
 [run]
 t_end = 0.7225
 output_interval = 0.01
-[wall:tank]
-box = 0 0 15 2.5
-[block:column]
-box = 0 0 1 2
 INI
     echo "== $name: $opts"
     run_case "$T/$name" || { fail=1; return; }

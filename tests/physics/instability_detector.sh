@@ -10,37 +10,19 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-fails=0
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
 # check_unstable NAME EXTRA_NUMERICS_LINE
 check_unstable() {
     local name=$1 extra=$2 d=$T/$1 rc t0 t1
-    mkdir -p "$d"
-    cat >"$d/case.ini" <<INI
+    dambreak_case "$d" 0.05 <<INI
 ; instability_detector (tests/physics/instability_detector.sh), case $name: 2D dam break
 ; a = 1 m, a/dx = 20 with '$extra'. Checks that spate-solve stops with exit 1, a message naming
 ; step, time, particle and cause, and keeps the last good snapshot.
-[domain]
-dim = 2
-dx = 0.05
-
 [numerics]
 $extra
 
 [run]
 t_end = 0.7225
 output_interval = 0.01
-
-[wall:tank]
-box = 0 0 15 2.5
-open = top
-
-[block:column]
-box = 0 0 1 2
 INI
     (cd "$d" && "$PARTICLES" --quiet case.ini) || { fail "$name: spate-particles failed"; return; }
     t0=$(date +%s.%N)
@@ -77,9 +59,4 @@ INI
 check_unstable cfl2 "cfl = 2.0"
 check_unstable rhomax "rho_max = 1.0001"
 
-if [ $fails -eq 0 ]; then
-    echo "instability_detector: pass"
-    exit 0
-fi
-echo "instability_detector: $fails failure(s)"
-exit 1
+finish instability_detector

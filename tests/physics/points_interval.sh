@@ -14,7 +14,6 @@
 # 6.013 s and 8.457 / 8.481 s; maxima 2.6 / 3.6 % (G1) and 4.8 / 1.2 % (P150) below their columns'.
 set -u
 source "$(dirname "$0")/common.bash"
-DEMO=$ROOT/data/demo
 cat >"$T/points.geojson" <<'JSON'
 {"type": "FeatureCollection", "crs": {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32632"}},
  "features": [
@@ -22,28 +21,15 @@ cat >"$T/points.geojson" <<'JSON'
   {"type": "Feature", "properties": {"id": "P150"}, "geometry": {"type": "Point", "coordinates": [352150, 5085080]}}]}
 JSON
 mk() { # mk DIR OUTPUT_INTERVAL
-    mkdir -p "$1"
-    cat >"$1/case.ini" <<INI
-[domain]
-dim = 3
-dx = 4
+    valley_case "$1" "352000 5085000 352200 5085160" <<INI
 [run]
 t_end = 10
 output_interval = $2
-[terrain]
-dem = $DEMO/valley.tif
-clip = 352000 5085000 352200 5085160
-[water:reservoir]
-polygons = $DEMO/reservoir.geojson
-[dam:dam]
-polygons = $DEMO/dam.geojson
 [outputs]
 monitor_interval = 0.2
 points = $T/points.geojson
 INI
-    (cd "$1" && "$ROOT/bin/spate-dem" --quiet case.ini && "$ROOT/bin/spate-extrude" --quiet case.ini &&
-        "$ROOT/bin/spate-perimeter" --quiet --scene scene.h5 case.ini && "$PARTICLES" --quiet case.ini &&
-        "$SOLVE" --quiet --threads 1 case.ini &&
+    terrain_stages "$1" && (cd "$1" && "$SOLVE" --quiet --threads 1 case.ini &&
         "$ROOT/bin/spate-points" --quiet --points "$T/points.geojson" --output points.csv)
 }
 mk "$T/coarse" 5 && mk "$T/fine" 0.5 || { echo "FAIL: a run failed"; exit 1; }

@@ -13,47 +13,14 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-mkdir -p "$T/poiseuille"
-cat >"$T/poiseuille/case.ini" <<'INI'
+# dx = L / 40, F along x, both walls fixed
+morris_channel_case "$T/poiseuille" 2.5e-5 2.5e-4 -1e-4 3.5e-4 "2e-4 0" "0 0" <<'INI'
 ; poiseuille_2d (tests/physics/poiseuille_2d.sh): start-up Poiseuille flow of Morris 1997,
 ; L = 1 mm, nu = 1e-6, F = 2e-4 m/s2, periodic in x, no-slip walls. Checks the laminar
 ; (Morris) viscosity, no-slip SA walls and periodicity against the series solution.
-[domain]
-dim = 2
-dx = 2.5e-5                 ; L / 40
-periodic_x = 0 2.5e-4
-
-[fluid]
-rho0 = 1000
-nu = 1e-6
-c0 = 2.5e-4
-gravity = 0 0
-body_force = 2e-4 0
-
-[numerics]
-alpha = 0
-theta_u = 0
-theta_p = 0
-
 [run]
 t_end = 1.0
 output_interval = 0.0225
-
-[wall:bottom]
-polyline = -1e-4 0  3.5e-4 0
-slip = no
-
-[wall:top]
-polyline = -1e-4 1e-3  3.5e-4 1e-3
-slip = no
-
-[block:water]
-box = 0 0 2.5e-4 1e-3
 INI
 run_case "$T/poiseuille" || exit 1
-rc=0
-"$ANALYZE" profile "$T/poiseuille/run" --ref "$REF/morris1997_poiseuille_startup.csv" \
-    --column u_t0.1125s --time 0.1125 --axis y --component x --max-l2 0.05 || rc=1
-"$ANALYZE" profile "$T/poiseuille/run" --ref "$REF/morris1997_poiseuille_startup.csv" \
-    --column u_steady --time 1.0 --axis y --component x --max-l2 0.05 || rc=1
-exit $rc
+morris_profiles "$T/poiseuille/run" "$REF/morris1997_poiseuille_startup.csv" 0.05 0.05

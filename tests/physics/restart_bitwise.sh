@@ -16,14 +16,9 @@ set -u
 source "$(dirname "$0")/common.bash"
 
 write_case() {
-    mkdir -p "$1"
-    cat >"$1/case.ini" <<'INI'
+    dambreak_case "$1" 0.1 <<'INI'
 ; restart_bitwise (tests/physics/restart_bitwise.sh): 2D dam break a = 1 m, a/dx = 10, 0.4 s,
 ; checkpoints every 0.02 s. Checks that SIGKILL + --restart reproduces the uninterrupted run bitwise.
-[domain]
-dim = 2
-dx = 0.1
-
 [fluid]
 ; bed roughness: stateless between steps but for the last dt its limiter reads
 manning = 0.02
@@ -32,13 +27,6 @@ manning = 0.02
 t_end = 0.4
 output_interval = 0.05
 checkpoint_interval = 0.02
-
-[wall:tank]
-box = 0 0 15 2.5
-open = top
-
-[block:column]
-box = 0 0 1 2
 INI
 }
 

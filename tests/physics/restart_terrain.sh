@@ -9,31 +9,18 @@ set -u
 source "$(dirname "$0")/common.bash"
 DEMO=$ROOT/data/demo
 mk() {
-    mkdir -p "$1"
-    cat >"$1/case.ini" <<INI
-[domain]
-dim = 3
-dx = 4
+    valley_case "$1" "352000 5085000 352160 5085160" <<INI
 [run]
 t_end = 6
 output_interval = 1
 checkpoint_interval = 1
-[terrain]
-dem = $DEMO/valley.tif
-clip = 352000 5085000 352160 5085160
-[water:reservoir]
-polygons = $DEMO/reservoir.geojson
-[dam:dam]
-polygons = $DEMO/dam.geojson
 [outputs]
 monitor_interval = 0.25
 points = $DEMO/gauges.geojson
 [section:x160]
 lines = $T/section.geojson
 INI
-    (cd "$1" && "$ROOT/bin/spate-dem" --quiet case.ini && "$ROOT/bin/spate-extrude" --quiet case.ini &&
-        "$ROOT/bin/spate-perimeter" --quiet --scene scene.h5 case.ini &&
-        "$PARTICLES" --quiet case.ini) || return 1
+    terrain_stages "$1"
 }
 cat >"$T/section.geojson" <<'JSON'
 {"type": "FeatureCollection", "crs": {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32632"}},

@@ -8,24 +8,12 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-mkdir -p "$T/still2d"
-cat >"$T/still2d/case.ini" <<'INI'
+still_tank_case "$T/still2d" 0.02 <<'INI'
 ; still_water_2d (tests/physics/still_water_2d.sh): hydrostatic rest in a 2D tank, 1 m x 0.8 m,
 ; water 0.5 m deep. Checks pressure against rho0 g (H - y), surface drift, spurious speed, mass.
-[domain]
-dim = 2
-dx = 0.02
-
 [run]
 t_end = 2
 output_interval = 0.1
-
-[wall:tank]
-box = 0 0 1 0.8
-open = top
-
-[block:water]
-box = 0 0 1 0.5
 INI
 run_case "$T/still2d" || exit 1
 "$ANALYZE" still "$T/still2d/run" --depth 0.5 --dx 0.02 --dim 2 --rho0 1000 --g 9.81 \

@@ -7,25 +7,13 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-mkdir -p "$T/still3d"
-cat >"$T/still3d/case.ini" <<'INI'
+tank_case "$T/still3d" 3 0.05 "0 0 0  0.5 0.5 0.8" water "0 0 0  0.5 0.5 0.5" <<'INI'
 ; still_water_3d (tests/physics/still_water_3d.sh): hydrostatic rest in a coarse 3D box,
 ; 0.5 m x 0.5 m x 0.8 m, water 0.5 m deep. Checks pressure against rho0 g (H - z), surface drift,
 ; spurious speed and mass next to faces, edges and corners.
-[domain]
-dim = 3
-dx = 0.05
-
 [run]
 t_end = 2
 output_interval = 0.1
-
-[wall:tank]
-box = 0 0 0  0.5 0.5 0.8
-open = top
-
-[block:water]
-box = 0 0 0  0.5 0.5 0.5
 INI
 run_case "$T/still3d" || exit 1
 "$ANALYZE" still "$T/still3d/run" --depth 0.5 --dx 0.05 --dim 3 --rho0 1000 --g 9.81 \

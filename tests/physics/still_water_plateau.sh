@@ -22,26 +22,14 @@ DX=0.02
 TEND=6
 TREND_MAX=0.2
 KE_MAX=1e-5
-mkdir -p "$T/plateau"
-cat >"$T/plateau/case.ini" <<'INI'
+still_tank_case "$T/plateau" 0.02 <<'INI'
 ; still_water_plateau (tests/physics/still_water_plateau.sh): hydrostatic rest in a 2D tank,
 ; 1 m x 0.8 m, water 0.5 m deep, 6 s. Checks that the pressure error and the kinetic energy do not
 ; grow over the second half of the run.
-[domain]
-dim = 2
-dx = 0.02
-
 [run]
 t_end = 6
 output_interval = 0.2
 checkpoint_interval = 6
-
-[wall:tank]
-box = 0 0 1 0.8
-open = top
-
-[block:water]
-box = 0 0 1 0.5
 INI
 run_case "$T/plateau" || exit 1
 command -v h5dump >/dev/null || {

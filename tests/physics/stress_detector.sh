@@ -15,34 +15,17 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-fails=0
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
-dambreak10() { # dambreak10 INTEGRATOR CFL
-    cat <<INI
+dambreak10() { # dambreak10 DIR INTEGRATOR CFL
+    tank_case "$1" 2 0.5 "0 0 150 25" column "0 0 10 20" <<INI
 ; stress_detector (tests/physics/stress_detector.sh): field-scale 2D dam break, a = 10 m,
-; column 10 m x 20 m, tank 150 m x 25 m (open top), a/dx = 20, $1 at cfl = $2.
-[domain]
-dim = 2
-dx = 0.5
-
+; column 10 m x 20 m, tank 150 m x 25 m (open top), a/dx = 20, $2 at cfl = $3.
 [numerics]
-integrator = $1
-cfl = $2
+integrator = $2
+cfl = $3
 
 [run]
 t_end = 2.25
 output_interval = 0.075
-
-[wall:tank]
-box = 0 0 150 25
-open = top
-
-[block:column]
-box = 0 0 10 20
 INI
 }
 
@@ -61,8 +44,7 @@ check_fires() {
     grep -Eqi "unstable:.*(nan|inf)" "$d/err" && fail "$name: the message holds a non-finite value"
 }
 
-mkdir -p "$T/field_ok" "$T/field_heun2" "$T/still_euler"
-dambreak10 leapfrog 0.2 >"$T/field_ok/case.ini"
+dambreak10 "$T/field_ok" leapfrog 0.2
 if run_case "$T/field_ok" --threads 1; then
     "$ANALYZE" front "$T/field_ok/run" --a 10 --g 9.81 --tmax 3.1 --max-err 0.12 \
         --ref "$REF/koshizuka_oka_1996_exp_front.csv" || fail "field_ok: front error"
@@ -70,16 +52,12 @@ else
     fail "field_ok: spate-solve failed"
 fi
 
-dambreak10 heun 2 >"$T/field_heun2/case.ini"
+dambreak10 "$T/field_heun2" heun 2
 check_fires field_heun2
 
-cat >"$T/still_euler/case.ini" <<'INI'
+still_tank_case "$T/still_euler" 0.02 <<'INI'
 ; stress_detector (tests/physics/stress_detector.sh): still tank 1 m x 0.8 m, water 0.5 m deep,
 ; dx = 0.02, symplectic Euler at cfl = 0.2 (unstable: the detector must stop it).
-[domain]
-dim = 2
-dx = 0.02
-
 [numerics]
 integrator = euler
 cfl = 0.2
@@ -87,19 +65,7 @@ cfl = 0.2
 [run]
 t_end = 1
 output_interval = 0.1
-
-[wall:tank]
-box = 0 0 1 0.8
-open = top
-
-[block:water]
-box = 0 0 1 0.5
 INI
 check_fires still_euler
 
-if [ $fails -eq 0 ]; then
-    echo "stress_detector: pass"
-    exit 0
-fi
-echo "stress_detector: $fails failure(s)"
-exit 1
+finish stress_detector

@@ -15,26 +15,14 @@ set -u
 source "$(dirname "$0")/common.bash"
 
 write_case() { # write_case DIR [extra block sections]
-    mkdir -p "$1"
-    cat >"$1/case.ini" <<INI
+    tank_case "$1" 2 0.02 "0 0 1.01 0.8" left "0 0 0.5 0.5" <<INI
 ; thin_wall_2d (tests/physics/thin_wall_2d.sh): water at rest beside a wall 0.5 dx thick.
-[domain]
-dim = 2
-dx = 0.02
-
 [run]
 t_end = 2
 output_interval = 0.1
 
-[wall:tank]
-box = 0 0 1.01 0.8
-open = top
-
 [wall:thin]
 polyline = 0.5 0 0.5 0.6 0.51 0.6 0.51 0
-
-[block:left]
-box = 0 0 0.5 0.5
 $2
 INI
 }

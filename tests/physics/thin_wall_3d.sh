@@ -12,27 +12,15 @@
 set -u
 source "$(dirname "$0")/common.bash"
 
-mkdir -p "$T/two_levels"
-cat >"$T/two_levels/case.ini" <<'INI'
+tank_case "$T/two_levels" 3 0.03 "0 0 0 0.615 0.3 0.6" left "0 0 0 0.3 0.3 0.3" <<'INI'
 ; thin_wall_3d (tests/physics/thin_wall_3d.sh): water at rest on both sides of a wall 0.5 dx thick.
-[domain]
-dim = 3
-dx = 0.03
-
 [run]
 t_end = 1
 output_interval = 0.1
 
-[wall:tank]
-box = 0 0 0 0.615 0.3 0.6
-open = top
-
 [wall:thin]
 box = 0.3 0 0 0.315 0.3 0.45
 open = none
-
-[block:left]
-box = 0 0 0 0.3 0.3 0.3
 
 [block:right]
 box = 0.315 0 0 0.615 0.3 0.15

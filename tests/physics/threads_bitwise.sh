@@ -17,12 +17,7 @@ set -u
 source "$(dirname "$0")/common.bash"
 
 write_2d() { # write_2d DIR [extra [run] lines]
-    mkdir -p "$1"
-    cat >"$1/case.ini" <<INI
-[domain]
-dim = 2
-dx = 0.04
-
+    dambreak_case "$1" 0.04 <<INI
 [fluid]
 manning = 0.02
 
@@ -30,33 +25,14 @@ manning = 0.02
 t_end = 0.4
 output_interval = 0.1
 $2
-
-[wall:tank]
-box = 0 0 15 2.5
-open = top
-
-[block:column]
-box = 0 0 1 2
 INI
 }
 
-write_3d() {
-    mkdir -p "$1"
-    cat >"$1/case.ini" <<'INI'
-[domain]
-dim = 3
-dx = 0.05
-
+write_3d() { # the tank open at the top (zmax)
+    tank_case "$1" 3 0.05 "0 0 0  1 0.5 0.6" water "0 0 0  0.4 0.5 0.4" <<'INI'
 [run]
 t_end = 0.1
 output_interval = 0.05
-
-[wall:tank]
-box = 0 0 0  1 0.5 0.6
-open = zmax
-
-[block:water]
-box = 0 0 0  0.4 0.5 0.4
 INI
 }
 
