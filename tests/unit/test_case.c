@@ -27,11 +27,6 @@ static int group_setup(void **state) {
     return 0;
 }
 
-static int group_teardown(void **state) {
-    (void)state;
-    return tmpdir_remove();
-}
-
 /* Writes text to case.ini, loads it with stderr captured into errbuf; returns case_load's rc. */
 static int load_text(const char *text) {
     write_text(casepath, text);
@@ -681,5 +676,5 @@ int main(void) {
         cmocka_unit_test(test_continuation_and_long_lines),
         cmocka_unit_test(test_sound_speed),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tmpdir_teardown);
 }

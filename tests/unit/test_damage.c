@@ -42,9 +42,8 @@ static int group_setup(void **state) {
 }
 
 static int group_teardown(void **state) {
-    (void)state;
     CPLFree(utm_wkt);
-    return tmpdir_remove();
+    return tmpdir_teardown(state);
 }
 
 /* writes text to tmpdir/name */

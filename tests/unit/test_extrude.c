@@ -35,9 +35,8 @@ static int group_setup(void **state) {
 }
 
 static int group_teardown(void **state) {
-    (void)state;
     VSIFree(utm_wkt);
-    return tmpdir_remove();
+    return tmpdir_teardown(state);
 }
 
 /* ------------------------------------------------------------ the synthetic lake

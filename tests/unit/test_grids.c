@@ -26,11 +26,6 @@ static int group_setup(void **state) {
     return tmpdir_make("grids");
 }
 
-static int group_teardown(void **state) {
-    (void)state;
-    return tmpdir_remove();
-}
-
 /* 6 x 4 cells of 10 m, lower-left corner (500000, 5000000) */
 static const double GT[6] = {500000, 10, 0, 5000040, 0, -10};
 #define NX 6
@@ -265,5 +260,5 @@ int main(void) {
         cmocka_unit_test(test_failed_write_keeps_file),
         cmocka_unit_test(test_read_errors),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tmpdir_teardown);
 }

@@ -31,11 +31,6 @@ static int group_setup(void **state) {
     return 0;
 }
 
-static int group_teardown(void **state) {
-    (void)state;
-    return tmpdir_remove();
-}
-
 /* Loads text as the case and runs particles_build with stderr captured in errbuf. */
 static int build_text(const char *text) {
     write_text(casepath, text);
@@ -376,5 +371,5 @@ int main(void) {
         cmocka_unit_test(test_no_walls),
         cmocka_unit_test(test_write_both),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tmpdir_teardown);
 }

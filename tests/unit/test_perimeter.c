@@ -25,11 +25,6 @@ static int group_setup(void **state) {
     return tmpdir_make("perim");
 }
 
-static int group_teardown(void **state) {
-    (void)state;
-    return tmpdir_remove();
-}
-
 /* nx x ny grid of 2 m cells, lower-left corner at (x0, y0), origin at that corner. */
 static void grid(ter_grid *t, size_t nx, size_t ny, double x0, double y0) {
     double gt[6] = {x0, 2.0, 0, y0 + 2.0 * (double)ny, 0, -2.0};
@@ -685,5 +680,5 @@ int main(void) {
         cmocka_unit_test(test_structure_errors),
         cmocka_unit_test(test_build_and_write),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tmpdir_teardown);
 }

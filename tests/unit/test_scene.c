@@ -24,11 +24,6 @@ static int group_setup(void **state) {
     return 0;
 }
 
-static int group_teardown(void **state) {
-    (void)state;
-    return tmpdir_remove();
-}
-
 /* A 5 x 4 scene with two bodies, a dam and a NaN terrain cell. */
 static void make_scene(scene_t *s) {
     memset(s, 0, sizeof *s);
@@ -178,5 +173,5 @@ int main(void) {
         cmocka_unit_test(test_read_errors),
         cmocka_unit_test(test_atomic),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tmpdir_teardown);
 }

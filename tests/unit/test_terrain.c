@@ -25,11 +25,6 @@ static int group_setup(void **state) {
     return tmpdir_make("terrain");
 }
 
-static int group_teardown(void **state) {
-    (void)state;
-    return tmpdir_remove();
-}
-
 /* a 5 x 4 grid of 10 m cells, lower-left corner (500000, 5000000) */
 static void make_grid(ter_grid *g) {
     const double gt[6] = {500000, 10, 0, 5000040, 0, -10};
@@ -292,5 +287,5 @@ int main(void) {
         cmocka_unit_test(test_vector_errors),
         cmocka_unit_test(test_surface_z),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tmpdir_teardown);
 }

@@ -26,8 +26,9 @@ static inline int tmpdir_make(const char *tag) {
     return mkdtemp(tmpdir) ? 0 : -1;
 }
 
-/* Removes tmpdir and everything in it (kept when KEEP is set); 0, or -1 (a group teardown's). */
-static inline int tmpdir_remove(void) {
+/* A group teardown: removes tmpdir and everything in it (kept when KEEP is set); 0, or -1. */
+static inline int tmpdir_teardown(void **state) {
+    (void)state;
     char cmd[128];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
     return getenv("KEEP") || system(cmd) == 0 ? 0 : -1;
