@@ -16,29 +16,13 @@
 #include "log.h"
 #include "terrain.h"
 #include "vector.h"
-
-static char tmpdir[64];
+#include "test_util.h"
 
 static int group_setup(void **state) {
     (void)state;
     log_init("test");
     log_set_quiet(1);
-    strcpy(tmpdir, "/tmp/spate_test_terrain_XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
-}
-
-static int group_teardown(void **state) {
-    (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
-    return system(cmd) == 0 ? 0 : -1;
-}
-
-static void write_text(const char *path, const char *text) {
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
+    return tmpdir_make("terrain");
 }
 
 /* a 5 x 4 grid of 10 m cells, lower-left corner (500000, 5000000) */
@@ -303,5 +287,5 @@ int main(void) {
         cmocka_unit_test(test_vector_errors),
         cmocka_unit_test(test_surface_z),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, tmpdir_teardown);
 }
