@@ -6,18 +6,8 @@
 # system's cause, leave no .tmp file, and leave the outputs already there unchanged.
 # Run from the repository root: tests/stage/full_disk.sh
 set -u
-ROOT=$(pwd)
-for b in spate-particles spate-solve; do
-    [ -x "bin/$b" ] || { echo "full_disk: bin/$b not found; run make first" >&2; exit 1; }
-done
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-checks=0
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
+. "$(dirname "$0")/../lib.bash"
+for b in particles solve; do need_bin _ "$ROOT/bin/spate-$b"; done
 cat >"$T/case.ini" <<'INI'
 [domain]
 dim = 2
@@ -58,9 +48,4 @@ refused "spate-particles" "not written"
 limited 8 spate-solve --restart case.ini
 refused "spate-solve" "not written"
 
-if [ $fails -eq 0 ]; then
-    echo "full_disk: $checks checks passed"
-    exit 0
-fi
-echo "full_disk: $fails failure(s)"
-exit 1
+finish full_disk

@@ -6,18 +6,8 @@
 # that names the case file and the cause, and leave particles.h5 as it was.
 # Run from the repository root: tests/stage/particles_terrain_size.sh
 set -u
-ROOT=$(pwd)
-for b in spate-dem spate-extrude spate-perimeter spate-particles; do
-    [ -x "bin/$b" ] || { echo "particles_terrain_size: bin/$b not found; run make first" >&2; exit 1; }
-done
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-checks=0
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
+. "$(dirname "$0")/../lib.bash"
+for b in dem extrude perimeter particles; do need_bin _ "$ROOT/bin/spate-$b"; done
 
 # case FILE DX [WATER LINES...]: the demo's terrain, reservoir and dam at dx
 case_file() {
@@ -67,9 +57,4 @@ refused "dx 0.02 m (ids)" ids.ini "particles at dx = 0.02 m" "more than the part
 case_file mem.ini 0.03
 refused "dx 0.03 m (memory)" mem.ini "particles at dx = 0.03 m" "the solver needs about" "GB, more than this machine's"
 
-if [ $fails -eq 0 ]; then
-    echo "particles_terrain_size: $checks checks passed"
-    exit 0
-fi
-echo "particles_terrain_size: $fails failure(s)"
-exit 1
+finish particles_terrain_size

@@ -8,23 +8,9 @@
 # the particle, and leave the run directory as it was.
 # Run from the repository root: tests/stage/solve_bad_particles.sh
 set -u
-ROOT=$(pwd)
-for b in spate-particles spate-solve; do
-    [ -x "bin/$b" ] || { echo "solve_bad_particles: bin/$b not found; run make first" >&2; exit 1; }
-done
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-checks=0
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-# shellcheck disable=SC2046
-cc -std=c11 -D_DEFAULT_SOURCE -Icommon $(pkg-config --cflags hdf5-serial inih gdal) \
-    -o "$T/editpart" tests/stage/solve_editpart.c build/libspate.a \
-    $(pkg-config --libs hdf5-serial inih gdal assimp) -lm -fopenmp ||
-    { echo "solve_bad_particles: cannot build the helper" >&2; exit 1; }
+. "$(dirname "$0")/../lib.bash"
+for b in particles solve; do need_bin _ "$ROOT/bin/spate-$b"; done
+build_helper "$ROOT/tests/stage/solve_editpart.c" "$T/editpart"
 
 # case FILE [FLUID LINES...]: a small 2D dam break
 case_file() {
@@ -86,9 +72,4 @@ checks=$((checks + 1))
 sed -i 's/^t_end = 0.02/t_end = 0.03/' "$T/good.ini"
 (cd "$T" && "$ROOT/bin/spate-solve" --quiet --restart good.ini >"$T/out" 2>&1) || fail "good restart: $(cat "$T/out")"
 
-if [ $fails -eq 0 ]; then
-    echo "solve_bad_particles: $checks checks passed"
-    exit 0
-fi
-echo "solve_bad_particles: $fails failure(s)"
-exit 1
+finish solve_bad_particles
