@@ -141,3 +141,123 @@ def write_csv(path, cols, rows):
         w.writerow(cols)
         for r in rows:
             w.writerow([cell(r.get(c)) for c in cols])
+
+
+# --- the analysis scripts' shared plumbing ----------------------------------------------------
+def case_arguments(res=True, mode_default=None):
+    """An ArgumentParser with the options bench/cases/*.sh give every analysis script: --mode
+    (required unless mode_default), --runs, --out and, with res, --res N [N ...]."""
+    import argparse
+    ap = argparse.ArgumentParser()
+    if mode_default is None:
+        ap.add_argument("--mode", required=True)
+    else:
+        ap.add_argument("--mode", default=mode_default)
+    ap.add_argument("--runs", required=True)
+    ap.add_argument("--out", required=True)
+    if res:
+        ap.add_argument("--res", type=int, nargs="+", required=True)
+    return ap
+
+
+def summary_row(summ):
+    """The cost columns of a run from its read_summary dict: particles, steps, wall_s,
+    particle_steps_per_s, pair_interactions_per_s (NaN when absent) and threads (0 when absent)."""
+    return dict(particles=int(summ["particles"]), steps=int(summ["steps"]),
+                wall_s=summ["wall_s"], particle_steps_per_s=summ["particle_steps_per_s"],
+                pair_interactions_per_s=summ.get("pair_interactions_per_s", math.nan),
+                threads=int(summ.get("threads", 0)))
+
+
+def load_row(case_dir, run):
+    """The load columns of a timed run from DIR/RUN.load: other_cores (NaN when unknown) and
+    attempts (1 when unknown)."""
+    ld = read_load(case_dir, run)
+    return {"other_cores": ld.get("other_cores", math.nan), "attempts": int(ld.get("attempts", 1))}
+
+
+def load_cell(r):
+    """The 'others' load (cores)' text of a row: other_cores, '(repeated)' when run twice."""
+    return f"{fmt(r.get('other_cores'), '.2f')}{' (repeated)' if r.get('attempts', 1) > 1 else ''}"
+
+
+def snapshot_array(run_dir, fn, least=2):
+    """snapshot_series with fn returning a row of numbers per snapshot: (times, 2D array);
+    RuntimeError when the run has fewer than `least` snapshots."""
+    t, vals = snapshot_series(run_dir, fn)
+    if len(t) < least:
+        raise RuntimeError(f"{run_dir}: fewer than {least} snapshots")
+    return t, np.array(vals, dtype=float)
+
+
+def resolution_colors(n, top=0.85):
+    """n colours of the viridis map from 0 to top, one per resolution (at least one)."""
+    import matplotlib.pyplot as plt
+    return plt.cm.viridis(np.linspace(0.0, top, max(1, n)))
+
+
+def save_figure(fig, path, dpi):
+    """Lays fig out tightly, writes it to path at dpi and closes it."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def stacked_panels(path, titles, xlabel, ylabel, height, draw, legend_ncol=1):
+    """A column of panels sharing x, 10 wide and `height` high each: panel k is drawn by
+    draw(ax, k) and titled titles[k], the first holds the legend; saved to path at 100 dpi."""
+    import matplotlib.pyplot as plt
+    fig, axs = plt.subplots(len(titles), 1, figsize=(10, height * len(titles)), sharex=True)
+    for k, (ax, title) in enumerate(zip(axs, titles)):
+        draw(ax, k)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+        if k == 0:
+            ax.legend(fontsize=7, ncol=legend_ncol)
+    axs[-1].set_xlabel(xlabel)
+    save_figure(fig, path, 100)
+
+
+def front_figure(path, refs, ref_specs, t_max_err, draw, wall_z, title, legend):
+    """The dam-break surge front Z(T): the reference points (refs[key], ref_specs rows key, file,
+    label, marker) and draw(ax) the runs, in full (wall at Z = wall_z, title, legend kwargs) and
+    zoomed on the error window T <= t_max_err; saved to path at 110 dpi."""
+    import matplotlib.pyplot as plt
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.8))
+    for ax, zoom in zip(axs, (False, True)):
+        for (k, _, lab, mk) in ref_specs:
+            ax.plot(refs[k]["T"], refs[k]["Z"], mk, mfc="none", color="k", label=lab)
+        draw(ax)
+        ax.axvline(t_max_err, color="0.6", ls=":", lw=1)
+        ax.set_xlabel(r"$T = t\,\sqrt{2g/a}$")
+        ax.set_ylabel(r"$Z = x_{front}/a$")
+        ax.grid(alpha=0.3)
+        if zoom:
+            ax.set_xlim(0, 3.4)
+            ax.set_ylim(0.8, 4.2)
+            ax.set_title(f"zoom: the error window T <= {t_max_err}")
+        else:
+            ax.axhline(wall_z, color="0.6", ls="--", lw=1)
+            ax.set_title(title)
+            ax.legend(**legend)
+    save_figure(fig, path, 110)
+
+
+def write_section(out_dir, name, md, failed):
+    """Writes OUT_DIR/NAME.md, the case's section of docs/benchmarks.md: the lines md, then a
+    '**Failures:**' line when failed (messages) is not empty."""
+    if failed:
+        md.append("**Failures:** " + "; ".join(failed) + "\n")
+    with open(os.path.join(out_dir, name + ".md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+
+
+def exit_status(name, failed):
+    """Prints each failure as 'NAME: FAILED: message' on stderr; returns the script's exit
+    status: 1 when any failed, else 0."""
+    import sys
+    for m in failed:
+        print(f"{name}: FAILED: {m}", file=sys.stderr)
+    return 1 if failed else 0

@@ -18,7 +18,6 @@ L2 error = sqrt(sum_i (u_i - u_ref(y_i))^2 / sum_i u_ref(y_i)^2) over the fluid 
 measure of tests/physics/analyze profile). "steady" = the snapshot at t = 1.0 s against the
 steady profile (at t = 1 s = L^2/nu the slowest mode is down to exp(-pi^2) = 5e-5).
 Observed order between L/dx = N and 2N: log2(e_N / e_2N)."""
-import argparse
 import csv
 import math
 import os
@@ -92,12 +91,7 @@ def l2(y, u, uref):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", default="full")
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--res", type=int, nargs="+", required=True)
-    args = ap.parse_args()
+    args = bl.case_arguments(mode_default="full").parse_args()
     res = sorted(args.res)
     labels = [f"{t:g}" for t, _ in TIMES] + ["steady"]
 
@@ -127,11 +121,8 @@ def main():
                 failed.append(f"{flow} L/dx = {n}: {ex}")
                 rows.append(row)
                 continue
-            ld = bl.read_load(os.path.join(args.runs, f"{flow}_n{n}"), "run")
-            row.update(status="ok", particles=int(summ["particles"]), steps=int(summ["steps"]),
-                       wall_s=summ["wall_s"], particle_steps_per_s=summ["particle_steps_per_s"],
-                       threads=int(summ.get("threads", 0)),
-                       other_cores=ld.get("other_cores", math.nan))
+            row.update(status="ok", **bl.summary_row(summ),
+                       **bl.load_row(os.path.join(args.runs, f"{flow}_n{n}"), "run"))
             rows.append(row)
     # observed orders between successive resolutions (n, 2n)
     orders = {}
@@ -169,9 +160,7 @@ def main():
         ax.set_title(f"start-up {flow} flow: L2 error against dx")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "channel_error.png"), dpi=110)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "channel_error.png"), 110)
 
     nfine = max((r["L_over_dx"] for r in rows if r["status"] == "ok"), default=None)
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.8))
@@ -190,9 +179,7 @@ def main():
         ax.set_title(f"start-up {flow} flow: profiles")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "channel_profiles.png"), dpi=110)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "channel_profiles.png"), 110)
 
     # --- Markdown section -----------------------------------------------------------------------
     F_ = bl.fmt
@@ -248,10 +235,7 @@ def main():
     md.append("![velocity profiles](img/channel_profiles.png)\n")
     md.append("CSV: `bench/results/channel.csv` (one row per flow and resolution, errors and "
               "orders).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "channel.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "channel", md, failed)
 
     for r in rows:
         if r["status"] == "ok":
@@ -261,9 +245,7 @@ def main():
     for (flow, n, lab), p in sorted(orders.items()):
         if lab in ("0.1125", "steady"):
             print(f"channel: {flow} order {n}->{2 * n} at {lab}: {p:.2f}")
-    for m in failed:
-        print(f"channel: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("channel", failed)
 
 
 if __name__ == "__main__":

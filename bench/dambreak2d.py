@@ -15,7 +15,6 @@ Definitions (as in docs/notes/baselines.md): front = the largest x of any partic
 T = t sqrt(2g/a); front error = RMS over the reference points with T <= 3.1 of
 (Z_sim(T) - Z_ref)/Z_ref, Z_sim interpolated linearly in T between snapshots. Residual height
 h(x=0) = the highest particle with x < 1.5 dx, plus dx/2; tau = t sqrt(g/a)."""
-import argparse
 import csv
 import math
 import os
@@ -51,10 +50,7 @@ def series(run_dir, dx):
         h = float(y[wall].max()) + 0.5 * dx if wall.any() else 0.0
         return float(x.max()), h
 
-    t, vals = bl.snapshot_series(run_dir, one)
-    if len(t) < 2:
-        raise RuntimeError(f"{run_dir}: fewer than 2 snapshots")
-    v = np.array(vals)
+    t, v = bl.snapshot_array(run_dir, one)
     return t, v[:, 0], v[:, 1]
 
 
@@ -78,11 +74,7 @@ def write_series(path, t, xf, h, height):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", required=True)
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap = bl.case_arguments()
     ap.add_argument("--mid", type=int, required=True)
     ap.add_argument("--t-end", type=float, required=True)
     ap.add_argument("--output-interval", type=float, required=True)
@@ -116,14 +108,8 @@ def main():
         eta = h / (2 * A)
         curves[adx] = (T, Z, tau, eta)
         write_series(os.path.join(args.out, f"dambreak2d_series_adx{adx}.csv"), t, xf, h, "2a")
-        row.update(status="ok", particles=int(summ["particles"]), t_end=summ.get("t", math.nan),
-                   steps=int(summ["steps"]), wall_s=summ["wall_s"],
-                   particle_steps_per_s=summ["particle_steps_per_s"],
-                   pair_interactions_per_s=summ["pair_interactions_per_s"],
-                   threads=int(summ["threads"]), c0=c0_of(cdir), snapshots=len(t))
-        ld = bl.read_load(cdir, "run")
-        row["other_cores"] = ld.get("other_cores", math.nan)
-        row["attempts"] = int(ld.get("attempts", 1))
+        row.update(status="ok", **bl.summary_row(summ), t_end=summ.get("t", math.nan),
+                   c0=c0_of(cdir), snapshots=len(t), **bl.load_row(cdir, "run"))
         for k, _, _, _ in REFS:
             e, n = bl.rms_relative_error(T, Z, refs[k]["T"], refs[k]["Z"], T_MAX_ERR)
             row[f"err_{k}"] = e
@@ -161,9 +147,8 @@ def main():
             write_series(os.path.join(args.out, f"dambreak2d_series_square_adx{args.mid}.csv"),
                          t, xf, h, "a")
             e, emax, n = bl.rms_abs_error(tau, eta, rres["tau"], rres["eta"])
-            sq.update(status="ok", particles=int(ssum["particles"]), steps=int(ssum["steps"]),
-                      wall_s=ssum["wall_s"], particle_steps_per_s=ssum["particle_steps_per_s"],
-                      res_height_rms=e, res_height_max=emax, n_points=n)
+            sq.update(status="ok", **bl.summary_row(ssum), res_height_rms=e, res_height_max=emax,
+                      n_points=n)
         except Exception as ex:  # noqa: BLE001
             failed.append(f"square column: {ex}")
 
@@ -184,30 +169,17 @@ def main():
         w.writerow([bl.cell(sq.get(c)) for c in scols])
 
     # --- plots ----------------------------------------------------------------------------------
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))
-    fig, axs = plt.subplots(1, 2, figsize=(12, 4.8))
-    for ax, zoom in zip(axs, (False, True)):
-        for (k, _, lab, mk) in REFS:
-            ax.plot(refs[k]["T"], refs[k]["Z"], mk, mfc="none", color="k", label=lab)
+    colors = bl.resolution_colors(len(args.res))
+
+    def fronts(ax):
         for c, adx in zip(colors, args.res):
             if adx in curves:
                 T, Z, _, _ = curves[adx]
                 ax.plot(T, Z, "-", color=c, label=f"spate a/dx = {adx}")
-        ax.axvline(T_MAX_ERR, color="0.6", ls=":", lw=1)
-        ax.set_xlabel(r"$T = t\,\sqrt{2g/a}$")
-        ax.set_ylabel(r"$Z = x_{front}/a$")
-        ax.grid(alpha=0.3)
-        if zoom:
-            ax.set_xlim(0, 3.4)
-            ax.set_ylim(0.8, 4.2)
-            ax.set_title(f"zoom: the error window T <= {T_MAX_ERR}")
-        else:
-            ax.axhline(15, color="0.6", ls="--", lw=1)
-            ax.set_title("2D dam break, column a x 2a: surge front (right wall at Z = 15)")
-            ax.legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "dambreak2d_front.png"), dpi=110)
-    plt.close(fig)
+
+    bl.front_figure(os.path.join(args.out, "dambreak2d_front.png"), refs, REFS, T_MAX_ERR,
+                    fronts, 15, "2D dam break, column a x 2a: surge front (right wall at Z = 15)",
+                    dict(fontsize=8, loc="upper left"))
 
     fig, ax = plt.subplots(figsize=(7, 4.8))
     ax.plot(rres["tau"], rres["eta"], "o", mfc="none", color="k",
@@ -225,9 +197,7 @@ def main():
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("2D dam break: residual column height")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "dambreak2d_residual.png"), dpi=110)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "dambreak2d_residual.png"), 110)
 
     fig, ax = plt.subplots(figsize=(7, 4.8))
     ok = [r for r in rows if r["status"] == "ok"]
@@ -247,9 +217,7 @@ def main():
     ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
     ax.legend(fontsize=8)
     ax.set_title("2D dam break: run time against error")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "dambreak2d_error_walltime.png"), dpi=110)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "dambreak2d_error_walltime.png"), 110)
 
     # --- Markdown section -----------------------------------------------------------------------
     F = bl.fmt
@@ -290,7 +258,7 @@ def main():
             f"| {F(100 * r['err_ko'], '.1f')} % | {F(100 * r['err_mm225'], '.1f')} % "
             f"| {F(100 * r['err_mm1125'], '.1f')} % "
             + "".join(f"| {F(r[f'eta_tau{tv:g}'], '.3f')} " for tv in ETA_TAUS)
-            + f"| {F(r['other_cores'], '.2f')}{' (repeated)' if r['attempts'] > 1 else ''} |")
+            + f"| {bl.load_cell(r)} |")
     md.append("")
     md.append(
         "Others' load: the average number of cores other processes kept busy during the timed "
@@ -361,10 +329,7 @@ def main():
     md.append("CSV: `bench/results/dambreak2d.csv` (one row per resolution), "
               "`dambreak2d_square.csv`, `dambreak2d_series_*.csv` (front and residual height per "
               "snapshot).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "dambreak2d.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "dambreak2d", md, failed)
 
     for r in rows:
         if r["status"] == "ok":
@@ -372,9 +337,7 @@ def main():
                   f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.2f} M "
                   f"particle-steps/s; front error K&O {100 * r['err_ko']:.1f} %, M&M 2.25 in "
                   f"{100 * r['err_mm225']:.1f} %, M&M 1.125 in {100 * r['err_mm1125']:.1f} %")
-    for m in failed:
-        print(f"dambreak2d: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("dambreak2d", failed)
 
 
 if __name__ == "__main__":

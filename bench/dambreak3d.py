@@ -12,7 +12,6 @@ Probes and gauges: bench/probes.py. The pressure probes are points ON the box fa
 face x = 0.8245 (the face towards the reservoir, which the surge hits), y = 0.5, z = 0.021,
 0.061, 0.101, 0.141 m, and one on the top, (0.7440, 0.5, 0.161); Shepard-normalised SPH pressure
 over the particles within 2h of the point. Gauges at x = 0.496, 0.992, 1.488, 2.638 m, y = 0.5."""
-import argparse
 import csv
 import math
 import os
@@ -21,7 +20,6 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -53,10 +51,7 @@ def series(run_dir, dx, h):
         return np.concatenate([p, wet, lv, [float(inside_box.sum()), float(out.sum()),
                                             float(z.max())]])
 
-    t, vals = bl.snapshot_series(run_dir, one)
-    if len(t) < 2:
-        raise RuntimeError(f"{run_dir}: fewer than 2 snapshots")
-    v = np.array(vals)
+    t, v = bl.snapshot_array(run_dir, one)
     n, m = len(PROBES), len(GAUGES)
     return {"t": t, "p": v[:, :n], "wet": v[:, n:2 * n], "level": v[:, 2 * n:2 * n + m],
             "in_box": v[:, -3], "escaped": v[:, -2], "zmax": v[:, -1]}
@@ -80,11 +75,7 @@ def block_of(case_dir):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", required=True)
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap = bl.case_arguments()
     ap.add_argument("--t-end", type=float, required=True)
     ap.add_argument("--output-interval", type=float, required=True)
     args = ap.parse_args()
@@ -119,11 +110,8 @@ def main():
             for i in range(len(t)):
                 w.writerow([f"{t[i]:.6g}"] + [f"{v:.6g}" for v in s["p"][i]]
                            + [f"{v:.6g}" for v in s["level"][i]])
-        row.update(status="ok", particles=int(summ["particles"]), t_end=summ.get("t", math.nan),
-                   steps=int(summ["steps"]), wall_s=summ["wall_s"],
-                   particle_steps_per_s=summ["particle_steps_per_s"],
-                   pair_interactions_per_s=summ["pair_interactions_per_s"],
-                   threads=int(summ["threads"]), c0=info["c0"], h=h, snapshots=len(t),
+        row.update(status="ok", **bl.summary_row(summ), t_end=summ.get("t", math.nan),
+                   c0=info["c0"], h=h, snapshots=len(t),
                    reflections=summ.get("reflections", math.nan),
                    in_box_max=int(s["in_box"].max()), escaped_max=int(s["escaped"].max()),
                    zmax=float(s["zmax"].max()))
@@ -137,9 +125,7 @@ def main():
             tp, vp = pr.first_peak(t, s["level"][:, k])
             row[f"max_{name}_m"] = vp
             row[f"t_max_{name}"] = tp
-        ld = bl.read_load(cdir, "run")
-        row["other_cores"] = ld.get("other_cores", math.nan)
-        row["attempts"] = int(ld.get("attempts", 1))
+        row.update(bl.load_row(cdir, "run"))
         rows.append(row)
 
     cols = ["W_over_dx", "dx", "h", "status", "water_length", "water_depth", "particles",
@@ -154,40 +140,26 @@ def main():
     bl.write_csv(os.path.join(args.out, "dambreak3d.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))
-    fig, axs = plt.subplots(len(PROBES), 1, figsize=(10, 2.3 * len(PROBES)), sharex=True)
-    for k, (ax, (name, p)) in enumerate(zip(axs, PROBES)):
-        for c, n in zip(colors, args.res):
-            if n in curves:
-                ax.plot(curves[n]["t"], curves[n]["p"][:, k], "-", color=c, lw=1,
-                        label=f"dx = 1/{n} m")
-        where = "front face" if name != "P_top" else "top"
-        ax.set_title(f"{name}: box {where}, (x, y, z) = ({p[0]:g}, {p[1]:g}, {p[2]:g}) m",
-                     fontsize=9)
-        ax.set_ylabel("p (Pa)")
-        ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(fontsize=7)
-    axs[-1].set_xlabel("t (s)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "dambreak3d_pressure.png"), dpi=100)
-    plt.close(fig)
+    colors = bl.resolution_colors(len(args.res))
 
-    fig, axs = plt.subplots(len(GAUGES), 1, figsize=(10, 2.3 * len(GAUGES)), sharex=True)
-    for k, (ax, (name, x)) in enumerate(zip(axs, GAUGES)):
-        for c, n in zip(colors, args.res):
-            if n in curves:
-                ax.plot(curves[n]["t"], curves[n]["level"][:, k], "-", color=c, lw=1,
-                        label=f"dx = 1/{n} m")
-        ax.set_title(f"{name}: water level at x = {x:g} m, y = 0.5 m", fontsize=9)
-        ax.set_ylabel("h (m)")
-        ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(fontsize=7)
-    axs[-1].set_xlabel("t (s)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "dambreak3d_levels.png"), dpi=100)
-    plt.close(fig)
+    def series_of(key):
+        """draw(ax, k) for stacked_panels: column k of curves[n][key] against t per resolution"""
+        def draw(ax, k):
+            for c, n in zip(colors, args.res):
+                if n in curves:
+                    ax.plot(curves[n]["t"], curves[n][key][:, k], "-", color=c, lw=1,
+                            label=f"dx = 1/{n} m")
+        return draw
+
+    bl.stacked_panels(
+        os.path.join(args.out, "dambreak3d_pressure.png"),
+        [f"{name}: box {'front face' if name != 'P_top' else 'top'}, "
+         f"(x, y, z) = ({p[0]:g}, {p[1]:g}, {p[2]:g}) m" for name, p in PROBES],
+        "t (s)", "p (Pa)", 2.3, series_of("p"))
+    bl.stacked_panels(
+        os.path.join(args.out, "dambreak3d_levels.png"),
+        [f"{name}: water level at x = {x:g} m, y = 0.5 m" for name, x in GAUGES],
+        "t (s)", "h (m)", 2.3, series_of("level"))
 
     # --- Markdown section -----------------------------------------------------------------------
     F = bl.fmt
@@ -240,7 +212,7 @@ def main():
             f"| {F(r['t_arrival_P1'], '.3f')} "
             + "".join(f"| {F(r[f'peak_{k}_Pa'], '.0f')} (t {F(r[f't_peak_{k}'], '.3f')}) "
                       for k, _ in PROBES)
-            + f"| {F(r['other_cores'], '.2f')}{' (repeated)' if r['attempts'] > 1 else ''} |")
+            + f"| {bl.load_cell(r)} |")
     md.append("")
     md.append("| N = W/dx " + "".join(f"| max {k} (m) " for k, _ in GAUGES) + "|")
     md.append("|---:" * (1 + len(GAUGES)) + "|")
@@ -265,19 +237,14 @@ def main():
     md.append("![water-level gauges](img/dambreak3d_levels.png)\n")
     md.append("CSV: `bench/results/dambreak3d.csv` (one row per resolution), "
               "`dambreak3d_series_wdx*.csv` (probes in Pa and gauges in m per snapshot).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "dambreak3d.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "dambreak3d", md, failed)
 
     for r in ok:
         print(f"dambreak3d: W/dx = {r['W_over_dx']}: {r['particles']} particles, {r['steps']} "
               f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.3f} M "
               f"particle-steps/s; peaks P1 {r['peak_P1_Pa']:.0f} Pa at t = {r['t_peak_P1']:.3f} s, "
               f"P_top {r['peak_P_top_Pa']:.0f} Pa")
-    for m in failed:
-        print(f"dambreak3d: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("dambreak3d", failed)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ Errors: RMS over the probe points of (p - p_ref), as % of p0 = rho U^2 / 2; the 
 F = integral of p over the plate (trapezoid rule over the probes), per snapshot and its mean over
 the window, against rho U^2 B (the jet's momentum flux; the reference's own integral over the
 finite plate is printed too: 0.99995 rho U^2 B). Everything here reads measured outputs."""
-import argparse
 import math
 import os
 import sys
@@ -83,10 +82,7 @@ def series(run_dir, xs, h, dx):
         return np.concatenate([p, p_in, [float(len(f["x"])), float(np.sum(f["mass"] / f["rho"])),
                                          row1, row23, fb]])
 
-    t, vals = bl.snapshot_series(run_dir, one)
-    if len(t) < 2:
-        raise RuntimeError(f"{run_dir}: fewer than 2 snapshots")
-    v = np.array(vals)
+    t, v = bl.snapshot_array(run_dir, one)
     n = len(xs)
     return {"t": t, "p": v[:, :n], "p_in": v[:, n:2 * n], "n": v[:, 2 * n],
             "vol": v[:, 2 * n + 1], "row1": v[:, 2 * n + 2], "row23": v[:, 2 * n + 3],
@@ -94,11 +90,7 @@ def series(run_dir, xs, h, dx):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", required=True)
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap = bl.case_arguments()
     ap.add_argument("--t-end", type=float, required=True)
     ap.add_argument("--t-avg", type=float, required=True)
     ap.add_argument("--output-interval", type=float, required=True)
@@ -174,10 +166,7 @@ def main():
                 f.write(f"{t[i]:.6g},{force[i] / F0:.6g},{s['f_budget'][i] / F0:.6g},"
                         f"{s['p'][i, ic] / P0:.6g},{s['row1'][i] / P0:.6g},"
                         f"{s['row23'][i] / P0:.6g},{int(s['n'][i])},{s['vol'][i]:.6g}\n")
-        ld = bl.read_load(cdir, "run")
-        row.update(status="ok", particles=int(summ["particles"]), steps=int(summ["steps"]),
-                   wall_s=summ["wall_s"], particle_steps_per_s=summ["particle_steps_per_s"],
-                   threads=int(summ["threads"]), c0=info["c0"], h=h,
+        row.update(status="ok", **bl.summary_row(summ), c0=info["c0"], h=h,
                    inlet_particles=int(summ.get("inlet_particles", 0)),
                    snapshots_avg=int(win.sum()), rms_pct_p0=rms, rms_pct_p0_2nd_half=rms2,
                    p_center_over_p0=float(np.interp(0.0, xs, pm)) / P0,
@@ -190,9 +179,7 @@ def main():
                    p_axis_rows23_over_p0=float(np.nanmean(s["row23"][win])) / P0,
                    volume_m2=float(s["vol"][win].mean()),
                    volume_trend_m2=float(s["vol"][-1] - s["vol"][win][0]),
-                   reflections=summ.get("reflections", math.nan),
-                   other_cores=ld.get("other_cores", math.nan),
-                   attempts=int(ld.get("attempts", 1)))
+                   reflections=summ.get("reflections", math.nan), **bl.load_row(cdir, "run"))
         rows.append(row)
 
     cols = ["B_over_dx", "dx", "h", "status", "particles", "inlet_particles", "steps", "wall_s",
@@ -205,7 +192,7 @@ def main():
     bl.write_csv(os.path.join(args.out, "jetplate.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))
+    colors = bl.resolution_colors(len(args.res))
     fig, ax = plt.subplots(figsize=(9, 4.5))
     xx = np.concatenate([-xr[::-1], xr[1:]])
     pp = np.concatenate([pr_ref[::-1], pr_ref[1:]])
@@ -226,9 +213,7 @@ def main():
     ax.set_xlim(-X_PLATE / B, X_PLATE / B)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "jetplate_pressure.png"), dpi=100)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "jetplate_pressure.png"), 100)
 
     fig, ax = plt.subplots(figsize=(9, 3.5))
     for c, bdx in zip(colors, args.res):
@@ -244,9 +229,7 @@ def main():
                  fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "jetplate_force.png"), dpi=100)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "jetplate_force.png"), 100)
 
     # --- Markdown section -----------------------------------------------------------------------
     F = bl.fmt
@@ -289,7 +272,7 @@ def main():
             f"| {r['F_over_rhoU2B']:.4f} | {r['F_err_pct']:+.2f} % "
             f"| {r['p_center_over_p0']:.3f} | {F(r['half_width_over_B'], '.3f')} (ref 0.964) "
             f"| {r['F_std_over_rhoU2B']:.3f} "
-            f"| {F(r['other_cores'], '.2f')}{' (repeated)' if r['attempts'] > 1 else ''} "
+            f"| {bl.load_cell(r)} "
             f"| {'within the targets' if good else 'misses the targets'} |")
     md.append("")
     md.append(
@@ -323,19 +306,14 @@ def main():
     md.append("CSV: `bench/results/jetplate.csv` (one row per resolution), "
               "`jetplate_profile_bdx*.csv` (the averaged wall pressure with the reference), "
               "`jetplate_force_bdx*.csv` (force per snapshot).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "jetplate.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "jetplate", md, failed)
 
     for r in ok:
         print(f"jetplate: B/dx = {r['B_over_dx']}: {r['particles']} particles, {r['steps']} "
               f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.3f} M "
               f"particle-steps/s; p RMS {r['rms_pct_p0']:.2f} % of p0, F/(rho U^2 B) "
               f"{r['F_over_rhoU2B']:.4f} ({r['F_err_pct']:+.2f} %)")
-    for m in failed:
-        print(f"jetplate: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("jetplate", failed)
 
 
 if __name__ == "__main__":

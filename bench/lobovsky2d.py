@@ -13,7 +13,6 @@ Probes and gauges: bench/probes.py (Shepard-normalised SPH pressure over the par
 of the probe point; water level = the highest non-isolated particle within dx of the gauge, plus
 dx/2). The primary probe point is ON the downstream wall (x = 1.61 m) at the sensor height; a
 second value, h inside the fluid (x = 1.61 - h), is kept for comparison."""
-import argparse
 import csv
 import math
 import os
@@ -51,10 +50,7 @@ def series(run_dir, dx, h):
         out = (f["x"] < -1e-9) | (f["x"] > X_WALL + 1e-9) | (f["y"] < -1e-9)
         return np.concatenate([pw, pi, ww, lv, [float(out.sum()), float(f["y"].max())]])
 
-    t, vals = bl.snapshot_series(run_dir, one)
-    if len(t) < 2:
-        raise RuntimeError(f"{run_dir}: fewer than 2 snapshots")
-    v = np.array(vals)
+    t, v = bl.snapshot_array(run_dir, one)
     n = len(PROBE_Z)
     return {"t": t, "p_wall": v[:, :n], "p_in": v[:, n:2 * n], "wet": v[:, 2 * n:3 * n],
             "level": v[:, 3 * n:3 * n + len(GAUGE_X)], "escaped": v[:, -2], "ymax": v[:, -1]}
@@ -65,11 +61,7 @@ def zlab(z):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", required=True)
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap = bl.case_arguments()
     ap.add_argument("--t-end", type=float, required=True)
     ap.add_argument("--output-interval", type=float, required=True)
     args = ap.parse_args()
@@ -107,11 +99,8 @@ def main():
                            + [f"{v / PS:.6g}" for v in s["p_wall"][i]]
                            + [f"{v / PS:.6g}" for v in s["p_in"][i]]
                            + [f"{v / H:.6g}" for v in s["level"][i]])
-        row.update(status="ok", particles=int(summ["particles"]), t_end=summ.get("t", math.nan),
-                   steps=int(summ["steps"]), wall_s=summ["wall_s"],
-                   particle_steps_per_s=summ["particle_steps_per_s"],
-                   pair_interactions_per_s=summ["pair_interactions_per_s"],
-                   threads=int(summ["threads"]), c0=info["c0"], h=h, snapshots=len(t),
+        row.update(status="ok", **bl.summary_row(summ), t_end=summ.get("t", math.nan),
+                   c0=info["c0"], h=h, snapshots=len(t),
                    reflections=summ.get("reflections", math.nan),
                    escaped_max=int(s["escaped"].max()), ymax=float(s["ymax"].max()))
         for k, z in enumerate(PROBE_Z):
@@ -134,9 +123,7 @@ def main():
         while b < len(half) - 1 and half[b + 1]:
             b += 1
         row["peak_width_snapshots"] = b - a + 1
-        ld = bl.read_load(cdir, "run")
-        row["other_cores"] = ld.get("other_cores", math.nan)
-        row["attempts"] = int(ld.get("attempts", 1))
+        row.update(bl.load_row(cdir, "run"))
         rows.append(row)
 
     cols = ["H_over_dx", "dx", "h", "status", "particles", "t_end", "snapshots", "steps",
@@ -148,9 +135,9 @@ def main():
     bl.write_csv(os.path.join(args.out, "lobovsky2d.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))
-    fig, axs = plt.subplots(len(PROBE_Z), 1, figsize=(10, 2.6 * len(PROBE_Z)), sharex=True)
-    for k, (ax, z) in enumerate(zip(axs, PROBE_Z)):
+    colors = bl.resolution_colors(len(args.res))
+
+    def pressures(ax, k):
         for c, hdx in zip(colors, args.res):
             if hdx in curves:
                 s = curves[hdx]
@@ -158,16 +145,11 @@ def main():
                         label=f"H/dx = {hdx}, at the wall")
                 ax.plot(s["t"] * TS, s["p_in"][:, k] / PS, ":", color=c, lw=0.8,
                         label=f"H/dx = {hdx}, h inside")
-        ax.set_ylabel(r"$p/(\rho_0 g H)$")
-        ax.set_title(f"pressure probe on the downstream wall, {zlab(z)} above the bed",
-                     fontsize=9)
-        ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(fontsize=7, ncol=2)
-    axs[-1].set_xlabel(r"$T = t\,\sqrt{g/H}$")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "lobovsky2d_pressure.png"), dpi=100)
-    plt.close(fig)
+
+    bl.stacked_panels(
+        os.path.join(args.out, "lobovsky2d_pressure.png"),
+        [f"pressure probe on the downstream wall, {zlab(z)} above the bed" for z in PROBE_Z],
+        r"$T = t\,\sqrt{g/H}$", r"$p/(\rho_0 g H)$", 2.6, pressures, legend_ncol=2)
 
     # zoom on the first impact (all probes, at the wall)
     arr = [r["T_arrival"] for r in rows if r["status"] == "ok" and math.isfinite(r["T_arrival"])]
@@ -186,26 +168,18 @@ def main():
             ax.grid(alpha=0.3)
         axs[0].set_ylabel(r"$p/(\rho_0 g H)$")
         axs[0].legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(args.out, "lobovsky2d_impact.png"), dpi=100)
-        plt.close(fig)
+        bl.save_figure(fig, os.path.join(args.out, "lobovsky2d_impact.png"), 100)
 
-    fig, axs = plt.subplots(len(GAUGE_X), 1, figsize=(10, 2.4 * len(GAUGE_X)), sharex=True)
-    for k, (ax, x) in enumerate(zip(axs, GAUGE_X)):
+    def levels(ax, k):
         for c, hdx in zip(colors, args.res):
             if hdx in curves:
                 s = curves[hdx]
                 ax.plot(s["t"] * TS, s["level"][:, k] / H, "-", color=c, lw=1,
                         label=f"H/dx = {hdx}")
-        ax.set_ylabel("h/H")
-        ax.set_title(f"water-level gauge at x = {x:g} m", fontsize=9)
-        ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(fontsize=7)
-    axs[-1].set_xlabel(r"$T = t\,\sqrt{g/H}$")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "lobovsky2d_levels.png"), dpi=100)
-    plt.close(fig)
+
+    bl.stacked_panels(os.path.join(args.out, "lobovsky2d_levels.png"),
+                      [f"water-level gauge at x = {x:g} m" for x in GAUGE_X],
+                      r"$T = t\,\sqrt{g/H}$", "h/H", 2.4, levels)
 
     # --- Markdown section -----------------------------------------------------------------------
     F = bl.fmt
@@ -258,7 +232,7 @@ def main():
             f"| {F(r['peak_p_15mm'], '.3f')} (T {F(r['T_peak_15mm'], '.2f')}) "
             f"| {F(r['peak_p_30mm'], '.3f')} (T {F(r['T_peak_30mm'], '.2f')}) "
             f"| {F(r['peak_p_80mm'], '.3f')} (T {F(r['T_peak_80mm'], '.2f')}) "
-            f"| {F(r['other_cores'], '.2f')}{' (repeated)' if r['attempts'] > 1 else ''} |")
+            f"| {bl.load_cell(r)} |")
     md.append("")
     md.append(
         "Peaks are the largest snapshot value over the whole run (snapshots every "
@@ -280,10 +254,7 @@ def main():
     md.append("![water-level gauges](img/lobovsky2d_levels.png)\n")
     md.append("CSV: `bench/results/lobovsky2d.csv` (one row per resolution), "
               "`lobovsky2d_series_hdx*.csv` (probes and gauges per snapshot).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "lobovsky2d.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "lobovsky2d", md, failed)
 
     for r in ok:
         print(f"lobovsky2d: H/dx = {r['H_over_dx']}: {r['particles']} particles, {r['steps']} "
@@ -291,9 +262,7 @@ def main():
               f"particle-steps/s; peak p/(rho g H) at 3 mm {r['peak_p_3mm']:.3f} at T = "
               f"{r['T_peak_3mm']:.3f} (h inside: {r['peak_p_in_3mm']:.3f} at T = "
               f"{r['T_peak_in_3mm']:.3f})")
-    for m in failed:
-        print(f"lobovsky2d: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("lobovsky2d", failed)
 
 
 if __name__ == "__main__":

@@ -16,7 +16,6 @@ reference points with T <= 3.1 of (Z_sim - Z_ref)/Z_ref, Z_sim interpolated line
 (bench/benchlib.py, the same code for both codes and for case 1).
 A PySPH run counts as blown up from the first snapshot with a non-finite position or a fluid
 particle outside [-0.5, 4.5] m in x or below -0.5 m in y (outside the tank)."""
-import argparse
 import csv
 import glob
 import json
@@ -27,7 +26,6 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -56,8 +54,7 @@ def spate_row(cdir, adx, dx):
     row = {"code": "spate", "a_over_dx": adx, "dx": dx, "status": "FAILED"}
     summ = bl.read_summary(run)
     ld = bl.read_load(cdir, "spate")
-    row["other_cores"] = ld.get("other_cores", math.nan)
-    row["attempts"] = int(ld.get("attempts", 1))
+    row.update(bl.load_row(cdir, "spate"))
     if summ is None:
         row["note"] = "no summary.txt: spate-solve failed (see spate.log)"
         return row, None
@@ -84,8 +81,7 @@ def pysph_row(cdir, adx, dx, run="pysph"):
            "dx": dx, "status": "FAILED"}
     ld = bl.read_load(cdir, run)
     rc = int(ld.get("exit", -1))
-    row.update(exit=rc, other_cores=ld.get("other_cores", math.nan),
-               attempts=int(ld.get("attempts", 1)), process_s=ld.get("real_s", math.nan))
+    row.update(exit=rc, **bl.load_row(cdir, run), process_s=ld.get("real_s", math.nan))
     files = sorted(glob.glob(os.path.join(rdir, "dam_break_2d_*.hdf5")) +
                    glob.glob(os.path.join(rdir, "dam_break_2d_*.npz")),
                    key=lambda p: int(os.path.splitext(p)[0].rsplit("_", 1)[1]))
@@ -154,11 +150,7 @@ def pysph_row(cdir, adx, dx, run="pysph"):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", required=True)
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap = bl.case_arguments()
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -210,32 +202,19 @@ def main():
     bl.write_csv(os.path.join(args.out, "pysph.csv"), cols, rows)
 
     # --- plot -----------------------------------------------------------------------------------
-    fig, axs = plt.subplots(1, 2, figsize=(12, 4.8))
-    colors = plt.cm.viridis(np.linspace(0.0, 0.8, max(1, len(args.res))))
-    for ax, zoom in zip(axs, (False, True)):
-        for (k, _, lab, mk) in REFS:
-            ax.plot(refs[k]["T"], refs[k]["Z"], mk, mfc="none", color="k", label=lab)
+    colors = bl.resolution_colors(len(args.res), top=0.8)
+
+    def fronts(ax):
         for c, adx in zip(colors, args.res):
             for key, ls, lab in (("spate", "-", "spate"), ("pysph", "--", "PySPH WCSPH"),
                                  ("pysph_stock", ":", "PySPH stock example")):
                 if (key, adx) in curves:
                     T, Z = curves[(key, adx)]
                     ax.plot(T, Z, ls, color=c, label=f"{lab}, a/dx = {adx}")
-        ax.axvline(T_MAX_ERR, color="0.6", ls=":", lw=1)
-        ax.set_xlabel(r"$T = t\,\sqrt{2g/a}$")
-        ax.set_ylabel(r"$Z = x_{front}/a$")
-        ax.grid(alpha=0.3)
-        if zoom:
-            ax.set_xlim(0, 3.4)
-            ax.set_ylim(0.8, 4.2)
-            ax.set_title(f"zoom: the error window T <= {T_MAX_ERR}")
-        else:
-            ax.axhline(4.0 - 0.0, color="0.6", ls="--", lw=1)
-            ax.set_title("dam break, PySPH geometry (tank 4a, right wall at Z ~ 4)")
-            ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "pysph_front.png"), dpi=110)
-    plt.close(fig)
+
+    bl.front_figure(os.path.join(args.out, "pysph_front.png"), refs, REFS, T_MAX_ERR, fronts,
+                    4.0, "dam break, PySPH geometry (tank 4a, right wall at Z ~ 4)",
+                    dict(fontsize=7, loc="lower right"))
 
     # --- Markdown ---------------------------------------------------------------------------------
     F = bl.fmt
@@ -283,8 +262,7 @@ def main():
                    f"| {F(r.get('all_particle_steps_per_s', math.nan) / 1e6, '.2f')} M "
                    f"| {F(100 * r.get('err_ko', math.nan), '.1f')} % "
                    f"| {F(100 * r.get('err_mm225', math.nan), '.1f')} % "
-                   f"| {F(r.get('other_cores'), '.2f')}"
-                   f"{' (repeated)' if r.get('attempts', 1) > 1 else ''} |")
+                   f"| {bl.load_cell(r)} |")
     md.append("")
     md.append(
         "Others' load: cores other processes kept busy during the timed run (as case 1); rates "
@@ -296,10 +274,7 @@ def main():
                   "error window, to keep the bench inside its budget.\n")
     md.append("![PySPH and spate fronts](img/pysph_front.png)\n")
     md.append("CSV: `bench/results/pysph.csv`, `pysph_series_*.csv` (front per snapshot).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "pysph.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "pysph", md, failed)
 
     for r in rows:
         print(f"pysph: a/dx = {r['a_over_dx']} {r['code']}: {r['status']} {r.get('note', '')}; "
@@ -307,9 +282,7 @@ def main():
               f"{F(r.get('wall_s'), '.1f')} s, {F(r.get('particle_steps_per_s', math.nan) / 1e6, '.2f')} M "
               f"particle-steps/s; front error K&O {F(100 * r.get('err_ko', math.nan), '.1f')} %, "
               f"M&M {F(100 * r.get('err_mm225', math.nan), '.1f')} %")
-    for m in failed:
-        print(f"pysph: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("pysph", failed)
 
 
 if __name__ == "__main__":

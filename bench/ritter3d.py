@@ -27,7 +27,6 @@ Definitions (per run and compared time t):
       over the same rows, from the snapshot at t) scored the same way;
   total: the RMS over the compared cells of all the times.
 The criterion of the case: an RMS error within 10 % of h0."""
-import argparse
 import math
 import os
 import sys
@@ -114,10 +113,7 @@ def analyse_run(cdir, dx, args, ref, rows):
     h0 = water_depth(run, args.width * args.length)
     x, prof, gt = grid_profiles(run, rows)
     tops = top_profiles(run, gt, rows, len(x), dx)
-    ld = bl.read_load(cdir, "run")
-    base = dict(dx=dx, h0=h0, particles=int(summ["particles"]), steps=int(summ["steps"]),
-                wall_s=summ["wall_s"], particle_steps_per_s=summ["particle_steps_per_s"],
-                threads=int(summ.get("threads", 0)), other_cores=ld.get("other_cores", math.nan))
+    base = dict(dx=dx, h0=h0, **bl.summary_row(summ), **bl.load_row(cdir, "run"))
     out, all2, all2_top, all2_lv = [], [], [], []
     for t in TIMES:
         rms, n, below, e2, href = score(x, prof[t], t, h0, dx, args.dam_x, ref)
@@ -143,7 +139,7 @@ def analyse_run(cdir, dx, args, ref, rows):
 
 def plot(curves, args, ref, path):
     fig, axs = plt.subplots(len(TIMES), 1, figsize=(10, 2.6 * len(TIMES)), sharex=True)
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(curves))))
+    colors = bl.resolution_colors(len(curves))
     for ax, t in zip(axs, TIMES):
         xs = np.linspace(-2.0, 4.0, 600)
         for c, (dx, (x, prof, tops, h0)) in zip(colors, sorted(curves.items(), reverse=True)):
@@ -161,9 +157,7 @@ def plot(curves, args, ref, path):
         if t == TIMES[0]:
             ax.legend(fontsize=7)
     axs[-1].set_xlabel("x - x_dam (m)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    bl.save_figure(fig, path, 100)
 
 
 def markdown(rows, failed, args):
@@ -203,10 +197,7 @@ def markdown(rows, failed, args):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", required=True)
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
+    ap = bl.case_arguments(res=False)
     ap.add_argument("--h0", type=float, required=True, help="the case's water level over the bed")
     ap.add_argument("--dam-x", type=float, required=True)
     ap.add_argument("--width", type=float, required=True, help="channel width between the walls")

@@ -21,7 +21,6 @@ is fitted to the RMS pressure error and to KE. The relative trend is b (t_end / 
 much the fitted line changes across the window, against the window's mean. "stable plateau" when
 the relative trend of both quantities is at most TREND_MAX = 0.2 (a growth of less than 20 % over
 the last half), else "growing" (a negative trend, i.e. decay, counts as a plateau)."""
-import argparse
 import csv
 import math
 import os
@@ -72,10 +71,7 @@ def histories(run_dir, dim, dx):
         vmax = float(np.sqrt(v2.max())) / math.sqrt(bl.G * H)
         return rms, emax, ke, ke / (mtot * bl.G * H), drift, vmax, int(deep.sum())
 
-    t, vals = bl.snapshot_series(run_dir, one)
-    if len(t) < 4:
-        raise RuntimeError(f"{run_dir}: fewer than 4 snapshots")
-    v = np.array(vals, dtype=float)
+    t, v = bl.snapshot_array(run_dir, one, least=4)
     keys = ("rms", "emax", "ke", "ke_n", "drift", "vmax", "ndeep")
     return t, {k: v[:, i] for i, k in enumerate(keys)}
 
@@ -92,10 +88,7 @@ def trend(t, q, t_end):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", default="full")
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
+    ap = bl.case_arguments(res=False, mode_default="full")
     ap.add_argument("--runs-list", nargs="+", required=True, help="NAME:DIM:DX:T_END")
     args = ap.parse_args()
 
@@ -134,12 +127,9 @@ def main():
             if np.all(np.isfinite(h["drift"][sel])) else math.nan
         plateau = (math.isfinite(tr_rms) and math.isfinite(tr_ke) and tr_rms <= TREND_MAX
                    and tr_ke <= TREND_MAX)
-        ld = bl.read_load(os.path.join(args.runs, name), "run")
         half = t >= 0.5 * tend - 1e-9
         row.update(
-            status="ok", particles=int(summ["particles"]), steps=int(summ["steps"]),
-            wall_s=summ["wall_s"], particle_steps_per_s=summ["particle_steps_per_s"],
-            threads=int(summ.get("threads", 0)), snapshots=len(t),
+            status="ok", **bl.summary_row(summ), snapshots=len(t),
             rms_first=h["rms"][0], rms_last=h["rms"][-1], rms_max=float(np.nanmax(h["rms"])),
             rms_mean_last_half=m_rms, rms_trend=tr_rms,
             ke_n_last=h["ke_n"][-1], ke_n_max=float(np.max(h["ke_n"])),
@@ -148,7 +138,7 @@ def main():
             vmax_last=h["vmax"][-1], vmax_max=float(np.max(h["vmax"])),
             vmax_max_last_half=float(np.max(h["vmax"][half])),
             verdict="stable plateau" if plateau else "growing",
-            other_cores=ld.get("other_cores", math.nan), attempts=int(ld.get("attempts", 1)))
+            **bl.load_row(os.path.join(args.runs, name), "run"))
         rows.append(row)
 
     cols = ["run", "dim", "dx", "t_end", "status", "particles", "steps", "wall_s",
@@ -181,9 +171,7 @@ def main():
         ax.grid(alpha=0.3, which="both")
     axs[0, 0].legend(fontsize=8)
     fig.suptitle("still water: histories (dotted: start of the last half of each run)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "still_history.png"), dpi=110)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "still_history.png"), 110)
 
     # --- Markdown section -----------------------------------------------------------------------
     F = bl.fmt
@@ -224,7 +212,7 @@ def main():
             f"| {F(r['drift_last'], '+.3f')} | {F(r['drift_rate'], '+.2g')} "
             f"| {F(r['drift_max_abs'], '.3f')} "
             f"| {r['vmax_max_last_half']:.3g} | **{r['verdict']}** "
-            f"| {F(r['other_cores'], '.2f')}{' (repeated)' if r['attempts'] > 1 else ''} |")
+            f"| {bl.load_cell(r)} |")
     md.append("")
     md.append("The free-surface drift is not part of the verdict; its rate is the least-squares "
               "slope over the last half. The RMS error's first value is 0 because the initial "
@@ -232,10 +220,7 @@ def main():
     md.append("![still-water histories](img/still_history.png)\n")
     md.append("CSV: `bench/results/still.csv` (one row per run), `still_history_*.csv` (per "
               "snapshot).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "still.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "still", md, failed)
 
     for r in rows:
         if r["status"] == "ok":
@@ -244,9 +229,7 @@ def main():
                   f"(trend {r['rms_trend']:+.3f}), KE/(MgH) mean last half "
                   f"{r['ke_n_mean_last_half']:.3g} (trend {r['ke_trend']:+.3f}), drift "
                   f"{r['drift_last']:+.3f} dx: {r['verdict']}")
-    for m in failed:
-        print(f"still: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("still", failed)
 
 
 def STILL_T(rows, dim):  # noqa: N802

@@ -79,13 +79,13 @@ MISS = ("silent NaN/leak", "timeout/hang", "error", "crash")
 
 
 # ------------------------------------------------------------------------------ case files
-def dambreak_ini(a, adx, t_end, out, integ, cfl):
-    dx = a / adx
-    return f"""; spate bench stress (bench/stress.py): 2D dam break, column a = {a:g} m x 2a, tank 15a x 2.5a
-; (open top), a/dx = {adx}. Generated; do not edit.
+def tank_ini(header, dx, integ, cfl, t_end, out, tank, water):
+    """A 2D case file of the stress runs: the comment lines header, dx (text), the integrator and
+    cfl, the run's times, a tank box 0 0 TANK (open top) holding a water block 0 0 WATER."""
+    return f"""{header}
 [domain]
 dim = 2
-dx = {dx:.10g}
+dx = {dx}
 
 [numerics]
 integrator = {integ}
@@ -97,40 +97,28 @@ output_interval = {out:.10g}
 checkpoint_interval = {t_end:.10g}
 
 [wall:tank]
-box = 0 0 {15 * a:.10g} {2.5 * a:.10g}
+box = 0 0 {tank}
 open = top
 
 [block:water]
-box = 0 0 {a:.10g} {2 * a:.10g}
+box = 0 0 {water}
 """
+
+
+def dambreak_ini(a, adx, t_end, out, integ, cfl):
+    return tank_ini(f"; spate bench stress (bench/stress.py): 2D dam break, column a = {a:g} m x "
+                    f"2a, tank 15a x 2.5a\n; (open top), a/dx = {adx}. Generated; do not edit.",
+                    f"{a / adx:.10g}", integ, cfl, t_end, out, f"{15 * a:.10g} {2.5 * a:.10g}",
+                    f"{a:.10g} {2 * a:.10g}")
 
 
 def still_ini(t_end, out, integ, cfl):
-    return f"""; spate bench stress (bench/stress.py): 2D still tank {ST_W:g} m x {ST_TANK_H:g} m (open top),
-; water {ST_H:g} m deep, dx = {ST_DX:g}. Generated; do not edit.
-[domain]
-dim = 2
-dx = {ST_DX:g}
-
-[numerics]
-integrator = {integ}
-cfl = {cfl:.10g}
-
-[run]
-t_end = {t_end:.10g}
-output_interval = {out:.10g}
-checkpoint_interval = {t_end:.10g}
-
-[wall:tank]
-box = 0 0 {ST_W:g} {ST_TANK_H:g}
-open = top
-
-[block:water]
-box = 0 0 {ST_W:g} {ST_H:g}
-"""
+    return tank_ini(f"; spate bench stress (bench/stress.py): 2D still tank {ST_W:g} m x "
+                    f"{ST_TANK_H:g} m (open top),\n; water {ST_H:g} m deep, dx = {ST_DX:g}. "
+                    "Generated; do not edit.", f"{ST_DX:g}", integ, cfl, t_end, out,
+                    f"{ST_W:g} {ST_TANK_H:g}", f"{ST_W:g} {ST_H:g}")
 
 
-# ------------------------------------------------------------------------------ measurements
 def read_snap(path):
     with h5py.File(path, "r") as f:
         g = f["particles"]
@@ -485,9 +473,7 @@ def plot_perturb(pert, path):
         ax.grid(True, alpha=0.3)
         ax.legend()
     fig.suptitle(f"2D still tank, positions perturbed by +-{PERT_AMP:g} dx (seed {PERT_SEED})")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    bl.save_figure(fig, path, 110)
 
 
 def write_outputs(R, args, sweeps, pert, field, threads, elapsed):

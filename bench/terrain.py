@@ -24,7 +24,6 @@ Definitions (per run):
       case's [outputs] threshold).
 No reference data exists for this synthetic valley: the change of the section volume with dx is a
 self-convergence indicator, not an error."""
-import argparse
 import csv
 import math
 import os
@@ -123,14 +122,9 @@ def analyse(case_dir, dx, t_end):
     nsw = sweeps(case_dir)
     psteps = summ["particle_steps_per_s"] * summ["wall_s"]
     vout = summ.get("outflow_volume_m3", math.nan)
-    ld = bl.read_load(case_dir, "run")
     return dict(
         status="ok", particles_start=n0, particles_end=int(summ["particles"]),
-        steps=int(summ["steps"]), wall_s=summ["wall_s"],
-        particle_steps_per_s=summ["particle_steps_per_s"],
-        pair_interactions_per_s=summ.get("pair_interactions_per_s", math.nan),
-        threads=int(summ.get("threads", 0)),
-        boundary_sweeps=nsw if nsw is not None else None,
+        **bl.summary_row(summ), boundary_sweeps=nsw if nsw is not None else None,
         sweeps_per_particle_step=(nsw / psteps if nsw is not None and psteps > 0 else math.nan),
         wall_reflections=int(summ.get("reflections", 0)),
         volume_particles_m3=vin, volume_scene_m3=vscene,
@@ -139,8 +133,7 @@ def analyse(case_dir, dx, t_end):
         outflow_particles=int(summ.get("outflow_particles", 0)), outflow_volume_m3=vout,
         volume_start_m3=v0, volume_end_m3=v1,
         volume_balance_rel=(v1 + vout - v0) / v0 if v0 > 0 else math.nan,
-        arrival_G2_s=arr["G2"], arrival_G3_s=arr["G3"],
-        other_cores=ld.get("other_cores", math.nan), attempts=int(ld.get("attempts", 1)))
+        arrival_G2_s=arr["G2"], arrival_G3_s=arr["G3"], **bl.load_row(case_dir, "run"))
 
 
 COLS = ["run", "dx", "status", "particles_start", "particles_end", "steps", "wall_s",
@@ -174,9 +167,7 @@ def plot(rows, path):
         ax.invert_xaxis()
         ax.grid(alpha=0.3, which="both")
     fig.suptitle("terrain: dam break in the demo valley")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    bl.save_figure(fig, path, 110)
 
 
 def sentences(ok, t_end):
@@ -237,10 +228,7 @@ def sentences(ok, t_end):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", default="full")
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
+    ap = bl.case_arguments(res=False, mode_default="full")
     ap.add_argument("--t-end", type=float, default=30.0)
     ap.add_argument("--runs-list", nargs="+", required=True, help="NAME:DX")
     args = ap.parse_args()
@@ -293,24 +281,19 @@ def main():
             f"| {r['section_volume_m3']:,.0f} | {r['outflow_volume_m3']:,.0f} "
             f"| {F(r['volume_balance_rel'], '.1e')} | {F(r['arrival_G2_s'], '.1f')} "
             f"| {F(r['arrival_G3_s'], '.1f')} "
-            f"| {F(r['other_cores'], '.2f')}{' (repeated)' if r['attempts'] > 1 else ''} |")
+            f"| {bl.load_cell(r)} |")
     md.append("")
     md.append(" ".join(sentences(ok, args.t_end)) + "\n")
     md.append("![terrain: run time and section volume against dx](img/terrain_dx.png)\n")
     md.append("CSV: `bench/results/terrain.csv`.\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "terrain.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "terrain", md, failed)
 
     for r in ok:
         print(f"terrain: dx = {r['dx']:g} m: {r['particles_start']} particles, {r['steps']} steps, "
               f"{r['wall_s']:.1f} s; {SECTION} {r['section_volume_m3']:.0f} m3, outflow "
               f"{r['outflow_volume_m3']:.0f} m3, balance {r['volume_balance_rel']:.1e}, G2 "
               f"{F(r['arrival_G2_s'], '.1f')} s, G3 {F(r['arrival_G3_s'], '.1f')} s")
-    for m in failed:
-        print(f"terrain: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("terrain", failed)
 
 
 if __name__ == "__main__":
