@@ -70,6 +70,37 @@ static const char *h5_cause(char *buf, size_t cap) {
     return buf;
 }
 
+/* Ends a call made under quiet_on(): closes the n ids that are open (datasets, attributes,
+ * dataspaces, datatypes, property lists; invalid ones are skipped), restores the error printing
+ * and returns rc. */
+static int h5_done(quiet_state q, int rc, size_t n, const hid_t *ids) {
+    for (size_t k = 0; k < n; k++) {
+        if (ids[k] < 0) continue;
+        switch (H5Iget_type(ids[k])) {
+        case H5I_ATTR: H5Aclose(ids[k]); break;
+        case H5I_DATASPACE: H5Sclose(ids[k]); break;
+        case H5I_DATATYPE: H5Tclose(ids[k]); break;
+        case H5I_GENPROP_LST: H5Pclose(ids[k]); break;
+        default: H5Oclose(ids[k]); /* a dataset */
+        }
+    }
+    quiet_off(q);
+    return rc;
+}
+
+/* Logs "FILE: dataset PATH: cannot WHAT (HDF5's cause)". */
+static void ds_fail(const char *fname, const char *opath, const char *what) {
+    char cause[512];
+    log_error("%s: dataset %s: cannot %s (%s)", fname, opath, what, h5_cause(cause, sizeof cause));
+}
+
+/* Logs "FILE: attribute 'NAME' of PATH: cannot WHAT (HDF5's cause)". */
+static void attr_fail(const char *fname, const char *name, const char *opath, const char *what) {
+    char cause[512];
+    log_error("%s: attribute '%s' of %s: cannot %s (%s)", fname, name, opath, what,
+              h5_cause(cause, sizeof cause));
+}
+
 const char *h5f_name(hid_t loc, char *buf, size_t cap) {
     if (!buf || cap == 0) return "";
     quiet_state q = quiet_on();
@@ -154,7 +185,7 @@ static const char *class_name(H5T_class_t c) {
 static int write_ds(hid_t loc, const char *path, hid_t ftype, hid_t mtype, const void *data,
                     int rank, const hsize_t *dims) {
     quiet_state q = quiet_on();
-    char fname[1024], opath[1024], cause[512];
+    char fname[1024], opath[1024];
     int rc = -1;
     hid_t space = H5I_INVALID_HID, lcpl = H5I_INVALID_HID, dcpl = H5I_INVALID_HID,
           ds = H5I_INVALID_HID;
@@ -180,7 +211,7 @@ static int write_ds(hid_t loc, const char *path, hid_t ftype, hid_t mtype, const
     lcpl = H5Pcreate(H5P_LINK_CREATE);
     dcpl = H5Pcreate(H5P_DATASET_CREATE);
     if (space < 0 || lcpl < 0 || dcpl < 0 || H5Pset_create_intermediate_group(lcpl, 1) < 0) {
-        log_error("%s: dataset %s: cannot set up (%s)", fname, opath, h5_cause(cause, sizeof cause));
+        ds_fail(fname, opath, "set up");
         goto out;
     }
     if (n > CHUNK_MIN_ELEMS && deflate_level > 0) {
@@ -188,28 +219,22 @@ static int write_ds(hid_t loc, const char *path, hid_t ftype, hid_t mtype, const
         chunk_dims(rank, dims, ch);
         if (H5Pset_chunk(dcpl, rank, ch) < 0 || H5Pset_shuffle(dcpl) < 0 ||
             H5Pset_deflate(dcpl, (unsigned)deflate_level) < 0) {
-            log_error("%s: dataset %s: cannot set chunking/compression (%s)", fname, opath,
-                      h5_cause(cause, sizeof cause));
+            ds_fail(fname, opath, "set chunking/compression");
             goto out;
         }
     }
     ds = H5Dcreate2(loc, path, ftype, space, lcpl, dcpl, H5P_DEFAULT);
     if (ds < 0) {
-        log_error("%s: dataset %s: cannot create (%s)", fname, opath, h5_cause(cause, sizeof cause));
+        ds_fail(fname, opath, "create");
         goto out;
     }
     if (n > 0 && H5Dwrite(ds, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
-        log_error("%s: dataset %s: cannot write (%s)", fname, opath, h5_cause(cause, sizeof cause));
+        ds_fail(fname, opath, "write");
         goto out;
     }
     rc = 0;
 out:
-    if (ds >= 0) H5Dclose(ds);
-    if (dcpl >= 0) H5Pclose(dcpl);
-    if (lcpl >= 0) H5Pclose(lcpl);
-    if (space >= 0) H5Sclose(space);
-    quiet_off(q);
-    return rc;
+    return h5_done(q, rc, 4, (hid_t[]){ds, dcpl, lcpl, space});
 }
 
 int h5f_write_f64(hid_t loc, const char *path, const double *data, size_t n) {
@@ -247,7 +272,7 @@ int h5f_write_i32_2d(hid_t loc, const char *path, const int32_t *data, size_t ro
 static int read_ds(hid_t loc, const char *path, hid_t mtype, int allow_float, size_t esize, int rank,
                    void **data, hsize_t *dims) {
     quiet_state q = quiet_on();
-    char fname[1024], opath[1024], cause[512];
+    char fname[1024], opath[1024];
     int rc = -1;
     hid_t ds = H5I_INVALID_HID, type = H5I_INVALID_HID, space = H5I_INVALID_HID;
     void *buf = NULL;
@@ -261,7 +286,7 @@ static int read_ds(hid_t loc, const char *path, hid_t mtype, int allow_float, si
     }
     ds = H5Oopen(loc, path, H5P_DEFAULT);
     if (ds < 0) {
-        log_error("%s: dataset %s: cannot open (%s)", fname, opath, h5_cause(cause, sizeof cause));
+        ds_fail(fname, opath, "open");
         goto out;
     }
     if (H5Iget_type(ds) != H5I_DATASET) {
@@ -282,7 +307,7 @@ static int read_ds(hid_t loc, const char *path, hid_t mtype, int allow_float, si
         goto out;
     }
     if (H5Sget_simple_extent_dims(space, dims, NULL) < 0) {
-        log_error("%s: dataset %s: cannot get size (%s)", fname, opath, h5_cause(cause, sizeof cause));
+        ds_fail(fname, opath, "get size");
         goto out;
     }
     size_t total = 1;
@@ -299,7 +324,7 @@ static int read_ds(hid_t loc, const char *path, hid_t mtype, int allow_float, si
         goto out;
     }
     if (total > 0 && H5Dread(ds, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
-        log_error("%s: dataset %s: cannot read (%s)", fname, opath, h5_cause(cause, sizeof cause));
+        ds_fail(fname, opath, "read");
         goto out;
     }
     *data = buf;
@@ -307,11 +332,7 @@ static int read_ds(hid_t loc, const char *path, hid_t mtype, int allow_float, si
     rc = 0;
 out:
     free(buf);
-    if (space >= 0) H5Sclose(space);
-    if (type >= 0) H5Tclose(type);
-    if (ds >= 0) H5Oclose(ds);
-    quiet_off(q);
-    return rc;
+    return h5_done(q, rc, 3, (hid_t[]){space, type, ds});
 }
 
 int h5f_read_f64(hid_t loc, const char *path, double **data, size_t *n) {
@@ -356,7 +377,7 @@ int h5f_read_i32_2d(hid_t loc, const char *path, int32_t **data, size_t *rows, s
 static int attr_write(hid_t loc, const char *obj, const char *name, hid_t ftype, hid_t mtype,
                       const void *v, size_t n) {
     quiet_state q = quiet_on();
-    char fname[1024], opath[1024], cause[512];
+    char fname[1024], opath[1024];
     int rc = -1;
     hid_t space = H5I_INVALID_HID, a = H5I_INVALID_HID;
     if (!obj) obj = ".";
@@ -373,8 +394,7 @@ static int attr_write(hid_t loc, const char *obj, const char *name, hid_t ftype,
     }
     if (H5Aexists_by_name(loc, obj, name, H5P_DEFAULT) > 0 &&
         H5Adelete_by_name(loc, obj, name, H5P_DEFAULT) < 0) {
-        log_error("%s: attribute '%s' of %s: cannot replace (%s)", fname, name, opath,
-                  h5_cause(cause, sizeof cause));
+        attr_fail(fname, name, opath, "replace");
         goto out;
     }
     if (n == 1) {
@@ -387,21 +407,16 @@ static int attr_write(hid_t loc, const char *obj, const char *name, hid_t ftype,
                                        H5P_DEFAULT)
                    : H5I_INVALID_HID;
     if (a < 0) {
-        log_error("%s: attribute '%s' of %s: cannot create (%s)", fname, name, opath,
-                  h5_cause(cause, sizeof cause));
+        attr_fail(fname, name, opath, "create");
         goto out;
     }
     if (H5Awrite(a, mtype, v) < 0) {
-        log_error("%s: attribute '%s' of %s: cannot write (%s)", fname, name, opath,
-                  h5_cause(cause, sizeof cause));
+        attr_fail(fname, name, opath, "write");
         goto out;
     }
     rc = 0;
 out:
-    if (a >= 0) H5Aclose(a);
-    if (space >= 0) H5Sclose(space);
-    quiet_off(q);
-    return rc;
+    return h5_done(q, rc, 2, (hid_t[]){a, space});
 }
 
 int h5f_attr_set_f64(hid_t loc, const char *obj, const char *name, const double *v, size_t n) {
@@ -433,7 +448,6 @@ int h5f_attr_set_str(hid_t loc, const char *obj, const char *name, const char *s
 /* Opens attribute `name` of `obj`; on failure logs and returns H5I_INVALID_HID. */
 static hid_t attr_open(hid_t loc, const char *obj, const char *name, const char *fname,
                        const char *opath) {
-    char cause[512];
     if (!name || !exists_impl(loc, obj)) {
         log_error("%s: attribute '%s' of %s: object not found", fname, name ? name : "", opath);
         return H5I_INVALID_HID;
@@ -443,16 +457,14 @@ static hid_t attr_open(hid_t loc, const char *obj, const char *name, const char 
         return H5I_INVALID_HID;
     }
     hid_t a = H5Aopen_by_name(loc, obj, name, H5P_DEFAULT, H5P_DEFAULT);
-    if (a < 0)
-        log_error("%s: attribute '%s' of %s: cannot open (%s)", fname, name, opath,
-                  h5_cause(cause, sizeof cause));
+    if (a < 0) attr_fail(fname, name, opath, "open");
     return a;
 }
 
 static int attr_read_num(hid_t loc, const char *obj, const char *name, hid_t mtype, int allow_float,
                          void *v, size_t n) {
     quiet_state q = quiet_on();
-    char fname[1024], opath[1024], cause[512];
+    char fname[1024], opath[1024];
     int rc = -1;
     hid_t a = H5I_INVALID_HID, type = H5I_INVALID_HID, space = H5I_INVALID_HID;
     if (!obj) obj = ".";
@@ -475,17 +487,12 @@ static int attr_read_num(hid_t loc, const char *obj, const char *name, hid_t mty
         goto out;
     }
     if (H5Aread(a, mtype, v) < 0) {
-        log_error("%s: attribute '%s' of %s: cannot read (%s)", fname, name, opath,
-                  h5_cause(cause, sizeof cause));
+        attr_fail(fname, name, opath, "read");
         goto out;
     }
     rc = 0;
 out:
-    if (space >= 0) H5Sclose(space);
-    if (type >= 0) H5Tclose(type);
-    if (a >= 0) H5Aclose(a);
-    quiet_off(q);
-    return rc;
+    return h5_done(q, rc, 3, (hid_t[]){space, type, a});
 }
 
 int h5f_attr_get_f64(hid_t loc, const char *obj, const char *name, double *v, size_t n) {
@@ -499,7 +506,7 @@ int h5f_attr_get_i64(hid_t loc, const char *obj, const char *name, int64_t *v, s
 /* Reads a variable-length or fixed-length string attribute. */
 int h5f_attr_get_str(hid_t loc, const char *obj, const char *name, char **s) {
     quiet_state q = quiet_on();
-    char fname[1024], opath[1024], cause[512];
+    char fname[1024], opath[1024];
     int rc = -1;
     hid_t a = H5I_INVALID_HID, type = H5I_INVALID_HID, mt = H5I_INVALID_HID,
           space = H5I_INVALID_HID;
@@ -525,8 +532,7 @@ int h5f_attr_get_str(hid_t loc, const char *obj, const char *name, char **s) {
         char *p = NULL;
         if (mt < 0 || H5Tset_size(mt, H5T_VARIABLE) < 0 || H5Tset_cset(mt, H5Tget_cset(type)) < 0 ||
             H5Aread(a, mt, &p) < 0) {
-            log_error("%s: attribute '%s' of %s: cannot read (%s)", fname, name, opath,
-                      h5_cause(cause, sizeof cause));
+            attr_fail(fname, name, opath, "read");
             goto out;
         }
         *s = strdup(p ? p : "");
@@ -537,8 +543,7 @@ int h5f_attr_get_str(hid_t loc, const char *obj, const char *name, char **s) {
         if (!buf || mt < 0 || H5Tset_size(mt, len + 1) < 0 ||
             H5Tset_strpad(mt, H5T_STR_NULLTERM) < 0 || H5Tset_cset(mt, H5Tget_cset(type)) < 0 ||
             H5Aread(a, mt, buf) < 0) {
-            log_error("%s: attribute '%s' of %s: cannot read (%s)", fname, name, opath,
-                      h5_cause(cause, sizeof cause));
+            attr_fail(fname, name, opath, "read");
             free(buf);
             goto out;
         }
@@ -551,12 +556,7 @@ int h5f_attr_get_str(hid_t loc, const char *obj, const char *name, char **s) {
     }
     rc = 0;
 out:
-    if (mt >= 0) H5Tclose(mt);
-    if (space >= 0) H5Sclose(space);
-    if (type >= 0) H5Tclose(type);
-    if (a >= 0) H5Aclose(a);
-    quiet_off(q);
-    return rc;
+    return h5_done(q, rc, 4, (hid_t[]){mt, space, type, a});
 }
 
 /* ---- files ---- */
