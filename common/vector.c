@@ -322,6 +322,16 @@ static double vec_seg_dist(double px, double py, double x0, double y0, double x1
     return hypot(px - (x0 + t * dx), py - (y0 + t * dy));
 }
 
+/* Whether edge k -> k + 1 of `ring` crosses the horizontal line y, half-open in y (a vertex on the
+ * line counts for one of its two edges); if so *x is where. */
+static int vec_edge_crossing(OGRGeometryH ring, int k, double y, double *x) {
+    double x0 = OGR_G_GetX(ring, k), y0 = OGR_G_GetY(ring, k);
+    double x1 = OGR_G_GetX(ring, k + 1), y1 = OGR_G_GetY(ring, k + 1);
+    if ((y0 <= y) == (y1 <= y)) return 0;
+    *x = x0 + (y - y0) / (y1 - y0) * (x1 - x0);
+    return 1;
+}
+
 /* Even-odd crossing count of the horizontal ray from (x, y) towards +x over one polygon's rings
  * (half-open in y, so a vertex on the ray is counted once). */
 static int vec_poly_contains(OGRGeometryH poly, double x, double y) {
@@ -329,12 +339,9 @@ static int vec_poly_contains(OGRGeometryH poly, double x, double y) {
     for (int r = 0; r < OGR_G_GetGeometryCount(poly); r++) {
         OGRGeometryH ring = OGR_G_GetGeometryRef(poly, r);
         int np = OGR_G_GetPointCount(ring);
-        for (int k = 0; k + 1 < np; k++) {
-            double x0 = OGR_G_GetX(ring, k), y0 = OGR_G_GetY(ring, k);
-            double x1 = OGR_G_GetX(ring, k + 1), y1 = OGR_G_GetY(ring, k + 1);
-            if ((y0 <= y) != (y1 <= y) && x < x0 + (y - y0) / (y1 - y0) * (x1 - x0))
-                inside = !inside;
-        }
+        double xc;
+        for (int k = 0; k + 1 < np; k++)
+            if (vec_edge_crossing(ring, k, y, &xc) && x < xc) inside = !inside;
     }
     return inside;
 }
@@ -390,10 +397,9 @@ static long vec_crossings(OGRGeometryH poly, double y, double **xs, size_t *cap)
     for (int r = 0; r < OGR_G_GetGeometryCount(poly); r++) {
         OGRGeometryH ring = OGR_G_GetGeometryRef(poly, r);
         int np = OGR_G_GetPointCount(ring);
+        double xc;
         for (int k = 0; k + 1 < np; k++) {
-            double x0 = OGR_G_GetX(ring, k), y0 = OGR_G_GetY(ring, k);
-            double x1 = OGR_G_GetX(ring, k + 1), y1 = OGR_G_GetY(ring, k + 1);
-            if ((y0 <= y) == (y1 <= y)) continue;
+            if (!vec_edge_crossing(ring, k, y, &xc)) continue;
             if (n == *cap) {
                 size_t nc = *cap ? 2 * *cap : 64;
                 double *nx = realloc(*xs, nc * sizeof *nx);
@@ -401,7 +407,7 @@ static long vec_crossings(OGRGeometryH poly, double y, double **xs, size_t *cap)
                 *xs = nx;
                 *cap = nc;
             }
-            (*xs)[n++] = x0 + (y - y0) / (y1 - y0) * (x1 - x0);
+            (*xs)[n++] = xc;
         }
     }
     qsort(*xs, n, sizeof **xs, vec_cmp_f64);

@@ -205,10 +205,11 @@ void dmg_cells_free(dmg_cells *c) {
     memset(c, 0, sizeof *c);
 }
 
-double dmg_mean(const dmg_cells *c, const double *field, double *wsum) {
+/* dmg_mean() of the doubles f64, or of the floats f32 when f64 is NULL. */
+static double dmg_mean_of(const dmg_cells *c, const double *f64, const float *f32, double *wsum) {
     double s = 0, ws = 0;
     for (size_t k = 0; k < c->n; k++) {
-        double v = field[c->cell[k]];
+        double v = f64 ? f64[c->cell[k]] : f32[c->cell[k]];
         if (isnan(v)) continue;
         s += c->w[k] * v;
         ws += c->w[k];
@@ -217,16 +218,12 @@ double dmg_mean(const dmg_cells *c, const double *field, double *wsum) {
     return ws > 0 ? s / ws : NAN;
 }
 
+double dmg_mean(const dmg_cells *c, const double *field, double *wsum) {
+    return dmg_mean_of(c, field, NULL, wsum);
+}
+
 double dmg_mean_f32(const dmg_cells *c, const float *field, double *wsum) {
-    double s = 0, ws = 0;
-    for (size_t k = 0; k < c->n; k++) {
-        double v = field[c->cell[k]];
-        if (isnan(v)) continue;
-        s += c->w[k] * v;
-        ws += c->w[k];
-    }
-    if (wsum) *wsum = ws;
-    return ws > 0 ? s / ws : NAN;
+    return dmg_mean_of(c, NULL, field, wsum);
 }
 
 double dmg_max(const dmg_cells *c, const double *field) {
