@@ -402,3 +402,16 @@ int cli_parse(const cli_spec *spec, int argc, char **argv, cli_args *out) {
     out->threads = (int)t.threads;
     return CLI_RUN;
 }
+
+case_t *cli_case_load(const char *case_path) {
+    case_t *c = malloc(sizeof *c);
+    if (!c) {
+        log_error("out of memory");
+        return NULL;
+    }
+    if (case_load(case_path, c) != 0) {
+        free(c);
+        return NULL;
+    }
+    return c;
+}

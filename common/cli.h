@@ -36,6 +36,8 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "case.h"
+
 enum cli_exit { CLI_EXIT_DONE = 0, CLI_EXIT_ERROR = 1, CLI_EXIT_USAGE = 2 };
 
 /* cli_parse()'s answer when the stage should go on and run (not an exit status) */
@@ -104,6 +106,10 @@ int cli_parse(const cli_spec *spec, int argc, char **argv, cli_args *out);
  * CLI_EXIT_USAGE for main() to return. */
 int cli_usage_error(const cli_spec *spec, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
+
+/* Allocates the case and loads the CASE.ini argument into it (case_load): the case, for the
+ * stage to free(), or NULL after log_error. */
+case_t *cli_case_load(const char *case_path);
 
 /* Writes the full help of spec to f (what --help prints). */
 void cli_print_help(const cli_spec *spec, FILE *f);

@@ -33,15 +33,11 @@ static void default_curves(char *buf, size_t cap) {
 
 /* Loads the case and assesses the damage: 0, or 1 after log_error. */
 static int run(const char *case_path, const char *grids, const char *outdir) {
-    case_t *c = malloc(sizeof *c);
-    if (!c) {
-        log_error("out of memory");
-        return 1;
-    }
+    case_t *c = cli_case_load(case_path);
+    if (!c) return 1;
     char curves[2048];
     default_curves(curves, sizeof curves);
-    int rc = 1;
-    if (case_load(case_path, c) == 0 && dmg_run(c, grids, outdir, curves) == 0) rc = 0;
+    int rc = dmg_run(c, grids, outdir, curves) == 0 ? 0 : 1;
     free(c);
     return rc;
 }

@@ -1,4 +1,4 @@
-/* spate-dem: options, then case_load(), dem_build() and ter_write_file() (see dem.h).
+/* spate-dem: options, then cli_case_load(), dem_build() and ter_write_file() (see dem.h).
  * Exit status: 0 written, 1 error (nothing written), 2 bad usage. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,15 +22,11 @@ static int inputs_of(const case_t *c, char *buf, size_t cap) {
 }
 
 static int run(const char *case_path, const char *out) {
-    case_t *c = malloc(sizeof *c);
-    if (!c) {
-        log_error("out of memory");
-        return 1;
-    }
+    case_t *c = cli_case_load(case_path);
+    if (!c) return 1;
     int rc = 1;
     ter_grid g;
     char inputs[4096];
-    if (case_load(case_path, c) < 0) goto done;
     if (!c->terrain.line) {
         log_error("%s: no [terrain] section (spate-dem needs dem = FILE)", case_path);
         goto done;

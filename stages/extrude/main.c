@@ -10,15 +10,12 @@
 
 /* Loads the case and the terrain, builds the scene and writes it: 0 or 1 after log_error. */
 static int run(const char *case_path, const char *tpath, const char *opath) {
-    case_t *c = malloc(sizeof *c);
-    if (!c) {
-        log_error("out of memory");
-        return 1;
-    }
+    case_t *c = cli_case_load(case_path);
+    if (!c) return 1;
     ter_grid t;
     scene_t s;
     int rc = 1;
-    if (case_load(case_path, c) == 0 && ter_read_file(tpath, &t) == 0) {
+    if (ter_read_file(tpath, &t) == 0) {
         if (extrude_build(c, &t, &s) == 0) {
             if (extrude_write(c, tpath, &s, opath) == 0) {
                 extrude_report(&s);

@@ -34,17 +34,12 @@ static int terrain_main(case_t *c, const char *ppath, const char *bpath, const c
 /* Loads the case and builds its particles (and walls, in a lab case): 0, or 1 after
  * log_error. */
 static int run(const char *case_path, const char *ppath, const char *bpath, const char *spath) {
-    case_t *c = malloc(sizeof *c);
-    if (!c) {
-        log_error("out of memory");
-        return 1;
-    }
+    case_t *c = cli_case_load(case_path);
+    if (!c) return 1;
     part_set ps;
     boundary_set b;
     int rc = 1;
-    if (case_load(case_path, c) != 0) {
-        rc = 1;
-    } else if (c->terrain.line) {
+    if (c->terrain.line) {
         rc = terrain_main(c, ppath, bpath, spath);
     } else if (particles_build(c, &ps, &b) == 0) {
         if (particles_write(c, &ps, &b, ppath, bpath) == 0) {

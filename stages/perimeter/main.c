@@ -44,15 +44,11 @@ static void report_log(const perim_report *rep) {
 /* Loads the inputs, builds, writes. */
 static int run(const char *case_path, const char *in_name, const char *in_path, const char *out,
                const char *report) {
-    case_t *c = malloc(sizeof *c);
+    case_t *c = cli_case_load(case_path);
+    if (!c) return -1;
     scene_t s;
     memset(&s, 0, sizeof s);
     int rc = -1, loaded = 0;
-    if (!c) {
-        log_error("out of memory");
-        return -1;
-    }
-    if (case_load(case_path, c) < 0) goto out;
     if (strcmp(in_name, "scene") == 0) loaded = scene_read_file(in_path, &s) == 0;
     else loaded = ter_read_file(in_path, &s.t) == 0;
     if (!loaded) goto out;
