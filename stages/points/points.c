@@ -1,7 +1,6 @@
 /* spate-points: arrival time and maximum water level at points (see points.h). */
 #include "points.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +9,7 @@
 
 #include "../../common/h5f.h"
 #include "../../common/log.h"
+#include "../../common/textfile.h"
 
 /* A point feature matches a monitor point this close (m): the solver stores what it read. */
 #define PTS_MATCH_TOL 1e-3
@@ -135,12 +135,8 @@ static void pts_num(FILE *f, double v, const char *fmt) {
 int pts_write_csv(const char *path, const pts_result *res, size_t n, double threshold,
                   const pts_series *m) {
     char tmp[1100];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        log_error("%s: cannot write: %s", tmp, strerror(errno));
-        return -1;
-    }
+    FILE *f = txt_open(path, tmp, sizeof tmp);
+    if (!f) return -1;
     fprintf(f, "# spate-points: %zu monitor samples every %g s (%s); arrival = when the depth "
                "reaches %g m, interpolated between samples; empty = never reached\n",
             m->nt, m->interval, m->path, threshold);
@@ -157,10 +153,5 @@ int pts_write_csv(const char *path, const pts_result *res, size_t n, double thre
         pts_num(f, q->t_max, "%.3f");
         fputc('\n', f);
     }
-    if (fclose(f) || rename(tmp, path)) {
-        log_error("%s: cannot write: %s", path, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    return 0;
+    return txt_commit(f, tmp, path);
 }
