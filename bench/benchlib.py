@@ -181,6 +181,33 @@ def load_cell(r):
     return f"{fmt(r.get('other_cores'), '.2f')}{' (repeated)' if r.get('attempts', 1) > 1 else ''}"
 
 
+def cost_cells(r, rate=".2f"):
+    """A table row's 'particles | steps | wall (s) | particle-steps/s' cells (rate: the format of
+    the M particle-steps/s), each opened by '| '."""
+    return (f"| {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
+            f"| {r['particle_steps_per_s'] / 1e6:{rate}} M ")
+
+
+def cost_text(r, rate=".2f"):
+    """'N particles, N steps, W s' of a row for the console, then ', R M particle-steps/s' in the
+    format rate (rate None: without it)."""
+    text = f"{r['particles']} particles, {r['steps']} steps, {r['wall_s']:.1f} s"
+    if rate is None:
+        return text
+    return text + f", {r['particle_steps_per_s'] / 1e6:{rate}} M particle-steps/s"
+
+
+def failed_row(label, cells):
+    """A table row for a failed run: its label, **FAILED**, then `cells` empty cells."""
+    return f"| {label} | **FAILED** " + "| " * cells + "|"
+
+
+def with_curves(colors, res, curves):
+    """(colour, resolution, curve) for each resolution of res that has a curve, the colours
+    matched to res by position."""
+    return [(c, n, curves[n]) for c, n in zip(colors, res) if n in curves]
+
+
 def snapshot_array(run_dir, fn, least=2):
     """snapshot_series with fn returning a row of numbers per snapshot: (times, 2D array);
     RuntimeError when the run has fewer than `least` snapshots."""

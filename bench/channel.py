@@ -209,7 +209,7 @@ def main():
             if r["flow"] != flow:
                 continue
             if r["status"] != "ok":
-                md.append(f"| {r['L_over_dx']} | **FAILED** " + "| " * (3 + len(labels)) + "|")
+                md.append(bl.failed_row(r['L_over_dx'], 3 + len(labels)))
                 continue
             md.append(f"| {r['L_over_dx']} | {r['particles']:,} | {r['steps']:,} | "
                       f"{r['wall_s']:.1f} | " +
@@ -239,8 +239,7 @@ def main():
 
     for r in rows:
         if r["status"] == "ok":
-            print(f"channel: {r['flow']} L/dx = {r['L_over_dx']}: {r['particles']} particles, "
-                  f"{r['steps']} steps, {r['wall_s']:.1f} s; L2 " +
+            print(f"channel: {r['flow']} L/dx = {r['L_over_dx']}: {bl.cost_text(r, None)}; L2 " +
                   ", ".join(f"{lab} {100 * r[f'l2_{lab}']:.2f} %" for lab in labels))
     for (flow, n, lab), p in sorted(orders.items()):
         if lab in ("0.1125", "steady"):

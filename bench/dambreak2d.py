@@ -172,10 +172,8 @@ def main():
     colors = bl.resolution_colors(len(args.res))
 
     def fronts(ax):
-        for c, adx in zip(colors, args.res):
-            if adx in curves:
-                T, Z, _, _ = curves[adx]
-                ax.plot(T, Z, "-", color=c, label=f"spate a/dx = {adx}")
+        for c, adx, (T, Z, _, _) in bl.with_curves(colors, args.res, curves):
+            ax.plot(T, Z, "-", color=c, label=f"spate a/dx = {adx}")
 
     bl.front_figure(os.path.join(args.out, "dambreak2d_front.png"), refs, REFS, T_MAX_ERR,
                     fronts, 15, "2D dam break, column a x 2a: surge front (right wall at Z = 15)",
@@ -187,10 +185,8 @@ def main():
     if sq_curve:
         ax.plot(sq_curve[0], sq_curve[1], "-", color="C3", lw=2,
                 label=f"spate, square column a x a, a/dx = {args.mid}: h/a")
-    for c, adx in zip(colors, args.res):
-        if adx in curves:
-            _, _, tau, eta = curves[adx]
-            ax.plot(tau, eta, "--", color=c, lw=1, label=f"spate, column a x 2a, a/dx = {adx}: h/(2a)")
+    for c, adx, (_, _, tau, eta) in bl.with_curves(colors, args.res, curves):
+        ax.plot(tau, eta, "--", color=c, lw=1, label=f"spate, column a x 2a, a/dx = {adx}: h/(2a)")
     ax.set_xlabel(r"$\tau = t\,\sqrt{g/a}$")
     ax.set_ylabel("residual height at the left wall h(x=0)/H")
     ax.set_ylim(0, 1.05)
@@ -250,11 +246,11 @@ def main():
     md.append("|---:" * (10 + len(ETA_TAUS)) + "|")
     for r in rows:
         if r["status"] != "ok":
-            md.append(f"| {r['a_over_dx']} | **FAILED** " + "| " * (8 + len(ETA_TAUS)) + "|")
+            md.append(bl.failed_row(r['a_over_dx'], 8 + len(ETA_TAUS)))
             continue
         md.append(
-            f"| {r['a_over_dx']} | {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
-            f"| {r['particle_steps_per_s'] / 1e6:.2f} M | {r['pair_interactions_per_s'] / 1e6:.1f} M "
+            f"| {r['a_over_dx']} " + bl.cost_cells(r)
+            + f"| {r['pair_interactions_per_s'] / 1e6:.1f} M "
             f"| {F(100 * r['err_ko'], '.1f')} % | {F(100 * r['err_mm225'], '.1f')} % "
             f"| {F(100 * r['err_mm1125'], '.1f')} % "
             + "".join(f"| {F(r[f'eta_tau{tv:g}'], '.3f')} " for tv in ETA_TAUS)
@@ -333,9 +329,8 @@ def main():
 
     for r in rows:
         if r["status"] == "ok":
-            print(f"dambreak2d: a/dx = {r['a_over_dx']}: {r['particles']} particles, {r['steps']} "
-                  f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.2f} M "
-                  f"particle-steps/s; front error K&O {100 * r['err_ko']:.1f} %, M&M 2.25 in "
+            print(f"dambreak2d: a/dx = {r['a_over_dx']}: {bl.cost_text(r)}; "
+                  f"front error K&O {100 * r['err_ko']:.1f} %, M&M 2.25 in "
                   f"{100 * r['err_mm225']:.1f} %, M&M 1.125 in {100 * r['err_mm1125']:.1f} %")
     return bl.exit_status("dambreak2d", failed)
 

@@ -89,14 +89,8 @@ def main():
         x0, z1 = block_of(cdir)
         row = {"W_over_dx": n, "dx": dx, "status": "FAILED", "water_length": TANK[0] - x0,
                "water_depth": z1}
-        summ = bl.read_summary(run)
-        if summ is None:
-            failed.append(f"W/dx = {n}: no summary.txt (the run failed)")
-            rows.append(row)
-            continue
-        info = pr.particles_log(cdir)
-        h = info["h"] if math.isfinite(info["h"]) else 1.3 * dx
         try:
+            summ, info, h = pr.run_inputs(cdir, dx)
             s = series(run, dx, h)
         except Exception as e:  # noqa: BLE001
             failed.append(f"W/dx = {n}: {e}")
@@ -145,10 +139,8 @@ def main():
     def series_of(key):
         """draw(ax, k) for stacked_panels: column k of curves[n][key] against t per resolution"""
         def draw(ax, k):
-            for c, n in zip(colors, args.res):
-                if n in curves:
-                    ax.plot(curves[n]["t"], curves[n][key][:, k], "-", color=c, lw=1,
-                            label=f"dx = 1/{n} m")
+            for c, n, s in bl.with_curves(colors, args.res, curves):
+                ax.plot(s["t"], s[key][:, k], "-", color=c, lw=1, label=f"dx = 1/{n} m")
         return draw
 
     bl.stacked_panels(
@@ -204,11 +196,11 @@ def main():
     md.append("|---:" * (8 + len(PROBES)) + "|")
     for r in rows:
         if r["status"] != "ok":
-            md.append(f"| {r['W_over_dx']} | **FAILED** " + "| " * (6 + len(PROBES)) + "|")
+            md.append(bl.failed_row(r['W_over_dx'], 6 + len(PROBES)))
             continue
         md.append(
-            f"| {r['W_over_dx']} | {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
-            f"| {r['particle_steps_per_s'] / 1e6:.3f} M | {r['pair_interactions_per_s'] / 1e6:.1f} M "
+            f"| {r['W_over_dx']} " + bl.cost_cells(r, ".3f")
+            + f"| {r['pair_interactions_per_s'] / 1e6:.1f} M "
             f"| {F(r['t_arrival_P1'], '.3f')} "
             + "".join(f"| {F(r[f'peak_{k}_Pa'], '.0f')} (t {F(r[f't_peak_{k}'], '.3f')}) "
                       for k, _ in PROBES)
@@ -240,9 +232,7 @@ def main():
     bl.write_section(args.out, "dambreak3d", md, failed)
 
     for r in ok:
-        print(f"dambreak3d: W/dx = {r['W_over_dx']}: {r['particles']} particles, {r['steps']} "
-              f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.3f} M "
-              f"particle-steps/s; peaks P1 {r['peak_P1_Pa']:.0f} Pa at t = {r['t_peak_P1']:.3f} s, "
+        print(f"dambreak3d: W/dx = {r['W_over_dx']}: {bl.cost_text(r, '.3f')}; peaks P1 {r['peak_P1_Pa']:.0f} Pa at t = {r['t_peak_P1']:.3f} s, "
               f"P_top {r['peak_P_top_Pa']:.0f} Pa")
     return bl.exit_status("dambreak3d", failed)
 

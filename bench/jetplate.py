@@ -105,16 +105,10 @@ def main():
         cdir = os.path.join(args.runs, f"bdx{bdx}")
         run = os.path.join(cdir, "run")
         row = {"B_over_dx": bdx, "dx": dx, "status": "FAILED"}
-        summ = bl.read_summary(run)
-        if summ is None:
-            failed.append(f"B/dx = {bdx}: no summary.txt (the run failed)")
-            rows.append(row)
-            continue
-        info = pr.particles_log(cdir)
-        h = info["h"] if math.isfinite(info["h"]) else 1.3 * dx
         npt = int(round(2 * X_PLATE / (dx / 2)))
         xs = np.linspace(-X_PLATE, X_PLATE, npt + 1)
         try:
+            summ, info, h = pr.run_inputs(cdir, dx)
             s = series(run, xs, h, dx)
         except Exception as e:  # noqa: BLE001
             failed.append(f"B/dx = {bdx}: {e}")
@@ -197,14 +191,12 @@ def main():
     xx = np.concatenate([-xr[::-1], xr[1:]])
     pp = np.concatenate([pr_ref[::-1], pr_ref[1:]])
     ax.plot(xx / B, pp / P0, "k-", lw=2, label="free-streamline solution")
-    for c, bdx in zip(colors, args.res):
-        if bdx in curves:
-            cv = curves[bdx]
-            ax.plot(cv["xs"] / B, cv["pm"] / P0, "-", color=c, lw=1.2, label=f"B/dx = {bdx}")
-            ax.fill_between(cv["xs"] / B, (cv["pm"] - cv["psd"]) / P0,
-                            (cv["pm"] + cv["psd"]) / P0, color=c, alpha=0.15, lw=0)
-            ax.plot(cv["xs"] / B, cv["pm_in"] / P0, ":", color=c, lw=1,
-                    label=f"B/dx = {bdx}, h inside")
+    for c, bdx, cv in bl.with_curves(colors, args.res, curves):
+        ax.plot(cv["xs"] / B, cv["pm"] / P0, "-", color=c, lw=1.2, label=f"B/dx = {bdx}")
+        ax.fill_between(cv["xs"] / B, (cv["pm"] - cv["psd"]) / P0,
+                        (cv["pm"] + cv["psd"]) / P0, color=c, alpha=0.15, lw=0)
+        ax.plot(cv["xs"] / B, cv["pm_in"] / P0, ":", color=c, lw=1,
+                label=f"B/dx = {bdx}, h inside")
     ax.set_xlabel("x/B")
     ax.set_ylabel(r"$p/p_0$,  $p_0 = \rho U^2/2$")
     ax.set_title(f"wall pressure on the plate, mean over t >= {args.t_avg:g} s "
@@ -216,10 +208,8 @@ def main():
     bl.save_figure(fig, os.path.join(args.out, "jetplate_pressure.png"), 100)
 
     fig, ax = plt.subplots(figsize=(9, 3.5))
-    for c, bdx in zip(colors, args.res):
-        if bdx in curves:
-            cv = curves[bdx]
-            ax.plot(cv["t"] * 1000, cv["force"] / F0, "-", color=c, lw=0.8, label=f"B/dx = {bdx}")
+    for c, bdx, cv in bl.with_curves(colors, args.res, curves):
+        ax.plot(cv["t"] * 1000, cv["force"] / F0, "-", color=c, lw=0.8, label=f"B/dx = {bdx}")
     ax.axhline(1.0, color="k", lw=1)
     ax.axvspan(args.t_avg * 1000, args.t_end * 1000, color="0.9", zorder=0)
     ax.set_xlabel("t (ms)")
@@ -263,12 +253,11 @@ def main():
     md.append("|---:" * 12 + "|:---|")
     for r in rows:
         if r["status"] != "ok":
-            md.append(f"| {r['B_over_dx']} | **FAILED** " + "| " * 11 + "|")
+            md.append(bl.failed_row(r['B_over_dx'], 11))
             continue
         good = r["rms_pct_p0"] <= RMS_TARGET and abs(r["F_err_pct"]) <= F_TARGET
         md.append(
-            f"| {r['B_over_dx']} | {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
-            f"| {r['particle_steps_per_s'] / 1e6:.3f} M | {r['rms_pct_p0']:.2f} % "
+            f"| {r['B_over_dx']} " + bl.cost_cells(r, ".3f") + f"| {r['rms_pct_p0']:.2f} % "
             f"| {r['F_over_rhoU2B']:.4f} | {r['F_err_pct']:+.2f} % "
             f"| {r['p_center_over_p0']:.3f} | {F(r['half_width_over_B'], '.3f')} (ref 0.964) "
             f"| {r['F_std_over_rhoU2B']:.3f} "
@@ -309,9 +298,7 @@ def main():
     bl.write_section(args.out, "jetplate", md, failed)
 
     for r in ok:
-        print(f"jetplate: B/dx = {r['B_over_dx']}: {r['particles']} particles, {r['steps']} "
-              f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.3f} M "
-              f"particle-steps/s; p RMS {r['rms_pct_p0']:.2f} % of p0, F/(rho U^2 B) "
+        print(f"jetplate: B/dx = {r['B_over_dx']}: {bl.cost_text(r, '.3f')}; p RMS {r['rms_pct_p0']:.2f} % of p0, F/(rho U^2 B) "
               f"{r['F_over_rhoU2B']:.4f} ({r['F_err_pct']:+.2f} %)")
     return bl.exit_status("jetplate", failed)
 

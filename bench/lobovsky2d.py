@@ -73,14 +73,8 @@ def main():
         cdir = os.path.join(args.runs, f"hdx{hdx}")
         run = os.path.join(cdir, "run")
         row = {"H_over_dx": hdx, "dx": dx, "status": "FAILED"}
-        summ = bl.read_summary(run)
-        if summ is None:
-            failed.append(f"H/dx = {hdx}: no summary.txt (the run failed)")
-            rows.append(row)
-            continue
-        info = pr.particles_log(cdir)
-        h = info["h"] if math.isfinite(info["h"]) else 1.3 * dx
         try:
+            summ, info, h = pr.run_inputs(cdir, dx)
             s = series(run, dx, h)
         except Exception as e:  # noqa: BLE001
             failed.append(f"H/dx = {hdx}: {e}")
@@ -138,13 +132,11 @@ def main():
     colors = bl.resolution_colors(len(args.res))
 
     def pressures(ax, k):
-        for c, hdx in zip(colors, args.res):
-            if hdx in curves:
-                s = curves[hdx]
-                ax.plot(s["t"] * TS, s["p_wall"][:, k] / PS, "-", color=c, lw=1,
-                        label=f"H/dx = {hdx}, at the wall")
-                ax.plot(s["t"] * TS, s["p_in"][:, k] / PS, ":", color=c, lw=0.8,
-                        label=f"H/dx = {hdx}, h inside")
+        for c, hdx, s in bl.with_curves(colors, args.res, curves):
+            ax.plot(s["t"] * TS, s["p_wall"][:, k] / PS, "-", color=c, lw=1,
+                    label=f"H/dx = {hdx}, at the wall")
+            ax.plot(s["t"] * TS, s["p_in"][:, k] / PS, ":", color=c, lw=0.8,
+                    label=f"H/dx = {hdx}, h inside")
 
     bl.stacked_panels(
         os.path.join(args.out, "lobovsky2d_pressure.png"),
@@ -157,11 +149,9 @@ def main():
         t0 = min(arr) - 0.15
         fig, axs = plt.subplots(1, len(PROBE_Z), figsize=(14, 3.8), sharey=True)
         for k, (ax, z) in enumerate(zip(axs, PROBE_Z)):
-            for c, hdx in zip(colors, args.res):
-                if hdx in curves:
-                    s = curves[hdx]
-                    ax.plot(s["t"] * TS, s["p_wall"][:, k] / PS, ".-", color=c, lw=1, ms=3,
-                            label=f"H/dx = {hdx}")
+            for c, hdx, s in bl.with_curves(colors, args.res, curves):
+                ax.plot(s["t"] * TS, s["p_wall"][:, k] / PS, ".-", color=c, lw=1, ms=3,
+                        label=f"H/dx = {hdx}")
             ax.set_xlim(t0, t0 + 1.2)
             ax.set_title(f"impact, probe {zlab(z)} (at the wall)", fontsize=9)
             ax.set_xlabel(r"$T = t\,\sqrt{g/H}$")
@@ -171,11 +161,8 @@ def main():
         bl.save_figure(fig, os.path.join(args.out, "lobovsky2d_impact.png"), 100)
 
     def levels(ax, k):
-        for c, hdx in zip(colors, args.res):
-            if hdx in curves:
-                s = curves[hdx]
-                ax.plot(s["t"] * TS, s["level"][:, k] / H, "-", color=c, lw=1,
-                        label=f"H/dx = {hdx}")
+        for c, hdx, s in bl.with_curves(colors, args.res, curves):
+            ax.plot(s["t"] * TS, s["level"][:, k] / H, "-", color=c, lw=1, label=f"H/dx = {hdx}")
 
     bl.stacked_panels(os.path.join(args.out, "lobovsky2d_levels.png"),
                       [f"water-level gauge at x = {x:g} m" for x in GAUGE_X],
@@ -222,11 +209,10 @@ def main():
     md.append("|---:" * 14 + "|")
     for r in rows:
         if r["status"] != "ok":
-            md.append(f"| {r['H_over_dx']} | **FAILED** " + "| " * 12 + "|")
+            md.append(bl.failed_row(r['H_over_dx'], 12))
             continue
         md.append(
-            f"| {r['H_over_dx']} | {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
-            f"| {r['particle_steps_per_s'] / 1e6:.2f} M | {F(r['T_arrival'], '.3f')} "
+            f"| {r['H_over_dx']} " + bl.cost_cells(r) + f"| {F(r['T_arrival'], '.3f')} "
             f"| {F(r['peak_p_3mm'], '.3f')} | {F(r['T_peak_3mm'], '.3f')} "
             f"| {F(r['peak_p_in_3mm'], '.3f')} | {F(r['T_peak_in_3mm'], '.3f')} "
             f"| {F(r['peak_p_15mm'], '.3f')} (T {F(r['T_peak_15mm'], '.2f')}) "
@@ -257,9 +243,7 @@ def main():
     bl.write_section(args.out, "lobovsky2d", md, failed)
 
     for r in ok:
-        print(f"lobovsky2d: H/dx = {r['H_over_dx']}: {r['particles']} particles, {r['steps']} "
-              f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.2f} M "
-              f"particle-steps/s; peak p/(rho g H) at 3 mm {r['peak_p_3mm']:.3f} at T = "
+        print(f"lobovsky2d: H/dx = {r['H_over_dx']}: {bl.cost_text(r)}; peak p/(rho g H) at 3 mm {r['peak_p_3mm']:.3f} at T = "
               f"{r['T_peak_3mm']:.3f} (h inside: {r['peak_p_in_3mm']:.3f} at T = "
               f"{r['T_peak_in_3mm']:.3f})")
     return bl.exit_status("lobovsky2d", failed)

@@ -113,4 +113,17 @@ def particles_log(case_dir):
     return out
 
 
+def run_inputs(case_dir, dx):
+    """(summary, particles_log(case_dir), h) of the run CASE_DIR/run: its summary.txt dict and
+    the h spate-particles reported (1.3 dx when it did not); RuntimeError when the run has no
+    summary.txt."""
+    import os
+    from benchlib import read_summary
+    summ = read_summary(os.path.join(case_dir, "run"))
+    if summ is None:
+        raise RuntimeError("no summary.txt (the run failed)")
+    info = particles_log(case_dir)
+    return summ, info, info["h"] if math.isfinite(info["h"]) else 1.3 * dx
+
+
 from benchlib import cell  # noqa: E402,F401  (kept for callers of probes.cell)

@@ -185,8 +185,8 @@ def markdown(rows, failed, args):
               "| RMS / level, volume depth against Ritter for the level | others' load (cores) |")
     md.append("|---:" * 13 + "|")
     for r in rows:
-        md.append(f"| {r['dx']:g} | {r['h0']:.4f} | {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
-                  f"| {r['particle_steps_per_s'] / 1e6:.3f} M | {r['t']} | {r['cells']} "
+        md.append(f"| {r['dx']:g} | {r['h0']:.4f} " + bl.cost_cells(r, ".3f")
+                  + f"| {r['t']} | {r['cells']} "
                   f"| {r['cells_below_dx']} | {F(100 * r['rms_over_h0'], '.2f')} % "
                   f"| {F(100 * r.get('rms_top_particle_over_h0', math.nan), '.2f')} % "
                   f"| {F(100 * r['rms_over_level'], '.2f')} % | {F(r['other_cores'], '.2f')} |")

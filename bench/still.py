@@ -202,11 +202,10 @@ def main():
     for r in rows:
         lab = f"{r['dim']}D dx = {r['dx']:.4g}"
         if r["status"] != "ok":
-            md.append(f"| {lab} | **FAILED** " + "| " * 16 + "|")
+            md.append(bl.failed_row(lab, 16))
             continue
         md.append(
-            f"| {lab} | {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
-            f"| {r['particle_steps_per_s'] / 1e6:.2f} M | {100 * r['rms_first']:.3f} % "
+            f"| {lab} " + bl.cost_cells(r) + f"| {100 * r['rms_first']:.3f} % "
             f"| {100 * r['rms_last']:.3f} % | {100 * r['rms_max']:.3f} % | {F(r['rms_trend'], '+.3f')} "
             f"| {r['ke_n_mean_last_half']:.3g} | {r['ke_n_max']:.3g} | {F(r['ke_trend'], '+.3f')} "
             f"| {F(r['drift_last'], '+.3f')} | {F(r['drift_rate'], '+.2g')} "
@@ -224,8 +223,7 @@ def main():
 
     for r in rows:
         if r["status"] == "ok":
-            print(f"still: {r['dim']}D dx = {r['dx']:.4g}: {r['particles']} particles, {r['steps']} "
-                  f"steps, {r['wall_s']:.1f} s; RMS p err last {100 * r['rms_last']:.3f} % "
+            print(f"still: {r['dim']}D dx = {r['dx']:.4g}: {bl.cost_text(r, None)}; RMS p err last {100 * r['rms_last']:.3f} % "
                   f"(trend {r['rms_trend']:+.3f}), KE/(MgH) mean last half "
                   f"{r['ke_n_mean_last_half']:.3g} (trend {r['ke_trend']:+.3f}), drift "
                   f"{r['drift_last']:+.3f} dx: {r['verdict']}")

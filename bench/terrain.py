@@ -269,7 +269,7 @@ def main():
     md.append("|---:" * 15 + "|")
     for r in sorted(rows, key=lambda r: -r["dx"]):
         if r["status"] != "ok":
-            md.append(f"| {r['dx']:g} | **FAILED** " + "| " * 13 + "|")
+            md.append(bl.failed_row(f"{r['dx']:g}", 13))
             continue
         md.append(
             f"| {r['dx']:g} | {r['particles_start']:,} ({r['particles_end']:,}) | {r['steps']:,} "
