@@ -97,18 +97,16 @@ wait_quiet() { # sets WAITED
     done
 }
 
-# timed_solve DIR RUN THREADS: one spate-solve run; sets RC and OTHERS (cores used by others).
-# SOLVE_QUIET (default --quiet): a case that sets it empty (local SOLVE_QUIET=) keeps the
-# solver's info lines in DIR/RUN.log (the "done:" line has the boundary sweeps and reflections)
-SOLVE_QUIET=--quiet
-timed_solve() {
-    local dir=$1 run=$2 threads=$3 j0 j1 tm
+# timed DIR RUN CMD...: once the machine is quiet (wait_quiet), runs CMD with its output in
+# DIR/RUN.log and its times in DIR/RUN.time; sets RC (its exit status), ELAPSED (s) and OTHERS
+# (the cores other processes used meanwhile)
+timed() {
+    local dir=$1 run=$2 j0 j1 tm
+    shift 2
     wait_quiet
-    rm -f "$dir/$run/summary.txt"
     j0=$(cpu_jiffies)
     TIMEFORMAT='%R %U %S'
-    { time { (cd "$dir" && exec "$SOLVE" --run "$run" --threads "$threads" ${SOLVE_QUIET:+"$SOLVE_QUIET"} case.ini) \
-        >"$dir/$run.log" 2>&1; }; } 2>"$dir/$run.time"
+    { time { "$@" >"$dir/$run.log" 2>&1; }; } 2>"$dir/$run.time"
     RC=$?
     j1=$(cpu_jiffies)
     tm=$(tail -1 "$dir/$run.time")
@@ -116,6 +114,35 @@ timed_solve() {
         split(t, f, " "); o = ((b - a) / hz - f[2] - f[3]) / (f[1] > 0 ? f[1] : 1);
         printf "%.2f", o < 0 ? 0 : o }')
     ELAPSED=${tm%% *}
+}
+
+# timed_twice DIR RUN CMD...: CMD (a timed run, which sets RC, OTHERS and ELAPSED), repeated
+# once when it succeeded but others used more than BENCH_RETRY_CORES; sets ATTEMPTS
+timed_twice() {
+    local dir=$1 run=$2
+    shift 2
+    ATTEMPTS=1
+    "$@"
+    if [ $RC -eq 0 ] && [ "$RETRY" != 0 ] &&
+        awk -v o="$OTHERS" -v m="$RETRY_CORES" 'BEGIN { exit !(o > m) }'; then
+        say "  $dir/$run: other processes used $OTHERS cores during the run ($ELAPSED s): repeating it"
+        "$@"
+        ATTEMPTS=2
+    fi
+}
+
+# in_dir DIR CMD...: runs CMD in DIR (in a subshell)
+in_dir() { (cd "$1" && shift && exec "$@"); }
+
+# timed_solve DIR RUN THREADS: one spate-solve run; sets RC and OTHERS (cores used by others).
+# SOLVE_QUIET (default --quiet): a case that sets it empty (local SOLVE_QUIET=) keeps the
+# solver's info lines in DIR/RUN.log (the "done:" line has the boundary sweeps and reflections)
+SOLVE_QUIET=--quiet
+timed_solve() {
+    local dir=$1 run=$2 threads=$3
+    rm -f "$dir/$run/summary.txt"
+    timed "$dir" "$run" in_dir "$dir" "$SOLVE" --run "$run" --threads "$threads" \
+        ${SOLVE_QUIET:+"$SOLVE_QUIET"} case.ini
     printf 'other_cores = %s\nwaited_s = %s\nreal_s = %s\n' "$OTHERS" "$WAITED" "$ELAPSED" \
         >"$dir/$run.load"
 }
@@ -123,7 +150,7 @@ timed_solve() {
 # run_sim DIR RUN THREADS: DIR holds case.ini; builds particles.h5/boundary.h5 there and
 # runs spate-solve into DIR/RUN. Logs: DIR/particles.log, DIR/RUN.log. Returns the exit status.
 run_sim() {
-    local dir=$1 run=$2 threads=$3 rc attempts=1
+    local dir=$1 run=$2 threads=$3 rc
     (cd "$dir" && "$PARTICLES" case.ini) >"$dir/particles.log" 2>&1
     rc=$?
     if [ $rc -ne 0 ]; then
@@ -132,14 +159,8 @@ run_sim() {
         echo "$dir: spate-particles exit $rc" >>"$FAILS"
         return $rc
     fi
-    timed_solve "$dir" "$run" "$threads"
-    if [ $RC -eq 0 ] && [ "$RETRY" != 0 ] &&
-        awk -v o="$OTHERS" -v m="$RETRY_CORES" 'BEGIN { exit !(o > m) }'; then
-        say "  $dir/$run: other processes used $OTHERS cores during the run ($ELAPSED s): repeating it"
-        timed_solve "$dir" "$run" "$threads"
-        attempts=2
-    fi
-    echo "attempts = $attempts" >>"$dir/$run.load"
+    timed_twice "$dir" "$run" timed_solve "$dir" "$run" "$threads"
+    echo "attempts = $ATTEMPTS" >>"$dir/$run.load"
     rc=$RC
     if [ $rc -ne 0 ] || [ ! -f "$dir/$run/summary.txt" ]; then
         [ $rc -eq 0 ] && rc=1
@@ -151,6 +172,58 @@ run_sim() {
     say "  $dir/$run: $(awk -F' = ' '$1=="steps"{s=$2} $1=="particles"{n=$2} $1=="particle_steps_per_s"{r=$2}
         END {printf "%s particles, %s steps, %.3g particle-steps/s", n, s, r}' "$dir/$run/summary.txt"), $threads thread(s), $ELAPSED s, others used $OTHERS cores"
     return 0
+}
+
+# --- helpers of the case files -------------------------------------------------------------
+# mode_list MODE OVERRIDE QUICK FULL: a case's list of runs: OVERRIDE (its BENCH_* variable)
+# when set, else QUICK or FULL by MODE
+mode_list() {
+    if [ -n "$2" ]; then echo "$2"; elif [ "$1" = quick ]; then echo "$3"; else echo "$4"; fi
+}
+
+# run_series BASE PREFIX GEN N...: for each N, writes BASE/PREFIXN/case.ini with `GEN N` and runs
+# run_sim there (run, THREADS threads); returns 1 when any run failed
+run_series() {
+    local base=$1 prefix=$2 gen=$3 n dir ok=0
+    shift 3
+    for n in "$@"; do
+        dir=$base/$prefix$n
+        mkdir -p "$dir"
+        "$gen" "$n" >"$dir/case.ini"
+        run_sim "$dir" run "$THREADS" || ok=1
+    done
+    return $ok
+}
+
+# resolution_case MODE NAME PREFIX GEN "N..." ARGS...: a case that runs one simulation per
+# resolution N (run_series RUNS/NAME PREFIX GEN N...), analyses them with bench/NAME.py --mode MODE
+# --runs RUNS/NAME --out RES --res N... ARGS... and drops their snapshots; 1 when anything failed
+resolution_case() {
+    local mode=$1 name=$2 prefix=$3 gen=$4 res=$5 ok=0
+    shift 5
+    mkdir -p "$RUNS/$name"
+    # shellcheck disable=SC2086 # one argument per resolution
+    run_series "$RUNS/$name" "$prefix" "$gen" $res || ok=1
+    # shellcheck disable=SC2086 # one argument per resolution
+    analyse "$name" --mode "$mode" --runs "$RUNS/$name" --out "$RES" --res $res "$@" || ok=1
+    drop_snapshots "$RUNS/$name"
+    return $ok
+}
+
+# analyse NAME ARGS...: the case's analysis bench/NAME.py ARGS; a failure is said and recorded in
+# FAILS, and returns 1
+analyse() {
+    local name=$1
+    shift
+    "$PY" "bench/$name.py" "$@" && return 0
+    say "FAILED analysis of $name"
+    echo "$name: analysis failed" >>"$FAILS"
+    return 1
+}
+
+# drop_snapshots BASE: deletes the snapshots of the runs under BASE unless BENCH_KEEP_SNAPSHOTS=1
+drop_snapshots() {
+    if [ "$KEEP" = 0 ]; then rm -f "$1"/*/run*/snap_*.h5; fi
 }
 
 # --- the cases: one file per case in bench/cases/, each defining case_NAME MODE and adding

@@ -37,20 +37,17 @@ box = 0 0 1 $hn
 EOF
 }
 
+db2d_tall() { db2d_case "$1" 2; } # db2d_tall A_OVER_DX > case.ini: the column a x 2a
+
 case_dambreak2d() {
-    local mode=$1 res adx dir ok=0 mid sq
-    if [ -n "${BENCH_DB2D_RES:-}" ]; then res=$BENCH_DB2D_RES
-    elif [ "$mode" = quick ]; then res="20 40 80" # the first dam-break table, ~100 s at a/dx = 80
-    else res="20 40 80"; fi
+    local mode=$1 res ok=0 mid sq
+    # quick: the first dam-break table, ~100 s at a/dx = 80
+    res=$(mode_list "$mode" "${BENCH_DB2D_RES:-}" "20 40 80" "20 40 80")
     mid=40 # the square column and the 1-thread run use a/dx = 40 in both modes
     local base=$RUNS/dambreak2d
     mkdir -p "$base"
-    for adx in $res; do
-        dir=$base/adx$adx
-        mkdir -p "$dir"
-        db2d_case "$adx" 2 >"$dir/case.ini"
-        run_sim "$dir" run "$THREADS" || ok=1
-    done
+    # shellcheck disable=SC2086 # one argument per resolution
+    run_series "$base" adx db2d_tall $res || ok=1
     # thread scaling: the same a/dx = 40 run on 1 thread
     if [[ " $res " == *" $mid "* ]]; then run_sim "$base/adx$mid" run_1t 1 || ok=1; fi
     # square column a x a (n^2 = 1) for the residual-height comparison
@@ -60,13 +57,9 @@ case_dambreak2d() {
     run_sim "$sq" run "$THREADS" || ok=1
 
     # shellcheck disable=SC2086 # one argument per resolution
-    "$PY" bench/dambreak2d.py --mode "$mode" --runs "$base" --out "$RES" --res $res \
-        --mid "$mid" --t-end "$DB2D_T_END" --output-interval "$DB2D_OUT" || {
-        say "FAILED analysis of dambreak2d"
-        echo "dambreak2d: analysis failed" >>"$FAILS"
-        ok=1
-    }
-    if [ "$KEEP" = 0 ]; then rm -f "$base"/*/run*/snap_*.h5; fi
+    analyse dambreak2d --mode "$mode" --runs "$base" --out "$RES" --res $res \
+        --mid "$mid" --t-end "$DB2D_T_END" --output-interval "$DB2D_OUT" || ok=1
+    drop_snapshots "$base"
     return $ok
 }
 

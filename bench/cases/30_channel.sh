@@ -64,9 +64,7 @@ EOF2
 
 case_channel() {
     local mode=$1 res n flow dir ok=0
-    if [ -n "${BENCH_CHANNEL_RES:-}" ]; then res=$BENCH_CHANNEL_RES
-    elif [ "$mode" = quick ]; then res="10 20 40"
-    else res="10 20 40 80"; fi
+    res=$(mode_list "$mode" "${BENCH_CHANNEL_RES:-}" "10 20 40" "10 20 40 80")
     local base=$RUNS/channel
     mkdir -p "$base"
     for flow in poiseuille couette; do
@@ -78,11 +76,7 @@ case_channel() {
         done
     done
     # shellcheck disable=SC2086 # one argument per resolution
-    "$PY" bench/channel.py --mode "$mode" --runs "$base" --out "$RES" --res $res || {
-        say "FAILED analysis of channel"
-        echo "channel: analysis failed" >>"$FAILS"
-        ok=1
-    }
-    if [ "$KEEP" = 0 ]; then rm -f "$base"/*/run*/snap_*.h5; fi
+    analyse channel --mode "$mode" --runs "$base" --out "$RES" --res $res || ok=1
+    drop_snapshots "$base"
     return $ok
 }

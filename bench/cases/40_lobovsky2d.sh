@@ -45,25 +45,7 @@ EOC
 }
 
 case_lobovsky2d() {
-    local mode=$1 res hdx dir ok=0
-    if [ -n "${BENCH_LOB_RES:-}" ]; then res=$BENCH_LOB_RES
-    elif [ "$mode" = quick ]; then res="20 40"
-    else res="20 40 80"; fi
-    local base=$RUNS/lobovsky2d
-    mkdir -p "$base"
-    for hdx in $res; do
-        dir=$base/hdx$hdx
-        mkdir -p "$dir"
-        lob_case "$hdx" >"$dir/case.ini"
-        run_sim "$dir" run "$THREADS" || ok=1
-    done
-    # shellcheck disable=SC2086 # one argument per resolution
-    "$PY" bench/lobovsky2d.py --mode "$mode" --runs "$base" --out "$RES" --res $res \
-        --t-end "$LOB_T_END" --output-interval "$LOB_OUT" || {
-        say "FAILED analysis of lobovsky2d"
-        echo "lobovsky2d: analysis failed" >>"$FAILS"
-        ok=1
-    }
-    if [ "$KEEP" = 0 ]; then rm -f "$base"/*/run*/snap_*.h5; fi
-    return $ok
+    local res
+    res=$(mode_list "$1" "${BENCH_LOB_RES:-}" "20 40" "20 40 80")
+    resolution_case "$1" lobovsky2d hdx lob_case "$res" --t-end "$LOB_T_END" --output-interval "$LOB_OUT"
 }

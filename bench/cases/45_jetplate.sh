@@ -67,25 +67,8 @@ EOC
 }
 
 case_jetplate() {
-    local mode=$1 res bdx dir ok=0
-    if [ -n "${BENCH_JET_RES:-}" ]; then res=$BENCH_JET_RES
-    elif [ "$mode" = quick ]; then res="7 14"
-    else res="7 14 28"; fi
-    local base=$RUNS/jetplate
-    mkdir -p "$base"
-    for bdx in $res; do
-        dir=$base/bdx$bdx
-        mkdir -p "$dir"
-        jet_case "$bdx" >"$dir/case.ini"
-        run_sim "$dir" run "$THREADS" || ok=1
-    done
-    # shellcheck disable=SC2086 # one argument per resolution
-    "$PY" bench/jetplate.py --mode "$mode" --runs "$base" --out "$RES" --res $res \
-        --t-end "$JET_T_END" --t-avg "$JET_T_AVG" --output-interval "$JET_OUT" || {
-        say "FAILED analysis of jetplate"
-        echo "jetplate: analysis failed" >>"$FAILS"
-        ok=1
-    }
-    if [ "$KEEP" = 0 ]; then rm -f "$base"/*/run*/snap_*.h5; fi
-    return $ok
+    local res
+    res=$(mode_list "$1" "${BENCH_JET_RES:-}" "7 14" "7 14 28")
+    resolution_case "$1" jetplate bdx jet_case "$res" --t-end "$JET_T_END" --t-avg "$JET_T_AVG" \
+        --output-interval "$JET_OUT"
 }

@@ -38,25 +38,7 @@ db3d_case() { # db3d_case W_OVER_DX > case.ini
 }
 
 case_dambreak3d() {
-    local mode=$1 res n dir ok=0
-    if [ -n "${BENCH_DB3D_RES:-}" ]; then res=$BENCH_DB3D_RES
-    elif [ "$mode" = quick ]; then res="20"
-    else res="20 25 30"; fi
-    local base=$RUNS/dambreak3d
-    mkdir -p "$base"
-    for n in $res; do
-        dir=$base/wdx$n
-        mkdir -p "$dir"
-        db3d_case "$n" >"$dir/case.ini"
-        run_sim "$dir" run "$THREADS" || ok=1
-    done
-    # shellcheck disable=SC2086 # one argument per resolution
-    "$PY" bench/dambreak3d.py --mode "$mode" --runs "$base" --out "$RES" --res $res \
-        --t-end "$DB3D_T_END" --output-interval "$DB3D_OUT" || {
-        say "FAILED analysis of dambreak3d"
-        echo "dambreak3d: analysis failed" >>"$FAILS"
-        ok=1
-    }
-    if [ "$KEEP" = 0 ]; then rm -f "$base"/*/run*/snap_*.h5; fi
-    return $ok
+    local res
+    res=$(mode_list "$1" "${BENCH_DB3D_RES:-}" "20" "20 25 30")
+    resolution_case "$1" dambreak3d wdx db3d_case "$res" --t-end "$DB3D_T_END" --output-interval "$DB3D_OUT"
 }

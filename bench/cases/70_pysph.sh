@@ -48,40 +48,23 @@ pysph_spate_case() { # pysph_spate_case A_OVER_DX T_END > case.ini
 
 # pysph_timed DIR DX T_END RUN [EXTRA...]: one timed PySPH run into DIR/RUN; sets RC, OTHERS, ELAPSED
 pysph_timed() {
-    local dir=$1 dx=$2 tend=$3 run=$4 j0 j1 tm
+    local dir=$1 dx=$2 tend=$3 run=$4
     shift 4
-    wait_quiet
     rm -rf "${dir:?}/$run"
-    j0=$(cpu_jiffies)
-    TIMEFORMAT='%R %U %S'
-    { time { OMP_NUM_THREADS=$THREADS "$PY" bench/pysph_dambreak.py --dx "$dx" --tf "$tend" \
-        --openmp --output-dt "$PYSPH_OUT_DT" --pfreq 1000000000 -q -d "$dir/$run" "$@" \
-        >"$dir/$run.log" 2>&1; }; } 2>"$dir/$run.time"
-    RC=$?
-    j1=$(cpu_jiffies)
-    tm=$(tail -1 "$dir/$run.time")
-    OTHERS=$(awk -v a="$j0" -v b="$j1" -v hz="$HZ" -v t="$tm" 'BEGIN {
-        split(t, f, " "); o = ((b - a) / hz - f[2] - f[3]) / (f[1] > 0 ? f[1] : 1);
-        printf "%.2f", o < 0 ? 0 : o }')
-    ELAPSED=${tm%% *}
+    timed "$dir" "$run" env OMP_NUM_THREADS="$THREADS" "$PY" bench/pysph_dambreak.py --dx "$dx" \
+        --tf "$tend" --openmp --output-dt "$PYSPH_OUT_DT" --pfreq 1000000000 -q -d "$dir/$run" "$@"
 }
 
 # pysph_run DIR DX T_END RUN [EXTRA...]: warm-up (compile), timed run, repeat once when disturbed
 pysph_run() {
-    local dir=$1 dx=$2 tend=$3 run=$4 attempts=1
+    local dir=$1 dx=$2 tend=$3 run=$4
     shift 4
     OMP_NUM_THREADS=$THREADS "$PY" bench/pysph_dambreak.py --dx "$dx" --tf 1 --max-steps 3 \
         --openmp --disable-output -q -d "$dir/warmup" "$@" >"$dir/warmup.log" 2>&1 ||
         say "  PySPH warm-up at dx = $dx exited $? (see $dir/warmup.log)"
-    pysph_timed "$dir" "$dx" "$tend" "$run" "$@"
-    if [ $RC -eq 0 ] && [ "$RETRY" != 0 ] &&
-        awk -v o="$OTHERS" -v m="$RETRY_CORES" 'BEGIN { exit !(o > m) }'; then
-        say "  $dir/$run: other processes used $OTHERS cores during the run ($ELAPSED s): repeating it"
-        pysph_timed "$dir" "$dx" "$tend" "$run" "$@"
-        attempts=2
-    fi
+    timed_twice "$dir" "$run" pysph_timed "$dir" "$dx" "$tend" "$run" "$@"
     printf 'other_cores = %s\nwaited_s = %s\nreal_s = %s\nexit = %s\nattempts = %s\n' \
-        "$OTHERS" "$WAITED" "$ELAPSED" "$RC" "$attempts" >"$dir/$run.load"
+        "$OTHERS" "$WAITED" "$ELAPSED" "$RC" "$ATTEMPTS" >"$dir/$run.load"
     if [ $RC -ne 0 ]; then
         say "  $dir/$run: PySPH EXITED $RC after $ELAPSED s (recorded as its outcome):"
         tail -3 "$dir/$run.log" | sed 's/^/    /'
@@ -96,9 +79,7 @@ case_pysph() {
         echo "pysph: python3-pysph not installed" >>"$FAILS"
         return 1
     }
-    if [ -n "${BENCH_PYSPH_RES:-}" ]; then res=$BENCH_PYSPH_RES
-    elif [ "$mode" = quick ]; then res="20"
-    else res="20 40 80"; fi
+    res=$(mode_list "$mode" "${BENCH_PYSPH_RES:-}" "20" "20 40 80")
     mkdir -p "$base"
     for adx in $res; do
         dx=$(awk -v n="$adx" 'BEGIN { printf "%.10g", 1.0 / n }')
@@ -113,12 +94,7 @@ case_pysph() {
         [ "${BENCH_PYSPH_STOCK:-0}" = 1 ] && pysph_run "$dir" "$dx" "$tend" pysph_stock --stock
     done
     # shellcheck disable=SC2086 # one argument per resolution
-    "$PY" bench/pysph.py --mode "$mode" --runs "$base" --out "$RES" --res $res \
-        --threads "$THREADS" || {
-        say "FAILED analysis of pysph"
-        echo "pysph: analysis failed" >>"$FAILS"
-        ok=1
-    }
+    analyse pysph --mode "$mode" --runs "$base" --out "$RES" --res $res --threads "$THREADS" || ok=1
     if [ "$KEEP" = 0 ]; then
         rm -f "$base"/*/spate/snap_*.h5 "$base"/*/pysph*/dam_break_2d_*.hdf5
         rm -rf "$base"/*/warmup

@@ -67,34 +67,34 @@ terrain_front() {
     return 0
 }
 
+# terrain_clear DIR: removes what an earlier bench left in DIR, so that none of it can pass for
+# this one's results
+terrain_clear() {
+    rm -rf "$1/run" "$1"/run.* "$1"/*.h5 "$1"/*.log "$1"/perimeter.txt
+}
+
+# terrain_sim DIR: terrain_front, then run_sim (run, THREADS threads); 1 when a stage failed
+terrain_sim() {
+    terrain_front "$1" && run_sim "$1" run "$THREADS"
+}
+
 case_terrain() {
     local mode=$1 list dx dir ok=0 names=()
     # shellcheck disable=SC2034 # read by timed_solve (bench/run.sh)
     local SOLVE_QUIET= # the "done:" line (boundary sweeps) stays in DIR/run.log
-    if [ -n "${BENCH_TERRAIN_DX:-}" ]; then list=$BENCH_TERRAIN_DX
-    elif [ "$mode" = quick ]; then list="4 3"
-    else list="4 3 2"; fi
+    list=$(mode_list "$mode" "${BENCH_TERRAIN_DX:-}" "4 3" "4 3 2")
     local base=$RUNS/terrain
     mkdir -p "$base"
     for dx in $list; do
         dir=$base/dx$(awk -v d="$dx" 'BEGIN { printf "%.4g", d }')
         names+=("$(basename "$dir"):$dx")
         mkdir -p "$dir"
-        # nothing of an earlier bench may pass for this one's results
-        rm -rf "$dir/run" "$dir"/run.* "$dir"/*.h5 "$dir"/*.log "$dir"/perimeter.txt
+        terrain_clear "$dir"
         terrain_case "$dx" >"$dir/case.ini"
-        if terrain_front "$dir"; then
-            run_sim "$dir" run "$THREADS" || ok=1
-        else
-            ok=1
-        fi
+        terrain_sim "$dir" || ok=1
     done
-    "$PY" bench/terrain.py --mode "$mode" --runs "$base" --out "$RES" --t-end "$TERRAIN_T_END" \
-        --runs-list "${names[@]}" || {
-        say "FAILED analysis of terrain"
-        echo "terrain: analysis failed" >>"$FAILS"
-        ok=1
-    }
-    if [ "$KEEP" = 0 ]; then rm -f "$base"/*/run*/snap_*.h5; fi
+    analyse terrain --mode "$mode" --runs "$base" --out "$RES" --t-end "$TERRAIN_T_END" \
+        --runs-list "${names[@]}" || ok=1
+    drop_snapshots "$base"
     return $ok
 }

@@ -59,16 +59,14 @@ EOF2
 
 case_ritter3d() {
     local mode=$1 list dx dir ok=0 names=()
-    if [ -n "${BENCH_RITTER_DX:-}" ]; then list=$BENCH_RITTER_DX
-    elif [ "$mode" = quick ]; then list="0.05"
-    else list="0.05 0.03"; fi
+    list=$(mode_list "$mode" "${BENCH_RITTER_DX:-}" "0.05" "0.05 0.03")
     local base=$RUNS/ritter3d
     mkdir -p "$base"
     for dx in $list; do
         dir=$base/dx$dx
         names+=("$(basename "$dir"):$dx")
         mkdir -p "$dir"
-        rm -rf "$dir/run" "$dir"/run.* "$dir"/*.h5 "$dir"/*.log "$dir"/perimeter.txt
+        terrain_clear "$dir"
         ritter_dem "$dir/flat.asc"
         gdal_translate -q -a_srs EPSG:32632 "$dir/flat.asc" "$dir/flat.tif"
         cat >"$dir/reservoir.geojson" <<'JSON'
@@ -77,18 +75,10 @@ case_ritter3d() {
   "geometry": {"type": "Polygon", "coordinates": [[[500000, 5000000], [500002.2, 5000000], [500002.2, 5000001], [500000, 5000001], [500000, 5000000]]]}}]}
 JSON
         ritter_case "$dx" >"$dir/case.ini"
-        if terrain_front "$dir"; then
-            run_sim "$dir" run "$THREADS" || ok=1
-        else
-            ok=1
-        fi
+        terrain_sim "$dir" || ok=1
     done
-    "$PY" bench/ritter3d.py --mode "$mode" --runs "$base" --out "$RES" --h0 "$RITTER_H0" \
-        --dam-x 500002.2 --width 0.3 --length 2.05 --rows 2-3 --runs-list "${names[@]}" || {
-        say "FAILED analysis of ritter3d"
-        echo "ritter3d: analysis failed" >>"$FAILS"
-        ok=1
-    }
-    if [ "$KEEP" = 0 ]; then rm -f "$base"/*/run*/snap_*.h5; fi
+    analyse ritter3d --mode "$mode" --runs "$base" --out "$RES" --h0 "$RITTER_H0" \
+        --dam-x 500002.2 --width 0.3 --length 2.05 --rows 2-3 --runs-list "${names[@]}" || ok=1
+    drop_snapshots "$base"
     return $ok
 }

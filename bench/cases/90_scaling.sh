@@ -92,11 +92,7 @@ case_scaling() {
             scaling_one "$dir" "$steps" "$n" "$sfx" || ok=1
         done
     done
-    "$PY" bench/scaling.py --runs "$base" --out "$RES" || {
-        say "FAILED analysis of scaling"
-        echo "scaling: analysis failed" >>"$FAILS"
-        ok=1
-    }
+    analyse scaling --runs "$base" --out "$RES" || ok=1
     rm -f "$base"/*/run*/snap_*.h5 "$base"/*/run*/checkpoint.h5 "$base"/*/particles.h5
     return $ok
 }
