@@ -22,7 +22,6 @@ Errors: RMS over the probe points of (p - p_ref), as % of p0 = rho U^2 / 2; the 
 F = integral of p over the plate (trapezoid rule over the probes), per snapshot and its mean over
 the window, against rho U^2 B (the jet's momentum flux; the reference's own integral over the
 finite plate is printed too: 0.99995 rho U^2 B). Everything here reads measured outputs."""
-import argparse
 import math
 import os
 import sys
@@ -83,10 +82,7 @@ def series(run_dir, xs, h, dx):
         return np.concatenate([p, p_in, [float(len(f["x"])), float(np.sum(f["mass"] / f["rho"])),
                                          row1, row23, fb]])
 
-    t, vals = bl.snapshot_series(run_dir, one)
-    if len(t) < 2:
-        raise RuntimeError(f"{run_dir}: fewer than 2 snapshots")
-    v = np.array(vals)
+    t, v = bl.snapshot_array(run_dir, one)
     n = len(xs)
     return {"t": t, "p": v[:, :n], "p_in": v[:, n:2 * n], "n": v[:, 2 * n],
             "vol": v[:, 2 * n + 1], "row1": v[:, 2 * n + 2], "row23": v[:, 2 * n + 3],
@@ -94,11 +90,7 @@ def series(run_dir, xs, h, dx):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", required=True)
-    ap.add_argument("--runs", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--res", type=int, nargs="+", required=True)
+    ap = bl.case_arguments()
     ap.add_argument("--t-end", type=float, required=True)
     ap.add_argument("--t-avg", type=float, required=True)
     ap.add_argument("--output-interval", type=float, required=True)
@@ -113,16 +105,10 @@ def main():
         cdir = os.path.join(args.runs, f"bdx{bdx}")
         run = os.path.join(cdir, "run")
         row = {"B_over_dx": bdx, "dx": dx, "status": "FAILED"}
-        summ = bl.read_summary(run)
-        if summ is None:
-            failed.append(f"B/dx = {bdx}: no summary.txt (the run failed)")
-            rows.append(row)
-            continue
-        info = pr.particles_log(cdir)
-        h = info["h"] if math.isfinite(info["h"]) else 1.3 * dx
         npt = int(round(2 * X_PLATE / (dx / 2)))
         xs = np.linspace(-X_PLATE, X_PLATE, npt + 1)
         try:
+            summ, info, h = pr.run_inputs(cdir, dx)
             s = series(run, xs, h, dx)
         except Exception as e:  # noqa: BLE001
             failed.append(f"B/dx = {bdx}: {e}")
@@ -174,10 +160,7 @@ def main():
                 f.write(f"{t[i]:.6g},{force[i] / F0:.6g},{s['f_budget'][i] / F0:.6g},"
                         f"{s['p'][i, ic] / P0:.6g},{s['row1'][i] / P0:.6g},"
                         f"{s['row23'][i] / P0:.6g},{int(s['n'][i])},{s['vol'][i]:.6g}\n")
-        ld = bl.read_load(cdir, "run")
-        row.update(status="ok", particles=int(summ["particles"]), steps=int(summ["steps"]),
-                   wall_s=summ["wall_s"], particle_steps_per_s=summ["particle_steps_per_s"],
-                   threads=int(summ["threads"]), c0=info["c0"], h=h,
+        row.update(status="ok", **bl.summary_row(summ), c0=info["c0"], h=h,
                    inlet_particles=int(summ.get("inlet_particles", 0)),
                    snapshots_avg=int(win.sum()), rms_pct_p0=rms, rms_pct_p0_2nd_half=rms2,
                    p_center_over_p0=float(np.interp(0.0, xs, pm)) / P0,
@@ -190,9 +173,7 @@ def main():
                    p_axis_rows23_over_p0=float(np.nanmean(s["row23"][win])) / P0,
                    volume_m2=float(s["vol"][win].mean()),
                    volume_trend_m2=float(s["vol"][-1] - s["vol"][win][0]),
-                   reflections=summ.get("reflections", math.nan),
-                   other_cores=ld.get("other_cores", math.nan),
-                   attempts=int(ld.get("attempts", 1)))
+                   reflections=summ.get("reflections", math.nan), **bl.load_row(cdir, "run"))
         rows.append(row)
 
     cols = ["B_over_dx", "dx", "h", "status", "particles", "inlet_particles", "steps", "wall_s",
@@ -205,19 +186,17 @@ def main():
     bl.write_csv(os.path.join(args.out, "jetplate.csv"), cols, rows)
 
     # --- plots ----------------------------------------------------------------------------------
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(args.res))))
+    colors = bl.resolution_colors(len(args.res))
     fig, ax = plt.subplots(figsize=(9, 4.5))
     xx = np.concatenate([-xr[::-1], xr[1:]])
     pp = np.concatenate([pr_ref[::-1], pr_ref[1:]])
     ax.plot(xx / B, pp / P0, "k-", lw=2, label="free-streamline solution")
-    for c, bdx in zip(colors, args.res):
-        if bdx in curves:
-            cv = curves[bdx]
-            ax.plot(cv["xs"] / B, cv["pm"] / P0, "-", color=c, lw=1.2, label=f"B/dx = {bdx}")
-            ax.fill_between(cv["xs"] / B, (cv["pm"] - cv["psd"]) / P0,
-                            (cv["pm"] + cv["psd"]) / P0, color=c, alpha=0.15, lw=0)
-            ax.plot(cv["xs"] / B, cv["pm_in"] / P0, ":", color=c, lw=1,
-                    label=f"B/dx = {bdx}, h inside")
+    for c, bdx, cv in bl.with_curves(colors, args.res, curves):
+        ax.plot(cv["xs"] / B, cv["pm"] / P0, "-", color=c, lw=1.2, label=f"B/dx = {bdx}")
+        ax.fill_between(cv["xs"] / B, (cv["pm"] - cv["psd"]) / P0,
+                        (cv["pm"] + cv["psd"]) / P0, color=c, alpha=0.15, lw=0)
+        ax.plot(cv["xs"] / B, cv["pm_in"] / P0, ":", color=c, lw=1,
+                label=f"B/dx = {bdx}, h inside")
     ax.set_xlabel("x/B")
     ax.set_ylabel(r"$p/p_0$,  $p_0 = \rho U^2/2$")
     ax.set_title(f"wall pressure on the plate, mean over t >= {args.t_avg:g} s "
@@ -226,15 +205,11 @@ def main():
     ax.set_xlim(-X_PLATE / B, X_PLATE / B)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "jetplate_pressure.png"), dpi=100)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "jetplate_pressure.png"), 100)
 
     fig, ax = plt.subplots(figsize=(9, 3.5))
-    for c, bdx in zip(colors, args.res):
-        if bdx in curves:
-            cv = curves[bdx]
-            ax.plot(cv["t"] * 1000, cv["force"] / F0, "-", color=c, lw=0.8, label=f"B/dx = {bdx}")
+    for c, bdx, cv in bl.with_curves(colors, args.res, curves):
+        ax.plot(cv["t"] * 1000, cv["force"] / F0, "-", color=c, lw=0.8, label=f"B/dx = {bdx}")
     ax.axhline(1.0, color="k", lw=1)
     ax.axvspan(args.t_avg * 1000, args.t_end * 1000, color="0.9", zorder=0)
     ax.set_xlabel("t (ms)")
@@ -244,9 +219,7 @@ def main():
                  fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.out, "jetplate_force.png"), dpi=100)
-    plt.close(fig)
+    bl.save_figure(fig, os.path.join(args.out, "jetplate_force.png"), 100)
 
     # --- Markdown section -----------------------------------------------------------------------
     F = bl.fmt
@@ -280,16 +253,15 @@ def main():
     md.append("|---:" * 12 + "|:---|")
     for r in rows:
         if r["status"] != "ok":
-            md.append(f"| {r['B_over_dx']} | **FAILED** " + "| " * 11 + "|")
+            md.append(bl.failed_row(r['B_over_dx'], 11))
             continue
         good = r["rms_pct_p0"] <= RMS_TARGET and abs(r["F_err_pct"]) <= F_TARGET
         md.append(
-            f"| {r['B_over_dx']} | {r['particles']:,} | {r['steps']:,} | {r['wall_s']:.1f} "
-            f"| {r['particle_steps_per_s'] / 1e6:.3f} M | {r['rms_pct_p0']:.2f} % "
+            f"| {r['B_over_dx']} " + bl.cost_cells(r, ".3f") + f"| {r['rms_pct_p0']:.2f} % "
             f"| {r['F_over_rhoU2B']:.4f} | {r['F_err_pct']:+.2f} % "
             f"| {r['p_center_over_p0']:.3f} | {F(r['half_width_over_B'], '.3f')} (ref 0.964) "
             f"| {r['F_std_over_rhoU2B']:.3f} "
-            f"| {F(r['other_cores'], '.2f')}{' (repeated)' if r['attempts'] > 1 else ''} "
+            f"| {bl.load_cell(r)} "
             f"| {'within the targets' if good else 'misses the targets'} |")
     md.append("")
     md.append(
@@ -323,19 +295,12 @@ def main():
     md.append("CSV: `bench/results/jetplate.csv` (one row per resolution), "
               "`jetplate_profile_bdx*.csv` (the averaged wall pressure with the reference), "
               "`jetplate_force_bdx*.csv` (force per snapshot).\n")
-    if failed:
-        md.append("**Failures:** " + "; ".join(failed) + "\n")
-    with open(os.path.join(args.out, "jetplate.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
+    bl.write_section(args.out, "jetplate", md, failed)
 
     for r in ok:
-        print(f"jetplate: B/dx = {r['B_over_dx']}: {r['particles']} particles, {r['steps']} "
-              f"steps, {r['wall_s']:.1f} s, {r['particle_steps_per_s'] / 1e6:.3f} M "
-              f"particle-steps/s; p RMS {r['rms_pct_p0']:.2f} % of p0, F/(rho U^2 B) "
+        print(f"jetplate: B/dx = {r['B_over_dx']}: {bl.cost_text(r, '.3f')}; p RMS {r['rms_pct_p0']:.2f} % of p0, F/(rho U^2 B) "
               f"{r['F_over_rhoU2B']:.4f} ({r['F_err_pct']:+.2f} %)")
-    for m in failed:
-        print(f"jetplate: FAILED: {m}", file=sys.stderr)
-    return 1 if failed else 0
+    return bl.exit_status("jetplate", failed)
 
 
 if __name__ == "__main__":
