@@ -2,7 +2,10 @@
 # Sources tests/lib.bash (ROOT, T, fail, finish, OMP_WAIT_POLICY); sets PARTICLES, SOLVE, ANALYZE
 # (absolute paths) and REF (data/reference).
 # run_case DIR [spate-solve options]: builds DIR/case.ini with spate-particles in DIR and runs
-# spate-solve into DIR/run; prints the wall time; returns non-zero on failure.
+# spate-solve into DIR/run; prints the wall time; returns non-zero on failure, and when the run's
+# wall reflections (summary.txt: particles the frontier guard had to put back from behind a
+# face) exceed MAX_REFLECTIONS (default 0: a lab case's walls hold the water by their SA-SPH
+# terms alone, the guard is the last resort).
 source "$(dirname "${BASH_SOURCE[0]}")/../lib.bash"
 need_bin PARTICLES "$ROOT/bin/spate-particles"
 need_bin SOLVE "$ROOT/bin/spate-solve"
@@ -21,8 +24,15 @@ run_case() {
     (cd "$dir" && "$SOLVE" --quiet --run run "$@" case.ini)
     rc=$?
     t1=$(date +%s.%N)
-    echo "spate-solve $(basename "$dir"): exit $rc, wall $(awk "BEGIN{printf \"%.1f\", $t1 - $t0}") s, $(grep -E '^(steps|particles) =' "$dir/run/summary.txt" 2>/dev/null | tr '\n' ' ')"
-    return $rc
+    echo "spate-solve $(basename "$dir"): exit $rc, wall $(awk "BEGIN{printf \"%.1f\", $t1 - $t0}") s, $(grep -E '^(steps|particles|reflections) =' "$dir/run/summary.txt" 2>/dev/null | tr '\n' ' ')"
+    [ $rc -eq 0 ] || return $rc
+    local refl
+    refl=$(sed -n 's/^reflections = //p' "$dir/run/summary.txt" 2>/dev/null)
+    if [ -n "$refl" ] && [ "$refl" -gt "${MAX_REFLECTIONS:-0}" ]; then
+        echo "FAIL: $(basename "$dir"): $refl wall reflections, more than ${MAX_REFLECTIONS:-0}"
+        return 1
+    fi
+    return 0
 }
 
 # tank_case DIR DIM DX TANK_BOX BLOCK_NAME BLOCK_BOX < LINES: makes DIR and writes DIR/case.ini:
