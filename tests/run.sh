@@ -1,7 +1,8 @@
 #!/bin/bash
 # Runs the whole suite: cmocka unit tests (build/tests/test_*, each case counted), black-box
-# stage tests (tests/stage/*.sh) and physics tests (tests/physics/*.sh), each script counted as
-# one test. Ends with the summary line "N passed, N failed"; exits non-zero if any failed.
+# stage tests (tests/stage/*.sh) and physics tests (tests/physics/*.sh), each script counted by
+# the checks it reports ("NAME: N checks passed"; one for a script that counts none). Ends with
+# the summary line "N passed, N failed"; exits non-zero if any failed.
 # Usage: tests/run.sh [PATTERN]   (only tests whose name contains PATTERN)
 cd "$(dirname "$0")/.." || exit 1
 # under `make test` (-j or not) the tests' own makes must not inherit this make's flags and
@@ -42,13 +43,19 @@ run_script() {
     bash "$script" >"$out" 2>&1
     local rc=$?
     t1=$(date +%s)
+    # a script counts its checks: "NAME: N checks passed" when it passes, its FAIL lines when
+    # it fails (one at least either way)
+    local n
     if [ "$rc" -eq 0 ]; then
-        pass=$((pass + 1))
-        echo "ok   $name ($((t1 - t0)) s)"
+        n=$(sed -n "s/^$name: \([0-9][0-9]*\) checks passed$/\1/p" "$out" | tail -1)
+        pass=$((pass + ${n:-1}))
+        echo "ok   $name (${n:-1}, $((t1 - t0)) s)"
     else
-        fail=$((fail + 1))
+        n=$(grep -c '^ *FAIL' "$out")
+        [ "$n" -gt 0 ] || n=1
+        fail=$((fail + n))
         failed+=("$name")
-        echo "FAIL $name (exit $rc, log $out)"
+        echo "FAIL $name ($n failed, exit $rc, log $out)"
         tail -15 "$out"
     fi
 }
