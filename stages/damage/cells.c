@@ -60,7 +60,7 @@ static int dmg_part_intervals(OGRGeometryH part, double y, dmg_buf *xs, dmg_buf 
             if (dmg_buf_push(xs, xa + (y - ya) / (yb - ya) * (xb - xa)) < 0) return -1;
         }
     }
-    qsort(xs->x, xs->n, sizeof *xs->x, dmg_cmp_f64);
+    if (xs->n > 1) qsort(xs->x, xs->n, sizeof *xs->x, dmg_cmp_f64); /* x may be NULL when empty */
     for (size_t j = 0; j + 1 < xs->n; j += 2)
         if (dmg_buf_push(iv, xs->x[j]) < 0 || dmg_buf_push(iv, xs->x[j + 1]) < 0) return -1;
     return 0;
@@ -70,7 +70,7 @@ static int dmg_part_intervals(OGRGeometryH part, double y, dmg_buf *xs, dmg_buf 
  * acc[c - c0] of the window columns [c0, c1]. */
 static void dmg_spread(dmg_buf *iv, const double gt[6], size_t c0, size_t c1, double *acc) {
     size_t m = iv->n / 2;
-    qsort(iv->x, m, 2 * sizeof *iv->x, dmg_cmp_pair);
+    if (m > 1) qsort(iv->x, m, 2 * sizeof *iv->x, dmg_cmp_pair); /* x may be NULL when empty */
     double dx = gt[1], xlo = gt[0] + (double)c0 * dx, xhi = gt[0] + (double)(c1 + 1) * dx;
     size_t j = 0;
     while (j < m) {

@@ -8,18 +8,7 @@
 set -u
 . "$(dirname "$0")/../lib.bash"
 for b in particles solve; do need_bin _ "$ROOT/bin/spate-$b"; done
-cat >"$T/case.ini" <<'INI'
-[domain]
-dim = 2
-dx = 0.02
-[run]
-t_end = 0.01
-output_interval = 0.005
-[wall:tank]
-box = 0 0 1 0.5
-[block:column]
-box = 0 0 0.3 0.3
-INI
+small_tank_case "$T/case.ini"
 (cd "$T" && "$ROOT/bin/spate-particles" --quiet case.ini && "$ROOT/bin/spate-solve" --quiet case.ini) ||
     { echo "full_disk: the case does not run: fix that first"; exit 1; }
 md5sum "$T/particles.h5" "$T/boundary.h5" "$T"/run/* >"$T/before.md5"

@@ -12,7 +12,9 @@
 #include <cmocka.h>
 #include <unistd.h>
 
-static char dir[64], scene[128];
+#include "test_util.h"
+
+static char scene[128];
 static solver s; /* big */
 
 static void free_solver(void) {
@@ -25,29 +27,13 @@ static void free_solver(void) {
 static int setup(void **state) {
     (void)state;
     log_init("test");
-    strcpy(dir, "/tmp/spate_test_flood_XXXXXX");
-    if (!mkdtemp(dir)) return -1;
-    snprintf(scene, sizeof scene, "%s/scene.h5", dir);
-    scene_t sc;
-    memset(&sc, 0, sizeof sc);
-    double gt[6] = {1000, 10, 0, 2030, 0, -10};
-    if (ter_alloc(&sc.t, 4, 3, gt)) return -1;
-    for (size_t i = 0; i < 12; i++) sc.t.z[i] = 0;
-    sc.t.crs_wkt = strdup("LOCAL_CS[\"test\",UNIT[\"metre\",1]]");
-    sc.t.source_crs_wkt = strdup(sc.t.crs_wkt);
-    sc.t.origin[0] = 1000;
-    sc.t.origin[1] = 2000;
-    if (scene_alloc_layers(&sc) || scene_write_file(scene, &sc, "")) return -1;
-    scene_free(&sc);
+    if (tmpdir_make("flood")) return -1;
+    path_in(scene, sizeof scene, "scene.h5");
+    double gt[6] = {1000, 10, 0, 2030, 0, -10}, origin[3] = {1000, 2000, 0};
+    if (write_test_scene(scene, 4, 3, gt, NULL, origin)) return -1;
     return 0;
 }
 
-static int teardown(void **state) {
-    (void)state;
-    unlink(scene);
-    rmdir(dir);
-    return 0;
-}
 
 /* the solver fields flood.c reads, n particles at rest in column (row 1, col 1) */
 static void make_solver(size_t n, int spray) {
@@ -118,13 +104,13 @@ static void test_column(void **state) {
     assert_int_equal(g->nt, 2);
     assert_true(fabs(g->depth[g->nx * g->ny + c] - 0.01) < 1e-6);
     /* written and read back */
-    s.run_dir = dir;
+    s.run_dir = tmpdir;
     s.case_path = scene;
     s.part_path = scene;
     assert_int_equal(flood_write(&s), 0);
     grd_set r;
     char path[160];
-    snprintf(path, sizeof path, "%s/grids.h5", dir);
+    path_in(path, sizeof path, "grids.h5");
     assert_int_equal(grd_read_file(path, &r), 0);
     assert_true(fabs(r.field[GRD_MAX_DEPTH][c] - 0.03) < 1e-12 && r.nt == 2);
     grd_free(&r);
@@ -296,5 +282,5 @@ int main(void) {
         cmocka_unit_test(test_layer_depth),
         cmocka_unit_test(test_section_crossings),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, setup, tmpdir_teardown);
 }

@@ -11,8 +11,9 @@
 #include <unistd.h>
 
 #include "scene.h"
+#include "test_util.h"
 
-static char dir[64], scene[128];
+static char scene[128];
 static solver s; /* big */
 
 /* 4 x 3 cells of 10 m, z = 0.1 X' (X' = map X - 1000: a 10 % slope rising east), cell (row 0,
@@ -21,32 +22,16 @@ static int setup(void **state) {
     (void)state;
     log_init("test");
     log_set_quiet(1);
-    strcpy(dir, "/tmp/spate_test_ground_XXXXXX");
-    if (!mkdtemp(dir)) return -1;
-    snprintf(scene, sizeof scene, "%s/scene.h5", dir);
-    scene_t sc;
-    memset(&sc, 0, sizeof sc);
-    double gt[6] = {1000, 10, 0, 2030, 0, -10};
-    if (ter_alloc(&sc.t, 4, 3, gt)) return -1;
+    if (tmpdir_make("ground")) return -1;
+    path_in(scene, sizeof scene, "scene.h5");
+    double gt[6] = {1000, 10, 0, 2030, 0, -10}, origin[3] = {1000, 2000, 5}, z[12];
     for (size_t r = 0; r < 3; r++)
-        for (size_t c = 0; c < 4; c++) sc.t.z[r * 4 + c] = 0.1 * (10.0 * (double)c + 5);
-    sc.t.z[0 * 4 + 3] = NAN;
-    sc.t.crs_wkt = strdup("LOCAL_CS[\"test\",UNIT[\"metre\",1]]");
-    sc.t.source_crs_wkt = strdup(sc.t.crs_wkt);
-    sc.t.origin[0] = 1000;
-    sc.t.origin[1] = 2000;
-    sc.t.origin[2] = 5;
-    if (scene_alloc_layers(&sc) || scene_write_file(scene, &sc, "")) return -1;
-    scene_free(&sc);
+        for (size_t c = 0; c < 4; c++) z[r * 4 + c] = 0.1 * (10.0 * (double)c + 5);
+    z[0 * 4 + 3] = NAN;
+    if (write_test_scene(scene, 4, 3, gt, z, origin)) return -1;
     return 0;
 }
 
-static int teardown(void **state) {
-    (void)state;
-    unlink(scene);
-    rmdir(dir);
-    return 0;
-}
 
 /* particle i at local (x, y, z) */
 static void put(size_t i, double x, double y, double z) {
@@ -133,7 +118,7 @@ static void test_setup(void **state) {
     ground_check(&s); /* a no-op */
     s.cs.terrain.line = 1;
     char missing[160];
-    snprintf(missing, sizeof missing, "%s/none.h5", dir);
+    path_in(missing, sizeof missing, "none.h5");
     assert_int_equal(ground_setup(&s, missing), -1);
     ground_free(&s);
     assert_null(s.ground);
@@ -145,5 +130,5 @@ int main(void) {
         cmocka_unit_test(test_summary),
         cmocka_unit_test(test_setup),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, setup, tmpdir_teardown);
 }

@@ -70,4 +70,25 @@ static inline void capture_end(void) {
     fclose(capture_file);
 }
 
+#ifdef SPATE_SCENE_H
+/* Writes a scene file at path: a terrain of nx x ny cells with geotransform gt, elevations z
+ * (row 0 north; NULL: all 0), a local origin, a test CRS, and no water; 0, or -1. */
+static inline int write_test_scene(const char *path, size_t nx, size_t ny, const double gt[6],
+                                   const double *z, const double origin[3]) {
+    scene_t sc;
+    memset(&sc, 0, sizeof sc);
+    if (ter_alloc(&sc.t, nx, ny, gt)) return -1;
+    for (size_t i = 0; i < nx * ny; i++) sc.t.z[i] = z ? z[i] : 0;
+    sc.t.crs_wkt = strdup("LOCAL_CS[\"test\",UNIT[\"metre\",1]]");
+    sc.t.source_crs_wkt = strdup(sc.t.crs_wkt);
+    memcpy(sc.t.origin, origin, sizeof sc.t.origin);
+    int rc = !sc.t.crs_wkt || !sc.t.source_crs_wkt || scene_alloc_layers(&sc) ||
+                     scene_write_file(path, &sc, "")
+                 ? -1
+                 : 0;
+    scene_free(&sc);
+    return rc;
+}
+#endif
+
 #endif
