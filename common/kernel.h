@@ -1,11 +1,13 @@
 /* kern: SPH smoothing kernels with compact support R = 2h (cubic B-spline, Wendland C2).
  *
  * kern_w(k, r) is W(r); kern_dwr(k, r) is W'(r)/r, so that grad_i W_ij = kern_dwr * (x_i - x_j).
- * Both return 0 for r >= R. kern_wq_f and kern_dwrq_f are the same kernels in float32 for the
- * pair loop, in q = r/h and without the normalisation. One enum (kern_type) names the kernels
- * everywhere: the case file's [numerics] kernel holds one. The functions are static inline:
- * the solver's pair loop calls them with a constant kernel type so that the compiler drops the
- * other branch. */
+ * Both return 0 for r >= R. Each kernel's formula is written once (KERN_FORMULAS below) and made
+ * into a float32 form for the pair loop's lanes (kern_wq_f, kern_dwrq_f: in q = r/h, without the
+ * normalisation) and a double form (kern_wq_d, kern_dwrq_d) that kern_w and kern_dwr normalise.
+ * One enum (kern_type) names the kernels everywhere: the case file's [numerics] kernel holds one,
+ * and the solver's physics table (stages/solve/physics.c) has a row for each. The functions are
+ * static inline: the solver's pair loop calls them with a constant kernel type so that the
+ * compiler drops the other branch. */
 #ifndef SPATE_KERNEL_H
 #define SPATE_KERNEL_H
 
@@ -32,61 +34,64 @@ static inline void kern_init(kern *k, int type, int dim, double h) {
         k->sigma = dim == 2 ? 7.0 / (4.0 * M_PI * h * h) : 21.0 / (16.0 * M_PI * h * h * h);
 }
 
+/* The kernels' formulas, each written once here for a scalar type T: KERN_FORMULAS(T, SUF) makes
+ * kern_wq_SUF and kern_dwrq_SUF, for float (SUF f: the pair loop's vector lanes) and double (SUF
+ * d: the wall integrals' tables, the monitors). Both are functions of q = r/h without branches
+ * (kt a constant: the other kernel's code drops out), times a scale s:
+ *   kern_wq(kt, s, q)              = s W(r) / sigma                        (0 for q >= 2)
+ *   kern_dwrq(kt, s, q, hr, by_hr) = s (W'(r)/r) h^2 / sigma, finite at r = 0 (0 for q >= 2)
+ * The double forms below (kern_w_t, kern_dwr_t) pass the normalisation as s (sigma, and
+ * sigma/h^2); the pair loop passes 1 and multiplies by its own float32 constants. s stands
+ * first in every product, in the order the terms were rounded in before these were one
+ * definition, so that 1 * x folds away and each form rounds as it did (bit for bit). The cubic's
+ * outer piece divides by q when by_hr is 0 (the double forms) and multiplies by hr = h/r, which
+ * the pair loop has for every pair, when it is 1.
+ *   cubic B-spline: W/sigma = 1/4 (2-q)^3_+ - (1-q)^3_+; (W'/r) h^2/sigma = -3 + 9/4 q for q < 1,
+ *                   -3/4 (2-q)^2 / q for 1 <= q < 2;
+ *   Wendland C2:    W/sigma = (1-q/2)^4_+ (2q+1); (W'/r) h^2/sigma = -5 (1-q/2)^3_+. */
+#define KERN_FORMULAS(T, SUF)                                                                  \
+    static inline __attribute__((always_inline)) T kern_wq_##SUF(const int kt, T s, T q) {      \
+        if (kt == KERN_CUBIC) {                                                                \
+            T a = 2 - q, b = 1 - q;                                                            \
+            a = a > 0 ? a : 0;                                                                 \
+            b = b > 0 ? b : 0;                                                                 \
+            return s * (T)0.25 * a * a * a - s * b * b * b;                                    \
+        }                                                                                      \
+        T a = 1 - (T)0.5 * q;                                                                  \
+        a = a > 0 ? a : 0;                                                                     \
+        T a2 = a * a;                                                                          \
+        return s * a2 * a2 * (2 * q + 1);                                                      \
+    }                                                                                          \
+    static inline __attribute__((always_inline)) T kern_dwrq_##SUF(const int kt, T s, T q,      \
+                                                                   T hr, const int by_hr) {    \
+        if (kt == KERN_CUBIC) {                                                                \
+            T a = 2 - q;                                                                       \
+            a = a > 0 ? a : 0;                                                                 \
+            T inner = s * (-3 + (T)2.25 * q), outer = -s * (T)0.75 * a * a;                    \
+            outer = by_hr ? outer * hr : outer / q;                                            \
+            return q < 1 ? inner : outer;                                                      \
+        }                                                                                      \
+        T a = 1 - (T)0.5 * q;                                                                  \
+        a = a > 0 ? a : 0;                                                                     \
+        return -5 * s * a * a * a;                                                             \
+    }
+KERN_FORMULAS(float, f)
+KERN_FORMULAS(double, d)
+#undef KERN_FORMULAS
+
 /* W(r) for a kernel of the given type (pass a constant for specialisation). */
 static inline double kern_w_t(const kern *k, int type, double r) {
     double q = r * k->inv_h;
     if (q >= 2) return 0;
-    if (type == KERN_CUBIC) {
-        if (q < 1) return k->sigma * (1 - 1.5 * q * q + 0.75 * q * q * q);
-        double a = 2 - q;
-        return k->sigma * 0.25 * a * a * a;
-    }
-    double a = 1 - 0.5 * q, a2 = a * a;
-    return k->sigma * a2 * a2 * (2 * q + 1);
+    if (type == KERN_CUBIC && q < 1) return k->sigma * (1 - 1.5 * q * q + 0.75 * q * q * q);
+    return kern_wq_d(type, k->sigma, q);
 }
 
 /* W'(r)/r (<= 0), finite at r = 0. */
 static inline double kern_dwr_t(const kern *k, int type, double r) {
     double q = r * k->inv_h;
     if (q >= 2) return 0;
-    double s = k->sigma * k->inv_h * k->inv_h;
-    if (type == KERN_CUBIC) {
-        if (q < 1) return s * (-3 + 2.25 * q);
-        double a = 2 - q;
-        return q > 0 ? -s * 0.75 * a * a / q : 0;
-    }
-    double a = 1 - 0.5 * q;
-    return -5 * s * a * a * a;
-}
-
-/* The float32 forms of the same kernels for the pair loop's vector lanes, without branches:
- * W(q) / sigma (0 <= q), the cubic B-spline written as 1/4 (2-q)^3_+ - (1-q)^3_+ (the same
- * polynomial as kern_w_t's two pieces) */
-static inline __attribute__((always_inline)) float kern_wq_f(const int kt, float q) {
-    if (kt == KERN_CUBIC) {
-        float a = 2 - q, b = 1 - q;
-        a = a > 0 ? a : 0;
-        b = b > 0 ? b : 0;
-        return 0.25f * a * a * a - b * b * b;
-    }
-    float a = 1 - 0.5f * q;
-    a = a > 0 ? a : 0;
-    float a2 = a * a;
-    return a2 * a2 * (2 * q + 1);
-}
-
-/* (W'/r) h^2 / sigma without branches, from q and h/r (finite at r = 0, where it multiplies a
- * zero offset) */
-static inline __attribute__((always_inline)) float kern_dwrq_f(const int kt, float q, float hr) {
-    if (kt == KERN_CUBIC) {
-        float a = 2 - q;
-        a = a > 0 ? a : 0;
-        float inner = -3 + 2.25f * q, outer = -0.75f * a * a * hr;
-        return q < 1 ? inner : outer;
-    }
-    float a = 1 - 0.5f * q;
-    a = a > 0 ? a : 0;
-    return -5 * a * a * a;
+    return kern_dwrq_d(type, k->sigma * k->inv_h * k->inv_h, q, 0, 0);
 }
 
 static inline double kern_w(const kern *k, double r) { return kern_w_t(k, k->type, r); }

@@ -299,7 +299,7 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
             float r2 = rx * rx + ry * ry + rz * rz;
             float r = sqrtf(r2);
             float hr = h / (r > 1e-30f ? r : 1e-30f), q = r * inv_h;
-            float dwr = sdwr * kern_dwrq_f(kt, q, hr); /* zero for q >= 2 */
+            float dwr = sdwr * kern_dwrq_f(kt, 1, q, hr, 1); /* zero for q >= 2 */
             float vx = vi0 - V0[j], vy = vi1 - V1[j], vz = dim == 3 ? vi2 - V2[j] : 0;
             float vr = vx * rx + vy * ry + vz * rz;
             if (flags & SOL_MOMENTUM) {
@@ -332,7 +332,7 @@ static inline __attribute__((always_inline)) void pair_terms(const solver *s, si
                 acc[S_DR][j] += dwr * d;
             }
             if (flags & SOL_SMOOTHING) {
-                float wv = sw * kern_wq_f(kt, q) * (flags & PH_VIS ? VOL[j] * VK[j] : VOL[j]);
+                float wv = sw * kern_wq_f(kt, 1, q) * (flags & PH_VIS ? VOL[j] * VK[j] : VOL[j]);
                 acc[S_GM][j] += wv;
                 acc[S_SPP][j] += wv * (P[j] - pi);
                 acc[S_SUX][j] -= wv * vx;
