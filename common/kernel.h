@@ -13,7 +13,7 @@
 
 #include <math.h>
 
-enum kern_type { KERN_CUBIC = 0, KERN_WENDLAND = 1 };
+enum kern_type { KERN_CUBIC = 0, KERN_WENDLAND = 1, KERN_N };
 
 typedef struct {
     int type, dim;

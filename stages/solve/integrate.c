@@ -1,6 +1,8 @@
 /* Time integration (SPHERA section 5): Leapfrog (eq. 5.1, default), symplectic Euler and Heun,
  * with dt from eq. 5.2, SPHERA's partial smoothing of pressure and velocity after the update,
- * and the move of the particles (with periodic wrap, and put back if a move crossed a face). */
+ * and the move of the particles (with periodic wrap, and put back if a move crossed a face).
+ * Each integrator's step is the step of its row in the physics table (physics.c), with its
+ * case-file name and its measured cfl limit. */
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -249,7 +251,7 @@ SPATE_HOT static void integ_kick_range(solver *s, size_t i0, size_t i1, void *ar
     }
 }
 
-static int integ_leapfrog(solver *s) {
+int integrate_leapfrog(solver *s) {
     double np = interact(s, SOL_MOMENTUM);
     if (np < 0) return -1;
     s->stats.pairs_total += np;
@@ -270,7 +272,7 @@ static int integ_leapfrog(solver *s) {
     return 0;
 }
 
-static int integ_euler(solver *s) {
+int integrate_euler(solver *s) {
     size_t n = s->ps.n;
     int sm = s->par.smoothing;
     double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY | (sm ? SOL_SMOOTHING : 0));
@@ -291,7 +293,7 @@ static int integ_euler(solver *s) {
 
 /* Heun (explicit trapezoidal): predictor with the derivatives at t^n, corrector with the mean
  * of the derivatives at t^n and at the predicted state. */
-static int integ_heun(solver *s) {
+int integrate_heun(solver *s) {
     size_t n = s->ps.n;
     int dim = s->par.dim, sm = s->par.smoothing;
     double np = interact(s, SOL_MOMENTUM | SOL_CONTINUITY);
@@ -365,45 +367,9 @@ void integrate_free(solver *s) {
     free(s->drho0);
 }
 
-/* The integrators, one row each in enum case_integrator's order: the case file's name, the
- * step after the sort and the boundary terms, and the largest cfl measured stable by the
- * stress bench (bench/cases/60_stress.sh: the still tank / the dam break: euler 0.0375 /
- * 0.075, heun 0.4 / 0.45, leapfrog 0.8 / 0.85) with what goes wrong above it. */
-typedef struct {
-    const char *name;
-    int (*step)(solver *s);
-    double cfl_max;
-    const char *above; /* what goes wrong above it, for the warning */
-} integ_scheme;
-
-static const integ_scheme integ_schemes[] = {
-    [CASE_INT_LEAPFROG] = {"leapfrog", integ_leapfrog, 0.8,
-                           "the 2D still tank goes wrong at 0.85"},
-    [CASE_INT_EULER] = {"euler", integ_euler, 0.0375,
-                        "the 2D still tank goes wrong at 0.05, the dam break at 0.1"},
-    [CASE_INT_HEUN] = {"heun", integ_heun, 0.4, "the 2D still tank goes wrong at 0.45"},
-};
-
-static const integ_scheme *integ_scheme_of(const solver *s) {
-    int k = s->par.integrator;
-    return k >= 0 && k < (int)(sizeof integ_schemes / sizeof integ_schemes[0])
-               ? &integ_schemes[k]
-               : &integ_schemes[CASE_INT_LEAPFROG];
-}
-
-const char *integrate_name(const solver *s) { return integ_scheme_of(s)->name; }
-
-void integrate_check(const solver *s) {
-    const integ_scheme *q = integ_scheme_of(s);
-    if (s->par.cfl > q->cfl_max)
-        log_warn("%s: [numerics] integrator = %s: cfl %.3g is above %.4g, its measured "
-                 "stability limit (%s)",
-                 s->case_path, q->name, s->par.cfl, q->cfl_max, q->above);
-}
-
 int integrate_step(solver *s) {
     if (cells_sort(s) || wall_of(s)->update(s)) return -1;
-    int rc = integ_scheme_of(s)->step(s);
+    int rc = s->par.pick[PHYS_INTEGRATOR]->step(s); /* its row in physics.c */
     if (rc) return rc;
     balance_stream_adjust(s);
     s->first_step = 0;

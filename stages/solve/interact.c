@@ -112,17 +112,14 @@ static int cell_ranges(const cells_grid *g, int dim, size_t c, nb_range r[27], d
 /* Candidates are processed in whole vectors of PAIR_VEC lanes (AVX-512 float32). */
 #define PAIR_VEC 16
 
-/* Physics variants of a pass, as flag bits above the pass kind (SOL_MOMENTUM ...): Morris's
- * laminar viscosity (nu > 0), Monaghan's artificial viscosity (alpha > 0) and the delta-SPH
- * density diffusion (delta > 0). A pass built without one leaves out its arithmetic: the
- * default inviscid scene pays nothing for viscosity (a quarter of the momentum pass's
- * arithmetic). Leaving a term out gives what the full pass gives with its coefficient at 0, up
- * to float32 rounding (the sums fuse differently). The leapfrog's two passes come in every
- * variant; the other integrators' combined passes carry every term. */
-enum { PH_NU = 8, PH_ALPHA = 16, PH_DELTA = 32, PH_ALL = PH_NU | PH_ALPHA | PH_DELTA };
-/* The visibility mask (visibility.h) in the cells marked for it (s->vis.cell); a pass without it
- * is the one of a scene without thin walls. */
-enum { PH_VIS = 64 };
+/* The physics variants of a pass are the PH_ bits (physics.h) above its pass kind
+ * (SOL_MOMENTUM ...): Morris's laminar viscosity (PH_NU), Monaghan's artificial viscosity
+ * (PH_ALPHA) and the delta-SPH density diffusion (PH_DELTA), each the bit of its row in the
+ * physics table, set in s->par.ph when the row is on; PH_VIS is the visibility mask. A pass built
+ * without one leaves out its arithmetic: the default inviscid scene pays nothing for viscosity (a
+ * quarter of the momentum pass's arithmetic). Leaving a term out gives what the full pass gives
+ * with its coefficient at 0, up to float32 rounding (the sums fuse differently). The leapfrog's
+ * two passes come in every variant; the other integrators' combined passes carry every term. */
 #define PASS_KIND(flags) ((flags) & (SOL_MOMENTUM | SOL_CONTINUITY | SOL_SMOOTHING))
 
 /* Per-thread copy of one cell's candidates: positions relative to the cell centre (float32,
@@ -466,8 +463,8 @@ static inline __attribute__((always_inline)) double pass_block(solver *s, size_t
         return err ? -1 : np;                                                                  \
     }
 
-/* the passes the integrators use, for 2D/3D and both kernels, with the mask (VIS = PH_VIS) or
- * without it (VIS = 0); ph: the PH_ bits in use */
+/* the passes the integrators use, for 2D/3D and each kernel, with the mask (VIS = PH_VIS) or
+ * without it (VIS = 0); ph: the PH_ bits of the variants that are on (s->par.ph) */
 #define PAIR_DIM_KERNEL(DIM, KT, SUF, VIS)                                                     \
     PAIR_PASS(pass_m_##SUF, SOL_MOMENTUM | VIS, DIM, KT)                                       \
     PAIR_PASS(pass_mn_##SUF, SOL_MOMENTUM | PH_NU | VIS, DIM, KT)                              \
@@ -548,17 +545,20 @@ SPATE_HOT static void interact_refresh_range(solver *s, size_t i0, size_t i1, vo
     }
 }
 
+/* the passes of each kernel (enum kern_type, the kernel rows of the physics table) in 2D and
+ * 3D, without and with the visibility mask */
+typedef double (*pair_pass_fn)(solver *s, int flags, int ph);
+static const pair_pass_fn pair_passes[2][2][KERN_N] = {
+    {{[KERN_CUBIC] = pass_2c, [KERN_WENDLAND] = pass_2w},
+     {[KERN_CUBIC] = pass_3c, [KERN_WENDLAND] = pass_3w}},
+    {{[KERN_CUBIC] = pass_2cv, [KERN_WENDLAND] = pass_2wv},
+     {[KERN_CUBIC] = pass_3cv, [KERN_WENDLAND] = pass_3wv}},
+};
+
+/* The pass of the given flags, specialised for the variants that are on (s->par.ph), the
+ * kernel, the dimension and, when a face is seen from both sides (s->vis.non), the mask. */
 static double interact_passes(solver *s, int flags) {
-    int wend = s->par.k.type == KERN_WENDLAND;
-    int ph = (s->par.nu > 0 ? PH_NU : 0) | (s->par.alpha > 0 ? PH_ALPHA : 0) |
-             (s->par.delta > 0 ? PH_DELTA : 0);
-    double np;
-    if (s->vis.non) /* a face is seen from both sides: the passes with the mask */
-        np = s->par.dim == 2 ? (wend ? pass_2wv(s, flags, ph) : pass_2cv(s, flags, ph))
-                         : (wend ? pass_3wv(s, flags, ph) : pass_3cv(s, flags, ph));
-    else
-        np = s->par.dim == 2 ? (wend ? pass_2w(s, flags, ph) : pass_2c(s, flags, ph))
-                         : (wend ? pass_3w(s, flags, ph) : pass_3c(s, flags, ph));
+    double np = pair_passes[s->vis.non != 0][s->par.dim == 3][s->par.k.type](s, flags, s->par.ph);
     if (np < 0) log_error("out of memory in the pair loop (%zu particles)", s->ps.n);
     else if (flags & SOL_MOMENTUM) bed_add(s);
     return np;

@@ -68,14 +68,9 @@ int sol_setup(solver *s) {
     s->par.h = c->h_over_dx * c->dx;
     s->par.R = 2 * s->par.h;
     s->par.rho0 = c->rho0;
-    s->par.nu = c->nu;
-    s->par.alpha = c->alpha;
-    s->par.delta = c->delta;
     s->par.theta_p = c->theta_p;
     s->par.theta_u = c->theta_u;
     s->par.smoothing = c->theta_p > 0 || c->theta_u > 0;
-    s->par.eos = c->eos;
-    s->par.integrator = c->integrator;
     s->par.cfl = c->cfl;
     s->par.cv = c->cv;
     s->par.t_end = c->t_end;
@@ -99,8 +94,9 @@ int sol_setup(solver *s) {
         s->par.g[a] = a < s->par.dim ? c->gravity[a] : 0;
         s->par.fb[a] = a < s->par.dim ? c->body_force[a] : 0;
     }
-    kern_init(&s->par.k, c->kernel, s->par.dim, s->par.h);
-    integrate_check(s);
+    /* the physics variants' parameters (viscosity, diffusion, EOS, kernel, integrator), their
+     * rows and checks (physics.c) */
+    if (phys_setup(s)) return -1;
     s->n_ids = s->ps.n;
     if (cells_setup(s) || inout_setup(s) || cells_bin_faces(s)) return -1;
     s->wall_kind = c->boundary; /* enum case_boundary follows wall_methods[] */
@@ -120,9 +116,10 @@ int sol_setup(solver *s) {
     if (c->numerics_note[0])
         log_info("numerics of a terrain study (SPHERA's set for field-scale dam breaks; a key in "
                  "[numerics] wins): %s", c->numerics_note);
-    log_info("%zu particles, %zu faces, dx %.4g m, h %.4g m, c0 %.4g m/s, %s kernel, %s", s->ps.n,
-             s->bnd.nf, s->par.dx, s->par.h, s->par.c0,
-             s->par.k.type == KERN_CUBIC ? "cubic" : "Wendland", integrate_name(s));
+    char phys[512];
+    phys_describe(s, phys, sizeof phys);
+    log_info("%zu particles, %zu faces, dx %.4g m, h %.4g m, c0 %.4g m/s, %s", s->ps.n, s->bnd.nf,
+             s->par.dx, s->par.h, s->par.c0, phys);
     return 0;
 }
 

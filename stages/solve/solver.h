@@ -20,6 +20,7 @@
 #include "grids.h"
 #include "kernel.h"
 #include "part.h"
+#include "physics.h"
 #include "sabound.h"
 #include "wall_sa.h"
 #include "visibility.h"
@@ -126,14 +127,20 @@ enum sol_wall_kind { SOL_WALL_SA = 0, SOL_WALL_N };
  * and the scene). The step modules read these, never the case struct. */
 typedef struct {
     int dim, vert;            /* dimension, vertical axis */
-    kern k;
-    double h, R, dx, rho0, c0, nu, alpha;
+    /* the physics variants (physics.h): the picked row of each word family (NULL for the
+     * on/off families) and the pair loop's PH_ bits of the on/off rows that are on; with the
+     * parameters the rows own, they are set by phys_setup */
+    const phys_variant *pick[PHYS_FAMILIES];
+    int ph;
+    kern k;                   /* the kernel's constants (its row's init) */
+    double h, R, dx, rho0, c0;
+    double nu, alpha;         /* Morris's and Monaghan's viscosity (0 = off) */
     double g[3], fb[3];       /* gravity and body force */
     double delta;             /* delta-SPH coefficient (0 = off) */
     double theta_p, theta_u;  /* partial smoothing of pressure and velocity */
     int smoothing;            /* theta_p > 0 or theta_u > 0 */
-    int eos;                  /* enum case_eos */
-    int integrator;           /* enum case_integrator */
+    int eos;                  /* enum case_eos (its row: pick[PHYS_EOS]) */
+    int integrator;           /* enum case_integrator (its row: pick[PHYS_INTEGRATOR]) */
     double cfl, cv;           /* time-step coefficients (eq. 5.2) */
     double t_end;
     double rho_min, rho_max;  /* the instability band (fractions of rho0) */
@@ -342,17 +349,18 @@ int interact_alloc(solver *s);
 void interact_free(solver *s);
 
 /* integrate.c: integrate_dt() is the time step of eq. 5.2 (shortened to land on the output
- * times); integrate_step() one step of the case's integrator (sort, boundary terms, passes,
- * update, drift), 0 or -1 after log_error; integrate_name() is the integrator's case-file name;
- * integrate_check() warns when cfl is above its measured stability limit. */
+ * times); integrate_step() one step of the case's integrator (sort, boundary terms, then the
+ * step of its row in physics.c: passes, update, drift), 0 or -1 after log_error;
+ * integrate_leapfrog(), integrate_euler() and integrate_heun() are those steps. */
 /* integrate_alloc() allocates the integrator's own per-particle arrays (Heun's stage copies)
  * and registers them with the sort (s->carry); 0 or -1. integrate_free() frees them. */
 int integrate_alloc(solver *s);
 void integrate_free(solver *s);
 double integrate_dt(const solver *s);
 int integrate_step(solver *s);
-const char *integrate_name(const solver *s);
-void integrate_check(const solver *s);
+int integrate_leapfrog(solver *s);
+int integrate_euler(solver *s);
+int integrate_heun(solver *s);
 
 /* output.c */
 int out_snapshot(solver *s);

@@ -33,7 +33,9 @@ static inline void wall_sa_drag(const solver *s, const sab_terms *t, const doubl
 /* Particle i's SA terms (eq. 2.7's boundary integrals, eq. 2.6's, the smoothing's Gamma and
  * hydrostatic wall pressure) on top of its pair sums. The wall viscosity mirrors the ghost
  * velocity (no slip) or its normal part (free slip); Monaghan's viscosity enters as its
- * equivalent laminar viscosity, for a particle approaching the wall. */
+ * equivalent laminar viscosity, for a particle approaching the wall. The viscous terms follow the
+ * pass's physics bits (PH_NU, PH_ALPHA: physics.h), so a pass built without them carries none of
+ * their wall arithmetic; a pass built with every term (PH_ALL) tests the coefficients. */
 static inline __attribute__((always_inline)) void
 wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, double acc[3],
                      double *dr, double *gm, double *spp) {
@@ -47,14 +49,14 @@ wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, 
         double mg3[3];
         sab_sym_mul(t->mg, s->par.g, mg3);
         for (int a = 0; a < dim; a++) acc[a] += pr2 * t->gv[a] + mg3[a];
-        if (nu > 0) {
+        if ((flags & PH_NU) && nu > 0) {
             double lf[3];
             sab_sym_mul(t->lfn, vi, lf);
             for (int a = 0; a < dim; a++)
                 acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
         }
         if (s->sa.drag > 0) wall_sa_drag(s, t, vi, dim, acc);
-        if (s->par.alpha > 0) {
+        if ((flags & PH_ALPHA) && s->par.alpha > 0) {
             const double *uw = s->sa.sab.fvel + 3 * t->fmin;
             double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +
                         (vi[2] - uw[2]) * t->nmin[2];

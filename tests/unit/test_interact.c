@@ -36,6 +36,7 @@ static void pair_scene(double alpha, double nu, const double v0[2], const double
     s.par.c0 = 30;
     s.par.alpha = alpha;
     s.par.nu = nu;
+    s.par.ph = (alpha > 0 ? PH_ALPHA : 0) | (nu > 0 ? PH_NU : 0); /* as phys_setup sets them */
     s.case_path = "test.ini";
     s.cs.has_box = 1;
     s.cs.box_hi[0] = s.cs.box_hi[1] = 0.2;
