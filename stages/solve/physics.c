@@ -72,6 +72,11 @@ const phys_variant phys_variants[] = {
     /* density diffusion: delta-SPH (Fourtakas 2019) in the continuity pass */
     {PHYS_DIFFUSION, "delta-sph", PHYS_ONOFF, "[numerics] delta", COEF(delta), PH_DELTA,
      .log = "delta-SPH diffusion delta %g"},
+    /* wall laws: the quadratic wall drag, a term of the boundary method (SA-SPH: wall_sa_drag).
+     * Manning's bed roughness is bed.c's: it is on with [fluid] manning or the scene's map, and
+     * logs its own line. */
+    {PHYS_WALL_LAW, "wall-drag", PHYS_ONOFF, "[fluid] wall_drag", COEF(wall_drag), 0,
+     .log = "wall drag C_f %g"},
 };
 const int phys_nvariants = sizeof phys_variants / sizeof phys_variants[0];
 
@@ -84,6 +89,7 @@ const phys_family_def phys_families[PHYS_FAMILIES] = {
                   NULL},
     [PHYS_VISCOSITY] = {"viscosity", 0, NULL, 0, 0, "inviscid"},
     [PHYS_DIFFUSION] = {"density diffusion", 0, NULL, 0, 0, "no density diffusion"},
+    [PHYS_WALL_LAW] = {"wall law", 0, NULL, 0, 0, NULL},
 };
 
 static double phys_coef(const solver *s, const phys_variant *v) {

@@ -3,9 +3,9 @@
  * A variant is one choice in a family. The kernel, the integrator and the equation of state are
  * picked by a word of the case file ([numerics] kernel, [numerics] integrator, [fluid] eos): one
  * row per word, and exactly one row of each of these families is picked. The viscosities
- * (Monaghan's artificial one, Morris's laminar one) and the density diffusion (delta-SPH) are
- * terms that are on or off: a row is on when its coefficient is > 0, and a family with no row on
- * is inviscid, or without diffusion. A row holds
+ * (Monaghan's artificial one, Morris's laminar one), the density diffusion (delta-SPH) and the
+ * wall drag are terms that are on or off: a row is on when its coefficient is > 0, and a family
+ * with no row on is inviscid, or without diffusion. A row holds
  *   - its name as the case file spells it (a word family's word) and the case keys it owns (their
  *     rows, with range, default and meaning, are in common/case.c's key tables and
  *     docs/case-file.md; tests/unit/test_physics.c checks that they exist and that a word
@@ -41,6 +41,7 @@ enum phys_family {
     PHYS_EOS,        /* [fluid] eos: a word */
     PHYS_VISCOSITY,  /* on/off rows: Monaghan, Morris */
     PHYS_DIFFUSION,  /* on/off rows: delta-SPH */
+    PHYS_WALL_LAW,   /* on/off rows: the wall drag */
     PHYS_FAMILIES
 };
 
@@ -79,7 +80,7 @@ typedef struct {
     int word;               /* 1: a word family */
     const char *key;        /* a word family: its key, "[section] key" */
     size_t case_at, par_at; /* a word family: the key's value in case_t and sol_params */
-    const char *none;       /* an on/off family: its log text with no row on */
+    const char *none;       /* an on/off family: its log text with no row on (NULL: none) */
 } phys_family_def;
 
 extern const phys_variant phys_variants[];

@@ -57,7 +57,7 @@ static int wall_sa_setup(solver *s) {
      * 2005); the wall term uses that equivalent viscosity */
     w->nu_art_wall = c->alpha * s->par.h * s->par.c0 / (2.0 * (s->par.dim + 2));
     w->refresh = c->boundary_refresh;
-    w->drag = c->wall_drag;
+    w->drag = s->par.wall_drag; /* its row of the physics table */
     if (sab_init(&w->sab, &s->par.k, c->boundary_rays) || sab_set_faces(&w->sab, &s->bnd)) {
         log_error("%s: cannot set up the boundary integrals", s->bnd_path);
         return -1;

@@ -71,8 +71,8 @@ static void test_rows(void **st) {
         seen[v->family]++;
         int word = phys_families[v->family].word;
         assert_int_equal(word, v->word != PHYS_ONOFF);
-        if (!word) {
-            assert_true(v->ph != 0 && (v->ph & PH_ALL) == v->ph && !(bits & v->ph));
+        if (!word) { /* its own bit, or none (a term outside the pair loop) */
+            assert_true((v->ph & PH_ALL) == v->ph && !(bits & v->ph));
             bits |= v->ph;
             assert_true(v->case_at > 0 && v->par_at > 0);
         }
@@ -82,7 +82,6 @@ static void test_rows(void **st) {
     for (int f = 0; f < PHYS_FAMILIES; f++) {
         assert_true(seen[f] > 0);
         if (phys_families[f].word) each_key(phys_families[f].key, key_exists);
-        else assert_non_null(phys_families[f].none);
     }
 }
 
@@ -205,6 +204,20 @@ static void test_setup(void **st) {
     assert_int_equal(s.par.ph, 0);
     phys_describe(&s, d, sizeof d);
     assert_string_equal(d, "cubic kernel, euler, linear EOS, inviscid, no density diffusion");
+
+    /* an on/off row without a pair-loop bit: copied and logged, no bit */
+    memset(&s, 0, sizeof s);
+    case_defaults(&s.cs);
+    s.cs.wall_drag = 0.005;
+    s.par.dim = 2;
+    s.par.h = 0.013;
+    s.par.cfl = 0.2;
+    s.par.cv = 0.05;
+    assert_int_equal(phys_setup(&s), 0);
+    assert_true(s.par.wall_drag == 0.005 && s.par.ph == PH_ALPHA);
+    phys_describe(&s, d, sizeof d);
+    assert_string_equal(d, "cubic kernel, leapfrog, linear EOS, Monaghan viscosity alpha 0.02, "
+                           "no density diffusion, wall drag C_f 0.005");
 }
 
 /* Runs setup_with(...) with stderr captured into err; returns its rc. */
