@@ -43,9 +43,14 @@ static inline void kern_init(kern *k, int type, int dim, double h) {
  * The double forms below (kern_w_t, kern_dwr_t) pass the normalisation as s (sigma, and
  * sigma/h^2); the pair loop passes 1 and multiplies by its own float32 constants. s stands
  * first in every product, in the order the terms were rounded in before these were one
- * definition, so that 1 * x folds away and each form rounds as it did (bit for bit). The cubic's
- * outer piece divides by q when by_hr is 0 (the double forms) and multiplies by hr = h/r, which
- * the pair loop has for every pair, when it is 1.
+ * definition, so that 1 * x folds away and each form rounds as it did (bit for bit), with one
+ * exception: the double cubic W below q = 1 was the expanded polynomial 1 - 3/2 q^2 + 3/4 q^3,
+ * which rounds differently from the truncated powers (76 % of the values differ, by at most
+ * 9.2e-16 sigma; mean error against long double 1.8e-16 relative instead of 0.8e-16). W enters
+ * only the SA tables of the Shepard sum and the wall pressure, which the solver keeps as float32
+ * sums, so the nine check cases and the demo's monitors stay bit for bit. The cubic's outer piece
+ * divides by q when by_hr is 0 (the double forms) and multiplies by hr = h/r, which the pair loop
+ * has for every pair, when it is 1.
  *   cubic B-spline: W/sigma = 1/4 (2-q)^3_+ - (1-q)^3_+; (W'/r) h^2/sigma = -3 + 9/4 q for q < 1,
  *                   -3/4 (2-q)^2 / q for 1 <= q < 2;
  *   Wendland C2:    W/sigma = (1-q/2)^4_+ (2q+1); (W'/r) h^2/sigma = -5 (1-q/2)^3_+. */
@@ -83,7 +88,6 @@ KERN_FORMULAS(double, d)
 static inline double kern_w_t(const kern *k, int type, double r) {
     double q = r * k->inv_h;
     if (q >= 2) return 0;
-    if (type == KERN_CUBIC && q < 1) return k->sigma * (1 - 1.5 * q * q + 0.75 * q * q * q);
     return kern_wq_d(type, k->sigma, q);
 }
 
