@@ -55,7 +55,8 @@ static int find_key(const char *section, const char *key, case_key_info *out) {
 
 static void key_exists(const char *section, const char *key) {
     case_key_info k;
-    if (!find_key(section, key, &k)) fail_msg("[%s] %s is not a key of common/case.c", section, key);
+    if (!find_key(section, key, &k))
+        fail_msg("[%s] %s is not a key of common/case.c", section, key);
 }
 
 /* every row names its family, its keys (keys of the case file), its log text; an on/off row its
@@ -177,7 +178,8 @@ static int setup_with(double alpha, double nu, double delta, int kernel, int int
 static void test_setup(void **st) {
     (void)st;
     char d[512];
-    assert_int_equal(setup_with(0.02, 0, 0, KERN_CUBIC, CASE_INT_LEAPFROG, CASE_EOS_LINEAR, 0.2), 0);
+    assert_int_equal(setup_with(0.02, 0, 0, KERN_CUBIC, CASE_INT_LEAPFROG, CASE_EOS_LINEAR, 0.2),
+                     0);
     assert_int_equal(s.par.ph, PH_ALPHA);
     assert_true(s.par.alpha == 0.02 && s.par.nu == 0 && s.par.delta == 0);
     assert_int_equal(s.par.pick[PHYS_INTEGRATOR]->step == integrate_leapfrog, 1);
