@@ -75,14 +75,19 @@ uint64_t check_flags_range(const solver *s, size_t i0, size_t i1) {
 }
 
 /* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
- * the domain box, dt below its floor. Names step, time, particle (the lowest id among the bad
+ * the domain box, dt below its floor (unless the step was cut to land on an output time or the
+ * end). Names step, time, particle (the lowest id among the bad
  * ones, whatever the thread count) and cause. The scan is the last update's (s->scan_flags)
  * while it holds: nothing changes the state between the two but the outflow, which only
  * removes particles, and only those outside the box. */
 int check_state(solver *s) {
     const part_set *ps = &s->ps;
     const cells_grid *g = &s->grid;
-    if (!(s->dt >= s->par.dt_min)) {
+    /* a step cut short to land on the next output time or t_end (integrate_dt) may be a sliver
+     * (t_end = 0.1000000002 after an output at 0.1): that is no collapse */
+    double land = fmin(s->next_out, s->par.t_end);
+    int landed = fabs(s->t - land) <= 1e-9 * s->par.t_end;
+    if (!landed && !(s->dt >= s->par.dt_min)) {
         log_error("unstable: step %ld, t = %.6g s: time step %.3g s below dt_min %.3g s", s->step,
                   s->t, s->dt, s->par.dt_min);
         return -1;

@@ -4,7 +4,8 @@
 # an id that is negative or given twice (the solver once ran with all of these, or read past an
 # array on a NaN position); a particle file made at another dx or h than the case's; and a
 # --restart after the case changed rho0 or c0 (it once continued, or failed as a "density
-# instability"). Each must exit 1 with an error naming the file, the dataset or constant and
+# instability"); and the sliver of a last step that lands on t_end must not be taken for a
+# collapse. Each refusal must exit 1 with an error naming the file, the dataset or constant and
 # the particle, and leave the run directory as it was.
 # Run from the repository root: tests/stage/solve_bad_particles.sh
 set -u
@@ -66,6 +67,17 @@ case_file rho.ini "rho0 = 1020"
 refused "restart with another rho0" --restart rho.ini -- "checkpoint.h5" "rho0 (kg/m3) = 1000" "1020" "without --restart"
 case_file c0.ini "c0 = 40"
 refused "restart with another c0" --restart c0.ini -- "checkpoint.h5" "c0 (m/s)" "40"
+
+# a t_end just past an output time, and a t_end far below any step: the last step is cut short
+# to land on t_end, which is no collapse (it once stopped as "time step below dt_min")
+for te in 0.0200000002 1e-12; do
+    checks=$((checks + 1))
+    case_file sliver.ini
+    sed -i "s/^t_end = 0.02/t_end = $te/" "$T/sliver.ini"
+    (cd "$T" && "$ROOT/bin/spate-solve" --quiet --run sliver sliver.ini >"$T/out" 2>&1) ||
+        fail "t_end = $te: $(cat "$T/out")"
+    grep -q "^t = " "$T/sliver/summary.txt" 2>/dev/null || fail "t_end = $te: no summary.txt"
+done
 
 # the same case restarts (the checks do not refuse a good restart)
 checks=$((checks + 1))
