@@ -348,6 +348,26 @@ static int keep_point(const case_t *c, int bi, const double p[3]) {
     return 1;
 }
 
+/* The solver's memory per particle (PARTICLES_SOLVER_BYTES) is the maximum resident set of a 3D
+ * lab case at 8,000 and 512,000 particles: about 290 bytes each beyond the fixed part. */
+int particles_fit(const case_t *c, const char *what, double count) {
+    double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+    double need = count * PARTICLES_SOLVER_BYTES;
+    if (count > (double)INT32_MAX) {
+        log_error("%s: %s make about %.3g particles at dx = %g m, more than the particle ids can "
+                  "number (%d): a larger dx, or check the water",
+                  c->path, what, count, c->dx, INT32_MAX);
+        return -1;
+    }
+    if (phys > 0 && need > phys) {
+        log_error("%s: %s make about %.3g particles at dx = %g m, for which the solver needs "
+                  "about %.3g GB, more than this machine's %.3g GB: a larger dx, or check the water",
+                  c->path, what, count, c->dx, need / 1e9, phys / 1e9);
+        return -1;
+    }
+    return 0;
+}
+
 int particles_build(const case_t *c, part_set *ps, boundary_set *b) {
     memset(ps, 0, sizeof *ps);
     boundary_init(b, c->dim);
@@ -413,6 +433,14 @@ int particles_build(const case_t *c, part_set *ps, boundary_set *b) {
         log_error("%s: out of memory", c->path);
         goto fail;
     }
+    /* the blocks' lattice sizes first: a dx far too fine is refused before any work */
+    double all = 0;
+    for (int bi = 0; bi < c->nblocks; bi++) {
+        double npts = 1;
+        for (int a = 0; a < d; a++) npts *= floor((c->blocks[bi].hi[a] - c->blocks[bi].lo[a]) / dx + 0.5);
+        all += npts;
+    }
+    if (particles_fit(c, "the blocks", all)) goto fail;
     size_t total = 0;
     for (int bi = 0; bi < c->nblocks; bi++) {
         const case_block *k = &c->blocks[bi];

@@ -56,6 +56,13 @@ void particles_hydrostatic(const case_t *c, double c0, double depth, double gv, 
  * column's discrete surface zt + round(D / dx) dx, at rest. Sets c->water_column to the scene's deepest
  * column (so c0 = auto accounts for it) and logs each body's particle volume against the scene's.
  * Errors (-1 after log_error): no water body, no particle fits, too many, out of memory. */
+/* Refuses (error naming the case file and `what`, the water that makes them) an estimated count
+ * of particles at dx that the ids cannot number, or that the solver could not hold in this
+ * machine's memory (PARTICLES_SOLVER_BYTES each, measured), before anything is allocated.
+ * 0, or -1 after log_error. */
+#define PARTICLES_SOLVER_BYTES 320.0
+int particles_fit(const case_t *c, const char *what, double count);
+
 int particles_build_terrain(case_t *c, const scene_t *sc, const boundary_set *b, part_set *ps);
 
 /* Writes the terrain study's particles to ppath (kind "particles", atomic) with the scene's CRS

@@ -3,7 +3,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "log.h"
 #include "particles.h"
@@ -257,10 +256,6 @@ static double scene_water_column(const scene_t *sc) {
     return h;
 }
 
-/* The solver's memory per particle, measured (maximum resident set of a 3D lab case at 8,000 and
- * 512,000 particles: about 290 bytes each beyond the fixed part), rounded up. */
-#define TERRAIN_SOLVER_BYTES_PER_PARTICLE 320.0
-
 /* Refuses, before any filling, a water body whose level stands above every face of the
  * boundary (terrain, walls, structures: nothing holds that water), and water that would make
  * more particles than the ids can number or than the solver could hold in this machine's
@@ -280,23 +275,9 @@ static int terrain_check_size(const case_t *c, const scene_t *sc, const boundary
     double cell = fabs(t->gt[1] * t->gt[5]), vol = 0;
     for (size_t i = 0; i < t->nx * t->ny; i++)
         if (sc->body[i] >= 0 && sc->level[i] > t->z[i]) vol += (sc->level[i] - t->z[i]) * cell;
-    double est = vol / (c->dx * c->dx * c->dx);
-    double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
-    double need = est * TERRAIN_SOLVER_BYTES_PER_PARTICLE;
-    if (est > (double)INT32_MAX) {
-        log_error("%s: the water bodies (%.4g m3) make about %.3g particles at dx = %g m, more "
-                  "than the particle ids can number (%d): a larger dx, or check the water levels",
-                  c->path, vol, est, c->dx, INT32_MAX);
-        return -1;
-    }
-    if (phys > 0 && need > phys) {
-        log_error("%s: the water bodies (%.4g m3) make about %.3g particles at dx = %g m, for which "
-                  "the solver needs about %.3g GB, more than this machine's %.3g GB: a larger dx, "
-                  "or check the water levels",
-                  c->path, vol, est, c->dx, need / 1e9, phys / 1e9);
-        return -1;
-    }
-    return 0;
+    char what[64];
+    snprintf(what, sizeof what, "the water bodies (%.4g m3)", vol);
+    return particles_fit(c, what, vol / (c->dx * c->dx * c->dx));
 }
 
 int particles_build_terrain(case_t *c, const scene_t *sc, const boundary_set *b, part_set *ps) {

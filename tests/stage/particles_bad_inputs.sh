@@ -121,6 +121,15 @@ write_good "$T/through.ini"
 printf '\n[wall:baffle]\npolyline = 0.5 0.2 0.5 3\n' >>"$T/through.ini"
 bad_case through.ini "through.ini:15:" "[wall:baffle]" "cuts through"
 
+# a dx far too fine for the machine (1.1e9 particles, about 356 GB for the solver) and for the
+# ids (4e10): refused up front, within seconds, not after allocating (dx = 1e-4 once took 12 GB)
+write_good "$T/fine.ini"
+sed -i 's/^dx = 0.1$/dx = 3e-5/' "$T/fine.ini"
+bad_case fine.ini "fine.ini" "the blocks make about 1.11e+09 particles" "more than this machine's"
+write_good "$T/finer.ini"
+sed -i 's/^dx = 0.1$/dx = 5e-6/' "$T/finer.ini"
+bad_case finer.ini "finer.ini" "4e+10 particles" "more than the particle ids can number"
+
 # unwritable output: nothing changes
 checks=$((checks + 1))
 (cd "$T" && "$BIN" --boundary nodir/boundary.h5 good.ini >"$T/out" 2>&1)
