@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 
 #include "bed.h"
 #include "log.h"
@@ -45,6 +46,33 @@ static int sol_read_georef(solver *s, hid_t pf) {
         log_error("%s: cannot read the study's crs_wkt and origin attributes", s->part_path);
         return -1;
     }
+    return 0;
+}
+
+#define SOL_SNAPSHOT_BYTES_PER_PARTICLE 77.0 /* 9 doubles, the id and the kind */
+#define SOL_SNAPSHOTS_WARN 10000
+
+/* The snapshots the run will write (t_end / output_interval, each the particles' fields): more
+ * than SOL_SNAPSHOTS_WARN is warned of with their number and size, and more bytes than the run
+ * directory's file system has free is refused before the run starts. 0, or -1 after log_error. */
+static int sol_check_outputs(const solver *s) {
+    const case_t *c = &s->cs;
+    double n = floor(c->t_end / c->output_interval + 1e-9) + 1;
+    double each = (double)s->n_ids * SOL_SNAPSHOT_BYTES_PER_PARTICLE + 16384, all = n * each;
+    struct statvfs fs;
+    double free_b = statvfs(s->run_dir, &fs) == 0 ? (double)fs.f_bavail * (double)fs.f_frsize : -1;
+    if (free_b >= 0 && all > free_b) {
+        log_error("%s: [run] t_end = %g s at output_interval = %g s makes %.0f snapshots of about "
+                  "%.3g MB, %.3g GB in all, more than the %.3g GB free for %s: a larger "
+                  "output_interval",
+                  s->case_path, c->t_end, c->output_interval, n, each / 1e6, all / 1e9,
+                  free_b / 1e9, s->run_dir);
+        return -1;
+    }
+    if (n > SOL_SNAPSHOTS_WARN)
+        log_warn("%s: [run] output_interval = %g s makes %.0f snapshots of about %.3g MB (%.3g GB "
+                 "in all)",
+                 s->case_path, c->output_interval, n, each / 1e6, all / 1e9);
     return 0;
 }
 
@@ -126,7 +154,7 @@ int sol_setup(solver *s) {
     s->first_step = 1;
     s->next_out = c->output_interval;
     s->next_ckpt = c->checkpoint_interval;
-    if (sol_mkdir(s->run_dir)) return -1;
+    if (sol_mkdir(s->run_dir) || sol_check_outputs(s)) return -1;
     const char *scene = s->scene_path ? s->scene_path : "scene.h5";
     if (flood_setup(s, scene) || monitor_setup(s, scene) || bed_setup(s, scene) ||
         ground_setup(s, scene))

@@ -4,7 +4,7 @@
 # an id that is negative or given twice (the solver once ran with all of these, or read past an
 # array on a NaN position); a particle file made at another dx or h than the case's; and a
 # --restart after the case changed rho0 or c0 (it once continued, or failed as a "density
-# instability"); and the sliver of a last step that lands on t_end must not be taken for a
+# instability"); snapshots that cannot fit on the disk; and the sliver of a last step that lands on t_end must not be taken for a
 # collapse. Each refusal must exit 1 with an error naming the file, the dataset or constant and
 # the particle, and leave the run directory as it was.
 # Run from the repository root: tests/stage/solve_bad_particles.sh
@@ -67,6 +67,16 @@ case_file rho.ini "rho0 = 1020"
 refused "restart with another rho0" --restart rho.ini -- "checkpoint.h5" "rho0 (kg/m3) = 1000" "1020" "without --restart"
 case_file c0.ini "c0 = 40"
 refused "restart with another c0" --restart c0.ini -- "checkpoint.h5" "c0 (m/s)" "40"
+
+# snapshots: 2e10 of them cannot fit on any disk (refused up front), 20001 are warned of
+case_file many.ini
+sed -i 's/^output_interval = 0.01/output_interval = 1e-12/' "$T/many.ini"
+refused "2e10 snapshots" --run run many.ini -- "many.ini" "makes 20000000001 snapshots" "GB free for run"
+checks=$((checks + 1))
+sed -i 's/^output_interval = 1e-12/output_interval = 1e-6/' "$T/many.ini"
+(cd "$T" && "$ROOT/bin/spate-solve" --max-steps 1 --run many many.ini >"$T/out" 2>&1) || fail "20001 snapshots: $(cat "$T/out")"
+grep -q "warning: many.ini: \[run\] output_interval = 1e-06 s makes 20001 snapshots" "$T/out" ||
+    fail "20001 snapshots: no warning: $(cat "$T/out")"
 
 # a t_end just past an output time, and a t_end far below any step: the last step is cut short
 # to land on t_end, which is no collapse (it once stopped as "time step below dt_min")
