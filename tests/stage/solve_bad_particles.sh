@@ -4,8 +4,8 @@
 # an id that is negative or given twice (the solver once ran with all of these, or read past an
 # array on a NaN position); a particle file made at another dx or h than the case's; and a
 # --restart after the case changed rho0 or c0 (it once continued, or failed as a "density
-# instability"); snapshots that cannot fit on the disk; and the sliver of a last step that lands on t_end must not be taken for a
-# collapse. Each refusal must exit 1 with an error naming the file, the dataset or constant and
+# instability"); snapshots that cannot fit on the disk (and, warned of, very many); and the
+# sliver of a last step that lands on t_end must not be taken for a collapse. Each refusal must exit 1 with an error naming the file, the dataset or constant and
 # the particle, and leave the run directory as it was.
 # Run from the repository root: tests/stage/solve_bad_particles.sh
 set -u
