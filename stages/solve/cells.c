@@ -5,6 +5,7 @@
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "log.h"
 #include "simd.h"
@@ -49,6 +50,23 @@ static void cells_domain(solver *s, double lo[3], double hi[3]) {
     for (int a = dim; a < 3; a++) lo[a] = hi[a] = 0;
 }
 
+#define CELLS_BYTES_PER_CELL 16.0 /* the sort's and the face bins' starts, the marks, at least */
+
+/* Refuses a cell grid the ids cannot number or this machine cannot hold in half its memory
+ * (a boundary face far from the water, say a DEM cell of 1e6 m, stretches the domain box),
+ * naming the box and the cause. 0, or -1 after log_error. */
+static int cells_check_size(const solver *s, const cells_grid *g) {
+    double n = (double)g->n[0] * g->n[1] * g->n[2], need = n * CELLS_BYTES_PER_CELL;
+    double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+    if (n <= 2e9 && !(phys > 0 && need > 0.5 * phys)) return 0;
+    log_error("%s: the domain box [%.4g, %.4g] x [%.4g, %.4g] x [%.4g, %.4g] m (the particles and "
+              "every boundary face) makes %.3g cells of the kernel radius %.4g m, about %.3g GB, "
+              "more than %s: a face far from the water, or a dx far too small",
+              s->case_path, g->lo[0], g->hi[0], g->lo[1], g->hi[1], g->lo[2], g->hi[2], n,
+              s->par.R, need / 1e9, n > 2e9 ? "the grid can number" : "half this machine's memory");
+    return -1;
+}
+
 int cells_setup(solver *s) {
     cells_grid *g = &s->grid;
     memset(g, 0, sizeof *g);
@@ -64,22 +82,19 @@ int cells_setup(solver *s) {
             continue;
         }
         double L = g->hi[a] - g->lo[a];
-        g->n[a] = (int)floor(L / s->par.R);
+        double q = floor(L / s->par.R);
+        g->n[a] = q > 2e9 ? 2000000000 : (int)q; /* cells_check_size refuses it */
         if (g->n[a] < 1) g->n[a] = 1;
         if (g->periodic[a] && g->n[a] < 3) {
             log_error("%s: periodic axis %c: period %.6g m is shorter than 3 kernel radii (%.6g m)",
                       s->case_path, 'x' + a, L, 3 * s->par.R);
             return -1;
         }
-        if ((double)g->ncell * g->n[a] > 2e9) {
-            log_error("%s: domain box too large for the cell grid (%g cells)", s->case_path,
-                      (double)g->ncell * g->n[a]);
-            return -1;
-        }
         g->cs[a] = L / g->n[a];
         g->inv_cs[a] = g->n[a] / L;
         g->ncell *= (size_t)g->n[a];
     }
+    if (cells_check_size(s, g)) return -1;
     if (s->ps.cap >= UINT32_MAX) {
         log_error("%s: %zu particles: the cell grid counts them in 32 bits", s->case_path,
                   s->ps.cap);

@@ -1,12 +1,16 @@
 #!/bin/bash
-# Black-box test of spate-solve on particle files and restarts it must refuse before running:
-# a position, velocity or density that is not finite, a density or mass that is not positive,
-# an id that is negative or given twice (the solver once ran with all of these, or read past an
-# array on a NaN position); a particle file made at another dx or h than the case's; and a
-# --restart after the case changed rho0 or c0 (it once continued, or failed as a "density
-# instability"); snapshots that cannot fit on the disk (and, warned of, very many); and the
-# sliver of a last step that lands on t_end must not be taken for a collapse. Each refusal must exit 1 with an error naming the file, the dataset or constant and
-# the particle, and leave the run directory as it was.
+# Black-box test of what spate-solve must refuse before running, or let through:
+# - particle files: a position, velocity or density that is not finite, a density or mass that
+#   is not positive, an id that is negative or given twice (the solver once ran with all of
+#   these, or read past an array on a NaN position), a file made at another dx or h than the
+#   case's;
+# - a --restart after the case changed rho0 or c0 (it once continued, or failed as a "density
+#   instability");
+# - a domain box stretched to billions of cells, snapshots that cannot fit on the disk (and,
+#   warned of, very many);
+# - let through: the sliver of a last step that lands on t_end is no collapse.
+# Each refusal must exit 1 with an error naming the file, the dataset or constant and the
+# particle, and leave the run directory as it was.
 # Run from the repository root: tests/stage/solve_bad_particles.sh
 set -u
 . "$(dirname "$0")/../lib.bash"
@@ -77,6 +81,13 @@ sed -i 's/^output_interval = 1e-12/output_interval = 1e-6/' "$T/many.ini"
 (cd "$T" && "$ROOT/bin/spate-solve" --max-steps 1 --run many many.ini >"$T/out" 2>&1) || fail "20001 snapshots: $(cat "$T/out")"
 grep -q "warning: many.ini: \[run\] output_interval = 1e-06 s makes 20001 snapshots" "$T/out" ||
     fail "20001 snapshots: no warning: $(cat "$T/out")"
+
+# a wall 1e9 m away stretches the domain box to 4e9 cells: refused before allocating them
+case_file far.ini
+printf '[wall:far]\npolyline = 1e9 0 1e9 1\n' >>"$T/far.ini"
+(cd "$T" && "$ROOT/bin/spate-particles" --quiet --particles far.h5 --boundary farb.h5 far.ini) ||
+    fail "far wall: spate-particles refused it"
+refused "far wall" --particles far.h5 --boundary farb.h5 --run run far.ini -- "far.ini" "the domain box" "cells of the kernel radius" "more than the grid can number"
 
 # a t_end just past an output time, and a t_end far below any step: the last step is cut short
 # to land on t_end, which is no collapse (it once stopped as "time step below dt_min")
