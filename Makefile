@@ -4,11 +4,14 @@
 
 CC      ?= gcc
 PKGS    := hdf5-serial inih gdal assimp
+# CFLAGS, LDFLAGS and LDLIBS are the user's (make CFLAGS='-O3 -march=native' keeps working); the
+# flags the build needs live apart in SPATE_* and always come after them (expanded when used, so
+# that pkg-config sees the packages build/.deps has just installed)
 CFLAGS  ?= -O2 -g
-CFLAGS  += -fno-math-errno -fno-trapping-math -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -fopenmp -Icommon \
-           $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-LDLIBS  += $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
-LDFLAGS += -fopenmp
+SPATE_CFLAGS   = -fno-math-errno -fno-trapping-math -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra \
+                 -fopenmp -Icommon $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+SPATE_LDLIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lm
+SPATE_LDFLAGS  = -fopenmp
 
 COMMON_SRC := $(wildcard common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=build/%.o)
@@ -28,11 +31,11 @@ build/.deps: tools/deps.sh
 
 build/%.o: %.c $(wildcard common/*.h stages/*/*.h) | build/.deps
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -c $< -o $@
+	$(CC) $(CFLAGS) $(SPATE_CFLAGS) -c $< -o $@
 
 # The pair loop may fuse a*b + c into one FMA (-std=c11 turns GCC's default contraction off):
 # ~5 % faster there, rounding within float32's own (docs/architecture.md, "Pair loop").
-build/stages/solve/interact.o: CFLAGS += -ffp-contract=fast
+build/stages/solve/interact.o: SPATE_CFLAGS += -ffp-contract=fast
 
 # written whole under another name, then renamed: a link never reads a half-written archive
 # (nor one that an interrupted ar left behind), and members of removed sources do not linger
@@ -45,17 +48,17 @@ build/libspate.a: $(COMMON_OBJ)
 .SECONDEXPANSION:
 bin/spate-%: $$(addprefix build/,$$(subst .c,.o,$$(wildcard stages/$$*/*.c))) build/libspate.a
 	@mkdir -p bin
-	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+	$(CC) $(LDFLAGS) $(SPATE_LDFLAGS) -o $@ $^ $(LDLIBS) $(SPATE_LDLIBS)
 
 build/tests/%: tests/unit/%.c build/libspate.a $(wildcard stages/*/*.c stages/*/*.h) | build/.deps
 	@mkdir -p build/tests
-	$(CC) $(CFLAGS) -o $@ $< build/libspate.a $(LDLIBS) -lcmocka
+	$(CC) $(CFLAGS) $(SPATE_CFLAGS) -o $@ $< build/libspate.a $(LDLIBS) $(SPATE_LDLIBS) -lcmocka
 $(UNIT_BINS): tests/unit/test_util.h # the unit tests' shared fixtures
 
 # measurement tool of the physics tests (tests/physics/*.sh); not named test_* so run.sh skips it
 build/tests/analyze: tests/physics/analyze.c build/libspate.a | build/.deps
 	@mkdir -p build/tests
-	$(CC) $(CFLAGS) -o $@ $< build/libspate.a $(LDLIBS)
+	$(CC) $(CFLAGS) $(SPATE_CFLAGS) -o $@ $< build/libspate.a $(LDLIBS) $(SPATE_LDLIBS)
 
 test: all $(UNIT_BINS) build/tests/analyze
 	@tests/run.sh
