@@ -1203,6 +1203,11 @@ static char *reader(char *str, int num, void *stream) {
     x->lineno++;
     int line = x->lineno;
     char *s = x->buf;
+    /* a NUL byte would end the line for inih, and what follows it would be dropped unseen */
+    if (strlen(s) != (size_t)len) {
+        fail(x, line, "a NUL byte at column %zu (a binary or damaged file?)", strlen(s) + 1);
+        return NULL;
+    }
     char *t = s;
     if (line == 1 && (unsigned char)t[0] == 0xEF && (unsigned char)t[1] == 0xBB &&
         (unsigned char)t[2] == 0xBF)

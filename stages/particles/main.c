@@ -8,6 +8,14 @@
 #include "log.h"
 #include "particles.h"
 
+/* The particles the case made must be a set the solver accepts (part_check): rho0 = 1e308 made
+ * every pressure and density inf. 0, or -1 after log_error naming the case. */
+static int particles_check_made(const case_t *c, const part_set *ps) {
+    char where[1200];
+    snprintf(where, sizeof where, "%s: the particles it makes", c->path);
+    return part_check(ps, where);
+}
+
 /* A terrain study: scene + boundary in, particles out. */
 static int terrain_main(case_t *c, const char *ppath, const char *bpath, const char *spath) {
     scene_t sc;
@@ -18,7 +26,8 @@ static int terrain_main(case_t *c, const char *ppath, const char *bpath, const c
     int rc = 1;
     if (boundary_read_file(bpath, &b) == 0) {
         if (particles_build_terrain(c, &sc, &b, &ps) == 0) {
-            if (particles_write_terrain(c, &sc, &ps, ppath, spath, bpath) == 0) {
+            if (particles_check_made(c, &ps) == 0 &&
+                particles_write_terrain(c, &sc, &ps, ppath, spath, bpath) == 0) {
                 log_info("%zu particles, dx %g m, h %g m, c0 %g m/s, deepest column %.4g m -> %s",
                          ps.n, ps.dx, ps.h, case_sound_speed(c), c->water_column, ppath);
                 rc = 0;
@@ -42,7 +51,7 @@ static int run(const char *case_path, const char *ppath, const char *bpath, cons
     if (c->terrain.line) {
         rc = terrain_main(c, ppath, bpath, spath);
     } else if (particles_build(c, &ps, &b) == 0) {
-        if (particles_write(c, &ps, &b, ppath, bpath) == 0) {
+        if (particles_check_made(c, &ps) == 0 && particles_write(c, &ps, &b, ppath, bpath) == 0) {
             log_info("%zu particles, %zu faces, dx %g m, h %g m, c0 %g m/s -> %s, %s", ps.n, b.nf,
                      ps.dx, ps.h, case_sound_speed(c), ppath, bpath);
             rc = 0;

@@ -121,6 +121,16 @@ write_good "$T/through.ini"
 printf '\n[wall:baffle]\npolyline = 0.5 0.2 0.5 3\n' >>"$T/through.ini"
 bad_case through.ini "through.ini:15:" "[wall:baffle]" "cuts through"
 
+# a NUL byte inside a value: inih would end the line there and drop the rest unseen
+write_good "$T/nul.ini"
+sed -i 's/^dx = 0.1$/dx = 0.1\x00abc/' "$T/nul.ini"
+bad_case nul.ini "nul.ini:4:" "a NUL byte at column 9"
+
+# rho0 = 1e308: every density and pressure the case makes is inf (written silently before)
+write_good "$T/huge.ini"
+sed -i 's/^c0 = auto$/c0 = auto\nrho0 = 1e308/' "$T/huge.ini"
+bad_case huge.ini "huge.ini: the particles it makes" "/particles/rho" "must be positive and finite"
+
 # a dx far too fine for the machine (1.1e9 particles, about 356 GB for the solver) and for the
 # ids (4e10): refused up front, within seconds, not after allocating (dx = 1e-4 once took 12 GB)
 write_good "$T/fine.ini"
