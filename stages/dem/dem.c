@@ -232,6 +232,28 @@ static void dem_warn_left(const dem_ctx *x, const ter_grid *g) {
 
 /* ---- the whole stage ---- */
 
+
+#define DEM_Z_MAX 1e5 /* m: beyond +-100 km a value is no elevation */
+
+/* Refuses a grid cell whose value is not an elevation: infinite, or beyond +-DEM_Z_MAX (a
+ * nodata value the file does not declare, as 3.4e38 in a float raster), naming the first such
+ * cell and its map place. NODATA cells (NaN) pass. 0, or -1 after log_error. */
+static int dem_check_values(const dem_ctx *x, const ter_grid *g) {
+    for (size_t r = 0; r < g->ny; r++)
+        for (size_t c = 0; c < g->nx; c++) {
+            double z = g->z[r * g->nx + c];
+            if (isnan(z) || fabs(z) <= DEM_Z_MAX) continue;
+            double X, Y;
+            ter_cell_centre(g, r, c, &X, &Y);
+            log_error("%s: cell (row %zu, column %zu) at map (%.2f, %.2f) holds %g m, not an "
+                      "elevation: a nodata value the file does not declare? (gdal_translate "
+                      "-a_nodata sets it)",
+                      x->t->dem, r, c, X, Y, z);
+            return -1;
+        }
+    return 0;
+}
+
 /* The DEM's values on the output grid: copied exactly when neither CRS nor cell change, else
  * warped; then the holes filled. */
 static int dem_values(dem_ctx *x, ter_grid *g) {
@@ -247,6 +269,7 @@ static int dem_values(dem_ctx *x, ter_grid *g) {
         log_error("%s: the output grid holds no terrain (every cell NODATA)", x->t->dem);
         rc = -1;
     }
+    if (rc == 0) rc = dem_check_values(x, g);
     if (rc == 0) rc = dem_fill(x, ds, g);
     GDALClose(ds);
     if (rc == 0 && !copy && x->reproject)

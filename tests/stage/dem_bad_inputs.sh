@@ -34,6 +34,18 @@ dem_fails noterrain "noterrain.ini: no [terrain] section"
 case_file "$T/area.ini" "dem = dem.tif" "study_area = nosuch.geojson"
 dem_fails area "nosuch.geojson: cannot open"
 
+# values that are not elevations: an undeclared float nodata (3.4e38 everywhere but one cell)
+# and one cell of 1e39 (beyond float32: inf or its largest value), once stored as terrain
+asc "$T/big.asc" 4 4 500000 5000000 10 "3.4e38 3.4e38 3.4e38 3.4e38" "3.4e38 3.4e38 3.4e38 3.4e38" \
+    "3.4e38 3.4e38 3.4e38 3.4e38" "3.4e38 3.4e38 3.4e38 5"
+gdal_translate -q -ot Float32 -a_srs EPSG:32632 "$T/big.asc" "$T/big.tif"
+case_file "$T/big.ini" "dem = big.tif"
+dem_fails big "big.tif: cell (row 0, column 0) at map (500005.00, 5000035.00) holds 3.4e+38 m, not an elevation"
+asc "$T/inf.asc" 4 4 500000 5000000 10 "1 2 3 4" "5 6 1e39 8" "9 10 11 12" "13 14 15 16"
+gdal_translate -q -ot Float32 -a_srs EPSG:32632 "$T/inf.asc" "$T/inf.tif"
+case_file "$T/inf.ini" "dem = inf.tif"
+dem_fails inf "inf.tif: cell (row 1, column 2)" "not an elevation"
+
 checks=$((checks + 1))
 run_dem "$T" --output nodir/terrain.h5 good.ini
 [ $rc -eq 1 ] || fail "unwritable output: exit $rc, expected 1"
