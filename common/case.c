@@ -431,6 +431,7 @@ static int water_check(ctx *x, const object *o);
 static int outputs_check(ctx *x, const object *o);
 static int inlet_check(ctx *x, const object *o);
 static int outlet_check(ctx *x, const object *o);
+static int structure_check(ctx *x, const object *o);
 
 #define IN_CASE(nm, keys, chk) \
     {nm, keys, COUNT(keys), 0, 1, 0, 0, 0, sizeof(case_t), NOFLAG, NOFLAG, 1, NULL, NULL, chk}
@@ -461,7 +462,7 @@ static const sec_def secs[] = {
           NULL),
     NAMED("dam", dam_keys, case_dam, dams, ndams, CASE_MAX_DAMS, 1, "main", NULL),
     NAMED("structure", structure_keys, case_structure, structures, nstructures,
-          CASE_MAX_STRUCTURES, 1, "main", NULL),
+          CASE_MAX_STRUCTURES, 1, "main", structure_check),
     SINGLE("outputs", outputs_keys, case_outputs, outputs, outputs_check),
     NAMED("section", section_keys, case_section, sections, nsections, CASE_MAX_SECTIONS, 1,
           "main", NULL),
@@ -1444,9 +1445,42 @@ static int wall_open_check(ctx *x, const object *o) {
     return 0;
 }
 
+/* A wall whose shape, coordinates and open sides repeat an earlier wall's: its faces would be
+ * there twice and double every boundary term near them (the front moved). */
+static int wall_repeat_check(ctx *x, const object *o) {
+    const case_wall *w = (const case_wall *)o->p;
+    for (int k = 0; k < o->idx; k++) {
+        const case_wall *e = &x->c->walls[k];
+        if (e->shape != w->shape || e->ncoords != w->ncoords || e->open != w->open ||
+            memcmp(e->coords, w->coords, (size_t)w->ncoords * sizeof *w->coords) ||
+            memcmp(e->box_lo, w->box_lo, sizeof w->box_lo) ||
+            memcmp(e->box_hi, w->box_hi, sizeof w->box_hi))
+            continue;
+        fail(x, o->line, "[%s] repeats [wall:%s] (line %d): the same faces twice would double "
+             "their wall terms", o->name, e->name, e->line);
+        return -1;
+    }
+    return 0;
+}
+
 static int wall_check(ctx *x, const object *o) {
-    if (wall_shape_check(x, o) < 0) return -1;
-    return wall_open_check(x, o);
+    if (wall_shape_check(x, o) < 0 || wall_open_check(x, o) < 0) return -1;
+    return wall_repeat_check(x, o);
+}
+
+/* A structure with the same mesh, position, rotation and scale as an earlier one. */
+static int structure_check(ctx *x, const object *o) {
+    const case_structure *m = (const case_structure *)o->p;
+    for (int k = 0; k < o->idx; k++) {
+        const case_structure *e = &x->c->structures[k];
+        if (strcmp(e->mesh, m->mesh) || memcmp(e->position, m->position, sizeof m->position) ||
+            e->rotation != m->rotation || e->scale != m->scale)
+            continue;
+        fail(x, o->line, "[%s] repeats [structure:%s] (line %d): the same faces twice would "
+             "double their wall terms", o->name, e->name, e->line);
+        return -1;
+    }
+    return 0;
 }
 
 static int block_check(ctx *x, const object *o) {

@@ -131,6 +131,11 @@ write_good "$T/huge.ini"
 sed -i 's/^c0 = auto$/c0 = auto\nrho0 = 1e308/' "$T/huge.ini"
 bad_case huge.ini "huge.ini: the particles it makes" "/particles/rho" "must be positive and finite"
 
+# the same wall twice (its faces would count twice; it was kept and moved the front)
+write_good "$T/twice.ini"
+printf '\n[wall:b1]\npolyline = 3 0 3 0.5\n\n[wall:b2]\npolyline = 3 0 3 0.5\n' >>"$T/twice.ini"
+bad_case twice.ini "twice.ini:21:" "[wall:b2] repeats [wall:b1] (line 18)"
+
 # a dx far too fine for the machine (1.1e9 particles, about 356 GB for the solver) and for the
 # ids (4e10): refused up front, within seconds, not after allocating (dx = 1e-4 once took 12 GB)
 write_good "$T/fine.ini"

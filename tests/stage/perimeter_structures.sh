@@ -100,6 +100,10 @@ struct_case missing.ini nothere.ply
 bad "missing mesh" missing.ini "nothere.ply" "cannot read the mesh"
 case_file far.ini plain "[structure:cube]" "mesh = cube.ply" "position = 600000 5000000 100"
 bad "outside the terrain" far.ini "[structure:cube]" "outside the terrain"
+# the same structure twice (its faces would count twice)
+case_file twice.ini plain "[structure:a]" "mesh = cube.ply" "position = 500000 5000000 100" \
+    "[structure:b]" "mesh = cube.ply" "position = 500000 5000000 100"
+bad "structure twice" twice.ini "[structure:b] repeats [structure:a]"
 # a face naming vertex 99 of 8 (the first and the last face; the last was a SIGSEGV in mesh_weld)
 for face in "0 2 1" "3 4 7"; do
     cube_ply "$T/index.ply" "" ""
