@@ -112,6 +112,13 @@ static int dem_layout(dem_ctx *x) {
     }
     const double *E = x->sg.ext;
     double box[4] = {E[0], E[1], E[2], E[3]};
+    /* a cell wider than the DEM leaves no cell centre on it: every cell would read NODATA */
+    if (t->cell > 0 && x->cell > fmax(E[2] - E[0], E[3] - E[1])) {
+        log_error("%s:%d: [terrain] cell = %g m is wider than the DEM %s (%.3f x %.3f m in %s)",
+                  x->cpath, t->line, x->cell, t->dem, E[2] - E[0], E[3] - E[1],
+                  raster_srs_name(x->tsrs));
+        return -1;
+    }
     if (t->has_clip) {
         const double *c = t->clip;
         if (c[2] <= E[0] || c[0] >= E[2] || c[3] <= E[1] || c[1] >= E[3]) {

@@ -12,6 +12,7 @@
 #include "../../common/log.h"
 
 #define MESH_DEGENERATE_REL 1e-12 /* |cross| below this times the longest edge squared: no area */
+#define MESH_PLACED_MAX 1e8       /* m from the study origin: past it no terrain can be */
 #define MESH_ULP_WARN 1e-3        /* m: coarser single-precision steps in the file are a warning */
 
 typedef struct {
@@ -25,8 +26,8 @@ typedef struct {
 } mesh_soup;
 
 /* what mesh_collect refuses: a face naming a vertex the mesh does not have, a vertex that is
- * not a finite number */
-enum { MESH_BAD_INDEX = 1, MESH_BAD_VERTEX = 2 };
+ * not a finite number, a vertex placed (scale, rotation, position) beyond MESH_PLACED_MAX */
+enum { MESH_BAD_INDEX = 1, MESH_BAD_VERTEX = 2, MESH_BAD_PLACED = 3 };
 
 /* Placement of mesh coordinates: local = R (scale p) + shift, R about +z. */
 typedef struct {
@@ -103,6 +104,9 @@ static int mesh_collect(const struct aiScene *sc, const struct aiNode *n, const 
             v[0] = pl->cs * q[0] - pl->sn * q[1] + pl->shift[0];
             v[1] = pl->sn * q[0] + pl->cs * q[1] + pl->shift[1];
             v[2] = q[2] + pl->shift[2];
+            if (!(fabs(v[0]) <= MESH_PLACED_MAX && fabs(v[1]) <= MESH_PLACED_MAX &&
+                  fabs(v[2]) <= MESH_PLACED_MAX))
+                return mesh_fault(m, MESH_BAD_PLACED, n->mMeshes[i], j, 0, me->mNumVertices);
         }
         for (unsigned j = 0; j < me->mNumFaces; j++) {
             const struct aiFace *fa = &me->mFaces[j];
@@ -494,6 +498,11 @@ static int mesh_read(const case_t *c, const case_structure *s, const ter_grid *t
     if (rc == -2 && m->bad == MESH_BAD_VERTEX)
         log_error("%s:%d: [structure:%s]: %s: mesh %u, vertex %u is not a finite number",
                   c->path, s->line, s->name, s->mesh, m->bad_mesh, m->bad_item);
+    if (rc == -2 && m->bad == MESH_BAD_PLACED)
+        log_error("%s:%d: [structure:%s]: %s: mesh %u, vertex %u lands more than %g m from the "
+                  "study's origin once placed (scale %g, position %g %g %g): no terrain is there",
+                  c->path, s->line, s->name, s->mesh, m->bad_mesh, m->bad_item, MESH_PLACED_MAX,
+                  s->scale, s->position[0], s->position[1], s->position[2]);
     if (rc < 0) return -1;
     /* Assimp stores coordinates in single precision (ai_real = float): relative spacing 2^-23 */
     double ulp = m->raw_max * 0x1p-23;

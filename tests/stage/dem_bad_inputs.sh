@@ -34,6 +34,10 @@ dem_fails noterrain "noterrain.ini: no [terrain] section"
 case_file "$T/area.ini" "dem = dem.tif" "study_area = nosuch.geojson"
 dem_fails area "nosuch.geojson: cannot open"
 
+# a cell wider than the DEM (once "every cell NODATA")
+case_file "$T/wide.ini" "dem = dem.tif" "cell = 1e9"
+dem_fails wide "wide.ini:6: [terrain] cell = 1e+09 m is wider than the DEM dem.tif (40.000 x 40.000 m"
+
 # values that are not elevations: an undeclared float nodata (3.4e38 everywhere but one cell)
 # and one cell of 1e39 (beyond float32: inf or its largest value), once stored as terrain
 asc "$T/big.asc" 4 4 500000 5000000 10 "3.4e38 3.4e38 3.4e38 3.4e38" "3.4e38 3.4e38 3.4e38 3.4e38" \

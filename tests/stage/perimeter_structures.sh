@@ -100,6 +100,9 @@ struct_case missing.ini nothere.ply
 bad "missing mesh" missing.ini "nothere.ply" "cannot read the mesh"
 case_file far.ini plain "[structure:cube]" "mesh = cube.ply" "position = 600000 5000000 100"
 bad "outside the terrain" far.ini "[structure:cube]" "outside the terrain"
+# a scale that throws the vertices far past any terrain (once "12 degenerate")
+struct_case huge.ini cube.ply "scale = 1e308"
+bad "scale 1e308" huge.ini "[structure:cube]" "once placed (scale 1e+308" "no terrain is there"
 # the same structure twice (its faces would count twice)
 case_file twice.ini plain "[structure:a]" "mesh = cube.ply" "position = 500000 5000000 100" \
     "[structure:b]" "mesh = cube.ply" "position = 500000 5000000 100"
