@@ -10,6 +10,9 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <string.h>
+
+#include "log.h"
 
 static solver s; /* big */
 static sab_terms terms;
