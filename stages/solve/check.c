@@ -76,8 +76,8 @@ uint64_t check_flags_range(const solver *s, size_t i0, size_t i1) {
 
 /* The instability detector: NaN, density outside [rho_min, rho_max] rho0, a particle outside
  * the domain box, dt below its floor (unless the step was cut to land on an output time or the
- * end). Names step, time, particle (the lowest id among the bad
- * ones, whatever the thread count) and cause. The scan is the last update's (s->scan_flags)
+ * end). Names step, time, particle (the lowest id among the bad ones, whatever the thread
+ * count) and cause. The scan is the last update's (s->scan_flags)
  * while it holds: nothing changes the state between the two but the outflow, which only
  * removes particles, and only those outside the box. */
 int check_state(solver *s) {
