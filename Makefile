@@ -64,7 +64,7 @@ test: all $(UNIT_BINS) build/tests/analyze
 	@tests/run.sh
 
 # the field tier: the demo and Malpasset studies to their ends, with checks on what they wrote
-# (tests/field/run.sh; about 40 minutes on 2 cores, most of it Malpasset)
+# (tests/field/run.sh; about 25 minutes on 2 quiet cores, most of it Malpasset)
 test-field: all
 	@tests/field/run.sh
 
