@@ -212,6 +212,15 @@ static int check_layers(const char *fname, const scene_t *s) {
     return 0;
 }
 
+int scene_read_terrain(const char *path, ter_grid *t) {
+    memset(t, 0, sizeof *t);
+    hid_t f = h5f_open(path, "scene", SCENE_SCHEMA_VERSION);
+    if (f < 0) return -1;
+    int rc = ter_read_group(f, path, "terrain", t);
+    h5f_close(f);
+    return rc;
+}
+
 int scene_read_file(const char *path, scene_t *s) {
     memset(s, 0, sizeof *s);
     hid_t f = h5f_open(path, "scene", SCENE_SCHEMA_VERSION);

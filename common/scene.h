@@ -45,5 +45,8 @@ void scene_free(scene_t *s);
 /* Atomic write (kind "scene") with the given inputs text; read with kind/version check. */
 int scene_write_file(const char *path, const scene_t *s, const char *inputs);
 int scene_read_file(const char *path, scene_t *s);
+/* Reads only the terrain group of a scene file (elevations, Manning map, CRS, origin) into t,
+ * with the kind/version check; 0, or -1 after log_error (t empty). */
+int scene_read_terrain(const char *path, ter_grid *t);
 
 #endif

@@ -112,34 +112,23 @@ static struct bed_state *bed_alloc(const solver *s) {
     return d;
 }
 
-int bed_setup(solver *s, const char *scene_path) {
+int bed_setup(solver *s) {
     const case_t *c = &s->cs;
-    scene_t sc;
-    memset(&sc, 0, sizeof sc);
-    int have_map = 0;
-    if (c->terrain.line && scene_path) {
-        if (scene_read_file(scene_path, &sc)) return -1;
-        have_map = sc.t.manning != NULL;
-    }
-    if (!(c->manning > 0) && !have_map) {
-        scene_free(&sc);
-        return 0;
-    }
+    const ter_grid *map = s->terrain && s->terrain->manning ? s->terrain : NULL;
+    if (!(c->manning > 0) && !map) return 0;
     struct bed_state *d = bed_alloc(s);
     if (!d) {
-        scene_free(&sc);
         log_error("out of memory for the bed-roughness columns");
         return -1;
     }
-    size_t rough = bed_fill_nodes(d, s, have_map ? &sc.t : NULL, c->manning);
-    scene_free(&sc);
+    size_t rough = bed_fill_nodes(d, s, map, c->manning);
     if (!rough) { /* a map of zeros and no uniform n: a smooth bed */
         bed_release(d);
         return 0;
     }
     s->bed = d;
     log_info("bed roughness: Manning n %g%s, columns %.4g m apart (%zu of %zu with a roughness)",
-             c->manning, have_map ? " and the scene's map" : "", d->b[0], rough, d->nnode);
+             c->manning, map ? " and the scene's map" : "", d->b[0], rough, d->nnode);
     return 0;
 }
 

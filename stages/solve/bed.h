@@ -27,9 +27,9 @@
 #include "solver.h"
 
 /* Set-up after the cell grid exists: nothing (s->bed stays NULL) when no column has a
- * roughness, else the node grid and each node's g n^2. scene_path is the study's scene (read
- * for its Manning map when the case has a [terrain]). 0, or -1 after log_error. */
-int bed_setup(solver *s, const char *scene_path);
+ * roughness, else the node grid and each node's g n^2 (from s->terrain's Manning map, when the
+ * study's terrain has one, else the case's uniform n). 0, or -1 after log_error. */
+int bed_setup(solver *s);
 
 /* Adds the bed shear's acceleration to s->a of every particle, for the state the momentum
  * pass just used (called by interact() after a pass with SOL_MOMENTUM). */

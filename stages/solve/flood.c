@@ -57,19 +57,15 @@ static double flood_cell_z(const ter_grid *t, int k, size_t r, size_t c) {
     return n ? s / n : NAN;
 }
 
-int flood_setup(solver *s, const char *scene_path) {
+int flood_setup(solver *s) {
     const case_t *c = &s->cs;
-    if (!c->terrain.line) return 0;
-    scene_t sc;
-    memset(&sc, 0, sizeof sc);
-    if (scene_read_file(scene_path, &sc)) return -1;
+    const ter_grid *t = s->terrain;
+    if (!t) return 0;
     struct flood_state *f = calloc(1, sizeof *f);
     if (!f) {
-        scene_free(&sc);
         log_error("out of memory");
         return -1;
     }
-    const ter_grid *t = &sc.t;
     f->k = c->outputs.grid_cell > 0 ? (int)fmax(1, lround(c->outputs.grid_cell / t->gt[1])) : 1;
     f->cell = f->k * t->gt[1];
     f->area = f->cell * f->cell;
@@ -96,7 +92,6 @@ int flood_setup(solver *s, const char *scene_path) {
     if (rc || !f->g.crs_wkt || !f->col || !f->touched || !f->wx || !f->wy || !f->sd || !f->sqx ||
         !f->sqy) {
         log_error("out of memory for the flood grids (%zu x %zu cells)", nx, ny);
-        scene_free(&sc);
         s->flood = f;
         return -1;
     }
@@ -107,7 +102,6 @@ int flood_setup(solver *s, const char *scene_path) {
             f->col[r * nx + q].no_terrain = isnan(z);
         }
     f->next_series = 0;
-    scene_free(&sc);
     s->flood = f;
     log_info("flood grids: %zu x %zu cells of %g m, wet from %g m of water%s", nx, ny, f->cell,
              f->threshold, f->spray ? ", spray filter on" : "");

@@ -1,7 +1,8 @@
 /* ground: the fluid particles that lie below the terrain of a terrain study, counted at every
  * snapshot. The terrain's SA faces and the frontier guard (wall_move) keep the water above the
  * ground; a particle whose centre is under the terrain surface has gone through it. The check
- * reads the surface spate-perimeter built (ter_surface_z: the same triangles), reports each
+ * reads the surface spate-perimeter built over s->terrain (ter_surface_z: the same triangles),
+ * reports each
  * snapshot that holds such particles (how many, the deepest: where on the map and how deep)
  * and writes the run's totals to summary.txt. Outside the terrain grid and over NODATA there is
  * no surface, and nothing is counted. */
@@ -9,20 +10,18 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "h5f.h"
 #include "log.h"
 #include "solver.h"
 #include "terrain.h"
 
 struct ground_state {
-    ter_grid t;
     long max_below;     /* the most particles below the terrain in one snapshot */
     long snapshots;     /* snapshots that held any */
     double first_t;     /* the first such snapshot's time (NaN: none) */
 };
 
-int ground_setup(solver *s, const char *scene_path) {
-    if (!s->cs.terrain.line) return 0;
+int ground_setup(solver *s) {
+    if (!s->terrain) return 0;
     struct ground_state *g = calloc(1, sizeof *g);
     if (!g) {
         log_error("out of memory");
@@ -30,17 +29,13 @@ int ground_setup(solver *s, const char *scene_path) {
     }
     s->ground = g;
     g->first_t = NAN;
-    hid_t f = h5f_open(scene_path, "scene", 1);
-    if (f < 0) return -1;
-    int rc = ter_read_group(f, scene_path, "terrain", &g->t);
-    h5f_close(f);
-    return rc;
+    return 0;
 }
 
 /* How far below the terrain surface particle i is (m; <= 0 or NaN: not below). */
-static double ground_depth_below(const struct ground_state *g, const part_set *ps, size_t i) {
-    const double *o = g->t.origin;
-    double zs = ter_surface_z(&g->t, ps->x[0][i] + o[0], ps->x[1][i] + o[1]);
+static double ground_depth_below(const ter_grid *t, const part_set *ps, size_t i) {
+    const double *o = t->origin;
+    double zs = ter_surface_z(t, ps->x[0][i] + o[0], ps->x[1][i] + o[1]);
     return zs - (ps->x[2][i] + o[2]);
 }
 
@@ -53,7 +48,7 @@ void ground_check(solver *s) {
     double deepest = 0;
     for (size_t i = 0; i < ps->n; i++) {
         if (ps->kind[i] != PART_FLUID) continue;
-        double d = ground_depth_below(g, ps, i);
+        double d = ground_depth_below(s->terrain, ps, i);
         if (!(d > 0)) continue;
         below++;
         if (d > deepest) {
@@ -65,7 +60,7 @@ void ground_check(solver *s) {
     if (g->snapshots == 0) g->first_t = s->t;
     g->snapshots++;
     if (below > g->max_below) g->max_below = below;
-    const double *o = g->t.origin;
+    const double *o = s->terrain->origin;
     log_warn("t = %.6g s: %ld particle%s below the terrain; the deepest, particle %d, %.3g m "
              "under the surface at map (%.2f, %.2f)",
              s->t, below, below == 1 ? "" : "s", ps->id[worst], deepest,
@@ -87,8 +82,6 @@ void ground_summary(const solver *s, FILE *f) {
 }
 
 void ground_free(solver *s) {
-    if (!s->ground) return;
-    ter_free(&s->ground->t);
     free(s->ground);
     s->ground = NULL;
 }

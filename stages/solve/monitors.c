@@ -40,7 +40,7 @@ struct monitor_state {
     double (*pt)[3];          /* local x, y, z (NaN: mid-depth) */
     double *zt;               /* local terrain surface elevation under each point (NaN: none) */
     char (*label)[128];
-    ter_grid t;               /* terrain, for depths */
+    const ter_grid *t;        /* the study's terrain (s->terrain), for depths */
     double *xprev;            /* previous plan position by particle id */
     uint8_t *have_prev;
     double interval, next, last;
@@ -60,7 +60,7 @@ static int mon_read_sections(solver *s, struct monitor_state *m) {
         mon_section *sc = &m->sec[k];
         snprintf(sc->name, sizeof sc->name, "%s", c->sections[k].name);
         vec_layer L;
-        if (vec_read(c->sections[k].lines, m->t.crs_wkt, &L)) return -1;
+        if (vec_read(c->sections[k].lines, m->t->crs_wkt, &L)) return -1;
         sc->lo[0] = sc->lo[1] = INFINITY;
         sc->hi[0] = sc->hi[1] = -INFINITY;
         for (size_t i = 0; i < L.n; i++) {
@@ -83,7 +83,7 @@ static int mon_read_sections(solver *s, struct monitor_state *m) {
             }
             sc->seg = grown;
             for (long j = 0; j < 4 * n; j++) {
-                double v = xy[j] - m->t.origin[j % 2];
+                double v = xy[j] - m->t->origin[j % 2];
                 sc->seg[4 * sc->nseg + j] = v;
                 sc->lo[j % 2] = fmin(sc->lo[j % 2], v);
                 sc->hi[j % 2] = fmax(sc->hi[j % 2], v);
@@ -107,9 +107,9 @@ static int mon_add_point(struct monitor_state *m, const char *label, double X, d
     char (*lab)[128] = pt ? realloc(m->label, (m->np + 1) * sizeof *lab) : NULL;
     if (!lab) return -1;
     m->label = lab;
-    m->pt[m->np][0] = X - m->t.origin[0];
-    m->pt[m->np][1] = Y - m->t.origin[1];
-    m->pt[m->np][2] = Z - m->t.origin[2];
+    m->pt[m->np][0] = X - m->t->origin[0];
+    m->pt[m->np][1] = Y - m->t->origin[1];
+    m->pt[m->np][2] = Z - m->t->origin[2];
     snprintf(m->label[m->np], sizeof m->label[0], "%s", label);
     m->np++;
     return 0;
@@ -122,7 +122,7 @@ static int mon_read_points(solver *s, struct monitor_state *m) {
         const char *path = pass == 0 ? o->points : o->lines;
         if (!path[0]) continue;
         vec_layer L;
-        if (vec_read(path, m->t.crs_wkt, &L)) return -1;
+        if (vec_read(path, m->t->crs_wkt, &L)) return -1;
         for (size_t i = 0; i < L.n; i++) {
             char lab[128];
             vec_name(&L, i, lab, sizeof lab);
@@ -167,23 +167,20 @@ static int mon_point_terrain(struct monitor_state *m) {
     m->zt = malloc((m->np + 1) * sizeof(double));
     if (!m->zt) return -1;
     for (size_t k = 0; k < m->np; k++)
-        m->zt[k] = ter_surface_z(&m->t, m->pt[k][0] + m->t.origin[0], m->pt[k][1] + m->t.origin[1]) -
-                   m->t.origin[2];
+        m->zt[k] = ter_surface_z(m->t, m->pt[k][0] + m->t->origin[0], m->pt[k][1] + m->t->origin[1]) -
+                   m->t->origin[2];
     return 0;
 }
 
-int monitor_setup(solver *s, const char *scene_path) {
+int monitor_setup(solver *s) {
     const case_t *c = &s->cs;
-    if (!c->terrain.line || (c->nsections == 0 && !c->outputs.points[0] && !c->outputs.lines[0]))
+    if (!s->terrain || (c->nsections == 0 && !c->outputs.points[0] && !c->outputs.lines[0]))
         return 0;
     struct monitor_state *m = calloc(1, sizeof *m);
     if (!m) return -1;
     s->monitor = m;
-    hid_t f = h5f_open(scene_path, "scene", 1);
-    if (f < 0) return -1;
-    int rc = ter_read_group(f, scene_path, "terrain", &m->t);
-    h5f_close(f);
-    if (rc || mon_read_sections(s, m) || mon_read_points(s, m) || mon_point_terrain(m)) return -1;
+    m->t = s->terrain;
+    if (mon_read_sections(s, m) || mon_read_points(s, m) || mon_point_terrain(m)) return -1;
     m->xprev = malloc(2 * s->n_ids * sizeof(double));
     m->have_prev = calloc(s->n_ids, 1);
     if (!m->xprev || !m->have_prev) return -1;
@@ -240,7 +237,7 @@ static void mon_sample(const solver *s, const struct monitor_state *m, size_t k,
     for (int v = 0; v < MON_NVAL; v++) out[v] = NAN;
     out[1] = d;
     if (!(d > 0)) return; /* dry, or NaN outside the grids */
-    out[0] = zt + d + m->t.origin[2];
+    out[0] = zt + d + m->t->origin[2];
     if (!isfinite(p[2]) && !isfinite(zt)) return;
     double z = isfinite(p[2]) ? p[2] : zt + 0.5 * d;
     double sw = 0, sv[3] = {0, 0, 0}, sp = 0;
@@ -336,7 +333,7 @@ static int mon_write_csv(const solver *s, const struct monitor_state *m) {
                 for (size_t k = 0; k < m->np; k++) {
                     const double *v = m->val + (t * m->np + k) * MON_NVAL;
                     fprintf(f, "%.6g,%s,%.3f,%.3f", m->time[t], m->label[k],
-                            m->pt[k][0] + m->t.origin[0], m->pt[k][1] + m->t.origin[1]);
+                            m->pt[k][0] + m->t->origin[0], m->pt[k][1] + m->t->origin[1]);
                     for (int q = 0; q < MON_NVAL; q++) {
                         if (isnan(v[q])) fputs(",", f);
                         else fprintf(f, ",%.6g", v[q]);
@@ -359,7 +356,7 @@ int monitor_write(solver *s) {
     char path[1100], inputs[2048] = "";
     snprintf(path, sizeof path, "%s/monitors.h5", s->run_dir);
     h5f_input_line(inputs, sizeof inputs, "case", s->case_path);
-    h5f_meta meta = {m->t.crs_wkt, {m->t.origin[0], m->t.origin[1], m->t.origin[2]}, inputs};
+    h5f_meta meta = {m->t->crs_wkt, {m->t->origin[0], m->t->origin[1], m->t->origin[2]}, inputs};
     h5f_writer w;
     if (h5f_create(&w, path, "monitors", 1, &meta)) return -1;
     int rc = h5f_write_f64(w.file, "monitors/time", m->time, m->nt);
@@ -389,12 +386,12 @@ int monitor_write(solver *s) {
         char *names = calloc(m->np, 130);
         rc = !xy || !col || !names;
         for (size_t k = 0; !rc && k < m->np; k++) {
-            xy[2 * k] = m->pt[k][0] + m->t.origin[0];
-            xy[2 * k + 1] = m->pt[k][1] + m->t.origin[1];
+            xy[2 * k] = m->pt[k][0] + m->t->origin[0];
+            xy[2 * k + 1] = m->pt[k][1] + m->t->origin[1];
             strcat(names, m->label[k]);
             strcat(names, "\n");
         }
-        for (size_t k = 0; !rc && k < m->np; k++) col[k] = m->zt[k] + m->t.origin[2];
+        for (size_t k = 0; !rc && k < m->np; k++) col[k] = m->zt[k] + m->t->origin[2];
         if (!rc) rc = h5f_write_f64_2d(w.file, "monitors/points/xy", xy, m->np, 2) ||
                       h5f_attr_set_str(w.file, "monitors/points", "names", names) ||
                       h5f_write_f64(w.file, "monitors/points/terrain_z", col, m->np) ||
@@ -488,7 +485,6 @@ void monitor_free(solver *s) {
     free(m->pt);
     free(m->zt);
     free(m->label);
-    ter_free(&m->t);
     free(m->xprev);
     free(m->have_prev);
     free(m->time);

@@ -10,6 +10,7 @@
 
 #include "bed.h"
 #include "log.h"
+#include "scene.h"
 #include "simd.h"
 #include "wall.h"
 
@@ -91,6 +92,18 @@ static int sol_check_spacing(const solver *s) {
     return 0;
 }
 
+/* A terrain study's terrain, read once from its scene (--scene, default scene.h5) into
+ * s->terrain for the modules that need it; nothing for a lab case. 0, or -1 after log_error. */
+static int sol_read_terrain(solver *s) {
+    if (!s->cs.terrain.line) return 0;
+    s->terrain = calloc(1, sizeof *s->terrain);
+    if (!s->terrain) {
+        log_error("out of memory");
+        return -1;
+    }
+    return scene_read_terrain(s->scene_path ? s->scene_path : "scene.h5", s->terrain);
+}
+
 int sol_setup(solver *s) {
     if (case_load(s->case_path, &s->cs)) return -1;
     const case_t *c = &s->cs;
@@ -155,9 +168,8 @@ int sol_setup(solver *s) {
     s->next_out = c->output_interval;
     s->next_ckpt = c->checkpoint_interval;
     if (sol_mkdir(s->run_dir) || sol_check_outputs(s)) return -1;
-    const char *scene = s->scene_path ? s->scene_path : "scene.h5";
-    if (flood_setup(s, scene) || monitor_setup(s, scene) || bed_setup(s, scene) ||
-        ground_setup(s, scene))
+    if (sol_read_terrain(s) || flood_setup(s) || monitor_setup(s) || bed_setup(s) ||
+        ground_setup(s))
         return -1;
     if (c->numerics_note[0])
         log_info("numerics of a terrain study (SPHERA's set for field-scale dam breaks; a key in "
@@ -189,6 +201,8 @@ void sol_free(solver *s) {
     ground_free(s);
     bed_free(s);
     monitor_free(s);
+    if (s->terrain) ter_free(s->terrain);
+    free(s->terrain);
     inout_free(s);
     interact_free(s);
     balance_free(&s->bal);

@@ -22,6 +22,7 @@
 #include "part.h"
 #include "physics.h"
 #include "sabound.h"
+#include "terrain.h"
 #include "wall_sa.h"
 #include "visibility.h"
 
@@ -198,6 +199,8 @@ typedef struct solver {
     struct bed_state *bed;    /* Manning's bed roughness (bed.h), else NULL */
     struct inout_state *inout; /* inlets and outlets (inout.c), else NULL */
     struct ground_state *ground; /* terrain studies: particles below the terrain (ground.c) */
+    ter_grid *terrain;        /* terrain studies: the scene's terrain (z, the Manning map), read
+                                 once by sol_setup for flood.c, monitors.c, bed.c, ground.c */
     /* buffers: per-particle derived arrays (same order as ps) */
     double *a[3];             /* acceleration */
     double *drho;             /* density rate */
@@ -371,11 +374,11 @@ int out_restart(solver *s);
 int out_write_xdmf(solver *s);
 int out_clean_run(solver *s);
 
-/* flood.c: flood grids of a terrain study (run/grids.h5). flood_setup reads the scene's terrain
- * (a no-op without [terrain]); flood_step updates the grids from the particles after a step
+/* flood.c: flood grids of a terrain study (run/grids.h5). flood_setup lays them over
+ * s->terrain (a no-op without one); flood_step updates the grids from the particles after a step
  * and keeps that step's columns until the next (flood_depth_at reads them);
  * flood_write writes run/grids.h5 atomically; flood_restart reloads it up to the checkpoint. */
-int flood_setup(solver *s, const char *scene_path);
+int flood_setup(solver *s);
 void flood_step(solver *s);
 /* The depth of the grid column holding local plan position (x, y) after the last flood_step
  * (0 when dry or too few particles reached it; NaN outside the grid, without terrain or grids). */
@@ -384,11 +387,11 @@ int flood_write(solver *s);
 int flood_restart(solver *s);
 void flood_free(solver *s);
 
-/* ground.c: the fluid particles below the terrain of a terrain study. ground_setup reads the
- * scene's terrain (a no-op without [terrain]; 0 or -1 after log_error); ground_check counts them
+/* ground.c: the fluid particles below the terrain of a terrain study. ground_setup prepares the
+ * counts (a no-op without s->terrain; 0 or -1 after log_error); ground_check counts them
  * at a snapshot and warns with the deepest one's place; ground_summary writes the run's totals
  * to f (NULL: a log line when there were any); ground_free releases the state. */
-int ground_setup(solver *s, const char *scene_path);
+int ground_setup(solver *s);
 void ground_check(solver *s);
 void ground_summary(const solver *s, FILE *f);
 void ground_free(solver *s);
@@ -396,7 +399,7 @@ void ground_free(solver *s);
 /* monitors.c: flow-rate sections (every crossing, every step) and monitor points of a terrain
  * study, run/monitors.h5 + run/sections.csv + run/monitors.csv. Same life cycle as flood.c;
  * monitor_step runs after each step, before the outflow removes particles. */
-int monitor_setup(solver *s, const char *scene_path);
+int monitor_setup(solver *s);
 int monitor_step(solver *s);
 int monitor_write(solver *s);
 int monitor_restart(solver *s);

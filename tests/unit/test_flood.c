@@ -15,6 +15,7 @@
 #include "test_util.h"
 
 static char scene[128];
+static ter_grid terrain; /* the scene's terrain, read back once (s.terrain in each test) */
 static solver s; /* big */
 
 static void free_solver(void) {
@@ -30,10 +31,16 @@ static int setup(void **state) {
     if (tmpdir_make("flood")) return -1;
     path_in(scene, sizeof scene, "scene.h5");
     double gt[6] = {1000, 10, 0, 2030, 0, -10}, origin[3] = {1000, 2000, 0};
-    if (write_test_scene(scene, 4, 3, gt, NULL, origin)) return -1;
+    if (write_test_scene(scene, 4, 3, gt, NULL, origin) || scene_read_terrain(scene, &terrain))
+        return -1;
     return 0;
 }
 
+
+static int teardown(void **state) {
+    ter_free(&terrain);
+    return tmpdir_teardown(state);
+}
 
 /* the solver fields flood.c reads, n particles at rest in column (row 1, col 1) */
 static void make_solver(size_t n, int spray) {
@@ -63,7 +70,8 @@ static void make_solver(size_t n, int spray) {
         s.ps.mass[i] = 1000; /* V = 1 m3 */
         s.ps.id[i] = (int32_t)i;
     }
-    assert_int_equal(flood_setup(&s, scene), 0);
+    s.terrain = &terrain;
+    assert_int_equal(flood_setup(&s), 0);
     return;
 }
 
@@ -178,7 +186,8 @@ static void make_layer(double dx, double sp, int layers, double jitter) {
                 s.ps.x[2][k] = (l + 0.5) * dx;
                 s.ps.mass[k] = 1000 * dx * dx * dx;
             }
-    assert_int_equal(flood_setup(&s, scene), 0);
+    s.terrain = &terrain;
+    assert_int_equal(flood_setup(&s), 0);
 }
 
 /* The depth of a still layer is its volume per area at any dx and any cell size against dx: a
@@ -216,6 +225,7 @@ static void test_layer_depth(void **state) {
     m.np = 3;
     m.pt = pt;
     m.zt = zt;
+    m.t = &terrain;
     for (size_t k = 0; k < m.np; k++) {
         double out[MON_NVAL];
         mon_sample(&s, &m, k, out);
@@ -282,5 +292,5 @@ int main(void) {
         cmocka_unit_test(test_layer_depth),
         cmocka_unit_test(test_section_crossings),
     };
-    return cmocka_run_group_tests(tests, setup, tmpdir_teardown);
+    return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -14,6 +14,7 @@
 #include "test_util.h"
 
 static char scene[128];
+static ter_grid terrain; /* the scene's terrain, read back (s.terrain in each test) */
 static solver s; /* big */
 
 /* 4 x 3 cells of 10 m, z = 0.1 X' (X' = map X - 1000: a 10 % slope rising east), cell (row 0,
@@ -28,8 +29,14 @@ static int setup(void **state) {
     for (size_t r = 0; r < 3; r++)
         for (size_t c = 0; c < 4; c++) z[r * 4 + c] = 0.1 * (10.0 * (double)c + 5);
     z[0 * 4 + 3] = NAN;
-    if (write_test_scene(scene, 4, 3, gt, z, origin)) return -1;
+    if (write_test_scene(scene, 4, 3, gt, z, origin) || scene_read_terrain(scene, &terrain))
+        return -1;
     return 0;
+}
+
+static int teardown(void **state) {
+    ter_free(&terrain);
+    return tmpdir_teardown(state);
 }
 
 
@@ -56,7 +63,8 @@ static void make_solver(void) {
     put(2, 15, 15, -4.5);  /* 1 m below: the deepest */
     put(3, 36, 25, -50);   /* over the NODATA cell (row 0, col 3): no surface */
     put(4, 80, 15, -50);   /* outside the grid: no surface */
-    assert_int_equal(ground_setup(&s, scene), 0);
+    s.terrain = &terrain;
+    assert_int_equal(ground_setup(&s), 0);
 }
 
 static void free_solver(void) {
@@ -108,18 +116,19 @@ static void test_summary(void **state) {
     free_solver();
 }
 
-/* a case without [terrain] has no ground check, and a missing scene is an error */
+/* a case without a terrain has no ground check, and a missing scene is an error of the
+ * terrain's reader (scene_read_terrain, as the solver reads it) */
 static void test_setup(void **state) {
     (void)state;
     memset(&s, 0, sizeof s);
     case_defaults(&s.cs);
-    assert_int_equal(ground_setup(&s, scene), 0);
+    assert_int_equal(ground_setup(&s), 0);
     assert_null(s.ground);
     ground_check(&s); /* a no-op */
-    s.cs.terrain.line = 1;
     char missing[160];
     path_in(missing, sizeof missing, "none.h5");
-    assert_int_equal(ground_setup(&s, missing), -1);
+    ter_grid t;
+    assert_int_equal(scene_read_terrain(missing, &t), -1);
     ground_free(&s);
     assert_null(s.ground);
 }
@@ -130,5 +139,5 @@ int main(void) {
         cmocka_unit_test(test_summary),
         cmocka_unit_test(test_setup),
     };
-    return cmocka_run_group_tests(tests, setup, tmpdir_teardown);
+    return cmocka_run_group_tests(tests, setup, teardown);
 }
