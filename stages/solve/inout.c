@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "log.h"
+#include "textfile.h"
 #include "wall.h"
 
 enum { INOUT_MAXV = CASE_MAX_COORDS / 3 + 1 };
@@ -828,12 +829,8 @@ int inout_write(solver *s) {
     if (!st) return 0;
     char path[1100], tmp[1110];
     snprintf(path, sizeof path, "%s/flow.csv", s->run_dir);
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        log_error("%s: cannot write: %s", tmp, strerror(errno));
-        return -1;
-    }
+    FILE *f = txt_open(path, tmp, sizeof tmp);
+    if (!f) return -1;
     fprintf(f, "# spate-solve inlets and outlets: q_NAME the inlet's discharge (m3/s), in_NAME the "
                "volume entered, out_NAME the volume left through the outlet, outflow the volume "
                "left through the domain box, domain the volume in it, balance = initial + in - "
@@ -845,12 +842,7 @@ int inout_write(solver *s) {
     for (size_t r = 0; r < st->nrow; r++)
         for (int c = 0; c < st->ncol; c++)
             fprintf(f, "%.12g%c", st->rows[r * (size_t)st->ncol + c], c + 1 < st->ncol ? ',' : '\n');
-    if (fclose(f) || rename(tmp, path)) {
-        log_error("%s: cannot write: %s", path, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    return 0;
+    return txt_commit(f, tmp, path);
 }
 
 /* the state a restart needs, as numbers: next id, next row time, per inlet layers, count,

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "log.h"
+#include "textfile.h"
 #include "solver.h"
 #include "terrain.h"
 #include "vector.h"
@@ -310,12 +311,8 @@ static int mon_write_csv(const solver *s, const struct monitor_state *m) {
     for (int which = 0; which < 2; which++) {
         if (which == 0 ? m->nsec == 0 : m->np == 0) continue;
         snprintf(path, sizeof path, "%s/%s", s->run_dir, which == 0 ? "sections.csv" : "monitors.csv");
-        snprintf(tmp, sizeof tmp, "%s.tmp", path);
-        FILE *f = fopen(tmp, "w");
-        if (!f) {
-            log_error("%s: cannot write", tmp);
-            return -1;
-        }
+        FILE *f = txt_open(path, tmp, sizeof tmp);
+        if (!f) return -1;
         if (which == 0) {
             fprintf(f, "time_s");
             for (int k = 0; k < m->nsec; k++)
@@ -341,11 +338,7 @@ static int mon_write_csv(const solver *s, const struct monitor_state *m) {
                     fputc('\n', f);
                 }
         }
-        if (fclose(f) || rename(tmp, path)) {
-            log_error("%s: cannot write", path);
-            remove(tmp);
-            return -1;
-        }
+        if (txt_commit(f, tmp, path)) return -1;
     }
     return 0;
 }

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "log.h"
+#include "textfile.h"
 #include "wall.h"
 
 #define OUT_SNAPSHOT_VERSION 1
@@ -71,12 +72,8 @@ int out_snapshot(solver *s) {
 int out_write_xdmf(solver *s) {
     char path[1100], tmp[1110];
     snprintf(path, sizeof path, "%s/particles.xdmf", s->run_dir);
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        log_error("%s: cannot write: %s", tmp, strerror(errno));
-        return -1;
-    }
+    FILE *f = txt_open(path, tmp, sizeof tmp);
+    if (!f) return -1;
     fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
                "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
     for (int k = 0; k < s->snap_count; k++) {
@@ -113,12 +110,7 @@ int out_write_xdmf(solver *s) {
         fprintf(f, "   </Grid>\n");
     }
     fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
-    if (fclose(f) || rename(tmp, path)) {
-        log_error("%s: cannot write: %s", path, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    return 0;
+    return txt_commit(f, tmp, path);
 }
 
 /* Checkpoint: the particle arrays in their current (sorted) order plus the integrator's
