@@ -595,20 +595,23 @@ int inout_setup(solver *s) {
     return 0;
 }
 
+/* Frees what one inlet's set-up allocated (any of it NULL). */
+static void inout_inlet_release(inout_inlet *in) {
+    free(in->lat);
+    free(in->p);
+    free(in->rho);
+    free(in->m);
+    free(in->qt);
+    free(in->qv);
+    free(in->qw);
+    free(in->face);
+}
+
 void inout_free(solver *s) {
     struct inout_state *st = s->inout;
     if (!st) return;
-    for (int i = 0; st->in && i < s->cs.ninlets; i++) { /* an inlet's set-up may have failed */
-        inout_inlet *in = &st->in[i];
-        free(in->lat);
-        free(in->p);
-        free(in->rho);
-        free(in->m);
-        free(in->qt);
-        free(in->qv);
-        free(in->qw);
-        free(in->face);
-    }
+    for (int i = 0; st->in && i < s->cs.ninlets; i++) /* an inlet's set-up may have failed */
+        inout_inlet_release(&st->in[i]);
     free(st->in);
     free(st->out);
     free(st->rows);

@@ -38,17 +38,6 @@ static void solver_init(int dim, double dx) {
     part_alloc(&s.ps, dim, 0);
 }
 
-static void inlet_free(inout_inlet *in) {
-    free(in->lat);
-    free(in->p);
-    free(in->rho);
-    free(in->m);
-    free(in->qt);
-    free(in->qv);
-    free(in->qw);
-    free(in->face);
-}
-
 /* Q of a triangle (0 at 0 s, 0.06 at 1 s, 0 at 2 s), its volume int_0^t Q dt */
 static void test_hydrograph(void **state) {
     (void)state;
@@ -75,8 +64,8 @@ static void test_hydrograph(void **state) {
     assert_int_equal(inout_hydro_integral(&late), 0);
     assert_true(fabs(inout_volume_at(&late, 10) - 5) < 1e-12);
     assert_true(fabs(inout_volume_at(&late, 20) - 15) < 1e-12);
-    inlet_free(&in);
-    inlet_free(&late);
+    inout_inlet_release(&in);
+    inout_inlet_release(&late);
 }
 
 /* 2D: a wall's segment 0 .. 0.3 at dx 0.01 with level 0.1: 10 wet points at 0.005 .. 0.095, the
@@ -109,8 +98,8 @@ static void test_lattice_2d(void **state) {
     inout_inlet out = {0};
     c.coords[0] = c.coords[2] = -1.5;
     assert_int_equal(inout_inlet_setup(&s, &out, &c), -1);
-    inlet_free(&in);
-    inlet_free(&out);
+    inout_inlet_release(&in);
+    inout_inlet_release(&out);
     boundary_free(&s.bnd);
 }
 
@@ -133,8 +122,8 @@ static void test_lattice_3d(void **state) {
     assert_int_equal(inout_inlet_setup(&s, &tri, &t), 0);
     assert_int_equal(tri.nlat, 15); /* u + w <= 0.1 on the lattice (i + 1/2) 0.02: 5+4+3+2+1 */
     assert_true(tri.sec.n[2] == -1);
-    inlet_free(&in);
-    inlet_free(&tri);
+    inout_inlet_release(&in);
+    inout_inlet_release(&tri);
 }
 
 /* The layers come on schedule (one per V_layer of int Q dt), with fresh ids, and an outlet
