@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "log.h"
+#include "textfile.h"
 
 #define BOUNDARY_MIN_CAP 16
 
@@ -150,12 +151,58 @@ static int boundary_validate(const boundary_set *b, const char *where) {
     return 0;
 }
 
+/* XDMF cell type codes of a Mixed topology (XDMF's own numbering) */
+#define BOUNDARY_XDMF_POLYLINE 2
+#define BOUNDARY_XDMF_TRIANGLE 4
+#define BOUNDARY_XDMF_QUAD 5
+
+size_t boundary_xdmf_topology_len(const boundary_set *b) {
+    size_t len = 0;
+    for (size_t f = 0; f < b->nf; f++) {
+        int k = face_nvf(b->face + 4 * f);
+        len += (b->dim == 2 ? 2 : 1) + (size_t)k; /* a polyline also gives its node count */
+    }
+    return len;
+}
+
+/* The faces as an XDMF Mixed topology array (boundary_xdmf_topology_len entries, malloc'ed):
+ * per face its cell type, for a 2D side the node count 2, then the vertex indices. NULL when
+ * out of memory. */
+static int32_t *boundary_xdmf_topology(const boundary_set *b) {
+    size_t len = boundary_xdmf_topology_len(b);
+    int32_t *t = malloc((len ? len : 1) * sizeof *t), *o = t;
+    if (!t) return NULL;
+    for (size_t f = 0; f < b->nf; f++) {
+        const int32_t *row = b->face + 4 * f;
+        int k = face_nvf(row);
+        if (b->dim == 2) {
+            *o++ = BOUNDARY_XDMF_POLYLINE;
+            *o++ = 2;
+        } else {
+            *o++ = k == 3 ? BOUNDARY_XDMF_TRIANGLE : BOUNDARY_XDMF_QUAD;
+        }
+        for (int i = 0; i < k; i++) *o++ = row[i];
+    }
+    return t;
+}
+
 int boundary_write_file(const char *path, const boundary_set *b, const h5f_meta *meta) {
     if (boundary_validate(b, path) < 0) return -1;
+    int32_t *topo = boundary_xdmf_topology(b);
+    if (!topo) {
+        log_error("%s: out of memory for dataset /boundary/xdmf_topology", path);
+        return -1;
+    }
     h5f_writer w;
-    if (h5f_create(&w, path, "boundary", BOUNDARY_SCHEMA_VERSION, meta) < 0) return -1;
+    if (h5f_create(&w, path, "boundary", BOUNDARY_SCHEMA_VERSION, meta) < 0) {
+        free(topo);
+        return -1;
+    }
     int64_t dim = b->dim;
-    if (h5f_write_f64_2d(w.file, "boundary/vertices", b->vert, b->nv, 3) < 0 ||
+    int bad = h5f_write_i32(w.file, "boundary/xdmf_topology", topo,
+                            boundary_xdmf_topology_len(b)) < 0;
+    free(topo);
+    if (bad || h5f_write_f64_2d(w.file, "boundary/vertices", b->vert, b->nv, 3) < 0 ||
         h5f_write_i32_2d(w.file, "boundary/faces", b->face, b->nf, 4) < 0 ||
         h5f_write_u8(w.file, "boundary/slip", b->slip, b->nf) < 0 ||
         h5f_write_f64_2d(w.file, "boundary/velocity", b->vel, b->nf, 3) < 0 ||
@@ -212,9 +259,47 @@ int boundary_read_file(const char *path, boundary_set *b) {
         goto out;
     }
     if (boundary_validate(b, path) < 0) goto out;
+    b->has_xdmf_topology = h5f_exists(f, "boundary/xdmf_topology") > 0;
     rc = 0;
 out:
     h5f_close(f);
     if (rc < 0) boundary_free(b);
     return rc;
+}
+
+/* One XDMF DataItem naming dataset NAME of the HDF5 file h5 (dims "N" or "N M"). */
+static void boundary_xdmf_item(FILE *f, const char *dims, const char *type, int prec,
+                               const char *h5, const char *name) {
+    fprintf(f, "     <DataItem Dimensions=\"%s\" NumberType=\"%s\" Precision=\"%d\" "
+               "Format=\"HDF\">%s:/boundary/%s</DataItem>\n", dims, type, prec, h5, name);
+}
+
+int boundary_write_xdmf(const char *path, const char *h5, const boundary_set *b,
+                        const double origin[3]) {
+    char tmp[4200], nv3[64], nf[32], nf3[64], len[32];
+    snprintf(nv3, sizeof nv3, "%zu 3", b->nv);
+    snprintf(nf, sizeof nf, "%zu", b->nf);
+    snprintf(nf3, sizeof nf3, "%zu 3", b->nf);
+    snprintf(len, sizeof len, "%zu", boundary_xdmf_topology_len(b));
+    FILE *f = txt_open(path, tmp, sizeof tmp);
+    if (!f) return -1;
+    fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+               "  <Information Name=\"origin\" Value=\"%.17g %.17g %.17g\"/>\n"
+               "  <Grid Name=\"boundary\" GridType=\"Uniform\">\n"
+               "    <Topology TopologyType=\"Mixed\" NumberOfElements=\"%s\">\n",
+            origin[0], origin[1], origin[2], nf);
+    boundary_xdmf_item(f, len, "Int", 4, h5, "xdmf_topology");
+    fprintf(f, "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n");
+    boundary_xdmf_item(f, nv3, "Float", 8, h5, "vertices");
+    fprintf(f, "    </Geometry>\n"
+               "    <Attribute Name=\"group\" AttributeType=\"Scalar\" Center=\"Cell\">\n");
+    boundary_xdmf_item(f, nf, "Int", 4, h5, "group");
+    fprintf(f, "    </Attribute>\n"
+               "    <Attribute Name=\"slip\" AttributeType=\"Scalar\" Center=\"Cell\">\n");
+    boundary_xdmf_item(f, nf, "UChar", 1, h5, "slip");
+    fprintf(f, "    </Attribute>\n"
+               "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Cell\">\n");
+    boundary_xdmf_item(f, nf3, "Float", 8, h5, "velocity");
+    fprintf(f, "    </Attribute>\n  </Grid>\n </Domain>\n</Xdmf>\n");
+    return txt_commit(f, tmp, path);
 }

@@ -29,6 +29,7 @@ static int run(solver *s, int restart) {
     if (!rc)
         rc = restart ? out_restart(s) || flood_restart(s) || monitor_restart(s) || inout_restart(s)
                      : out_clean_run(s);
+    if (!rc) rc = out_write_boundary_xdmf(s);
     if (!rc) rc = sol_run(s);
     sol_free(s);
     return rc ? 1 : 0;

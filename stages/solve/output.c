@@ -1,8 +1,9 @@
-/* Solver outputs: snapshots (run/snap_NNNNN.h5, kind "snapshot"), the ParaView index
- * run/particles.xdmf, and the checkpoint run/checkpoint.h5 (kind "checkpoint") that
+/* Solver outputs: snapshots (run/snap_NNNNN.h5, kind "snapshot"), the ParaView indexes
+ * run/particles.xdmf and run/boundary.xdmf, and the checkpoint run/checkpoint.h5 (kind "checkpoint") that
  * --restart resumes from. Every file is written atomically (tmp + rename). */
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -67,15 +68,56 @@ int out_snapshot(solver *s) {
     return out_write_xdmf(s);
 }
 
+/* The path of file `target` relative to folder `dir` (both existing) into buf: "../boundary.h5"
+ * for run/ and boundary.h5. 0, or -1 when a path cannot be resolved or does not fit. */
+static int out_relative_path(const char *dir, const char *target, char *buf, size_t cap) {
+    char d[PATH_MAX], t[PATH_MAX];
+    if (!realpath(dir, d) || !realpath(target, t)) return -1;
+    size_t common = 0; /* length of the shared leading folders, up to a '/' */
+    for (size_t i = 0; d[i] && d[i] == t[i]; i++)
+        if (d[i + 1] == 0 || d[i + 1] == '/') common = i + 1;
+    if (t[common] != '/') return -1; /* cannot happen for a file below "/" */
+    buf[0] = 0;
+    size_t len = 0;
+    for (const char *p = d + common; *p; p++)
+        if (*p == '/') {
+            if (len + 3 >= cap) return -1;
+            memcpy(buf + len, "../", 4);
+            len += 3;
+        }
+    return snprintf(buf + len, cap - len, "%s", t + common + 1) < (int)(cap - len) ? 0 : -1;
+}
+
+/* run/boundary.xdmf: the frontiers of boundary.h5 for ParaView, in the particles' local
+ * coordinates (boundary_write_xdmf). A boundary file without /boundary/xdmf_topology (written
+ * before it existed) gets a warning and no index; 0, or -1 after log_error. */
+int out_write_boundary_xdmf(solver *s) {
+    char path[1100], ref[PATH_MAX];
+    snprintf(path, sizeof path, "%s/boundary.xdmf", s->run_dir);
+    if (!s->bnd.has_xdmf_topology) {
+        log_warn("%s: no /boundary/xdmf_topology (an older file: rerun its stage): %s not written",
+                 s->bnd_path, path);
+        return 0;
+    }
+    if (out_relative_path(s->run_dir, s->bnd_path, ref, sizeof ref)) {
+        log_error("%s: cannot name %s relative to %s: %s", path, s->bnd_path, s->run_dir,
+                  strerror(errno));
+        return -1;
+    }
+    return boundary_write_xdmf(path, ref, &s->bnd, s->origin);
+}
+
 /* XDMF 3 temporal collection: one Polyvertex grid per snapshot, with velocity as a vector
- * (JOIN of vx vy vz), pressure, density and id. */
+ * (JOIN of vx vy vz), pressure, density and id; the study's map origin as an Information. */
 int out_write_xdmf(solver *s) {
     char path[1100], tmp[1110];
     snprintf(path, sizeof path, "%s/particles.xdmf", s->run_dir);
     FILE *f = txt_open(path, tmp, sizeof tmp);
     if (!f) return -1;
     fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-               "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+               "  <Information Name=\"origin\" Value=\"%.17g %.17g %.17g\"/>\n"
+               "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
+            s->origin[0], s->origin[1], s->origin[2]);
     for (int k = 0; k < s->snap_count; k++) {
         size_t n = (size_t)s->snap_n[k];
         char h5[64];
@@ -279,7 +321,8 @@ int out_clean_run(solver *s) {
         const char *n = e->d_name;
         size_t l = strlen(n);
         int snap = strncmp(n, "snap_", 5) == 0 && l > 3 && strcmp(n + l - 3, ".h5") == 0;
-        if (!snap && strcmp(n, "particles.xdmf") && strcmp(n, "checkpoint.h5") &&
+        if (!snap && strcmp(n, "particles.xdmf") && strcmp(n, "boundary.xdmf") &&
+            strcmp(n, "checkpoint.h5") &&
             strcmp(n, "summary.txt") && strcmp(n, "grids.h5") && strcmp(n, "monitors.h5") &&
             strcmp(n, "sections.csv") && strcmp(n, "monitors.csv") && strcmp(n, "flow.csv"))
             continue;

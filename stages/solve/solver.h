@@ -372,6 +372,7 @@ int out_snapshot(solver *s);
 int out_checkpoint(solver *s);
 int out_restart(solver *s);
 int out_write_xdmf(solver *s);
+int out_write_boundary_xdmf(solver *s);
 int out_clean_run(solver *s);
 
 /* flood.c: flood grids of a terrain study (run/grids.h5). flood_setup lays them over
