@@ -183,6 +183,32 @@ points: points.csv
 points.csv: $(RUN)/summary.txt $(POINTS) $(BIN)/spate-points
 	$(BIN)/spate-points --points $(POINTS) --run $(RUN) --output $@
 
+# the study's report (`make report`, not part of `make`): report/index.md, one Markdown page with
+# its PNG plots (tools/report/report.py: the run's facts, the flood maps, a hydrograph per
+# section, the monitor points' series, the gauge table, the damage tables; a part the study does
+# not have is left out with a line saying so), written as report.tmp/ and renamed into place.
+# It is remade when an input below or the report's code changed (run/sections.csv and
+# monitors.csv come with run/summary.txt, which the solver writes last). A study may add Markdown
+# pages of its own under its gauges: REPORT_INCLUDE := gauges.md. Needs Debian's python3 with
+# python3-matplotlib (tools/deps.sh installs them when missing).
+REPORT_INCLUDE ?=
+REPORT_PYTHON  ?= /usr/bin/python3
+REPORT_TOOL    := $(SPATE)/tools/report
+REPORT_INPUTS  := $(RUN)/summary.txt $(CASE) $(wildcard $(REPORT_TOOL)/*.py) \
+                  $(if $(strip $(DEM)),maxfields/max_depth.tif) \
+                  $(if $(strip $(POINTS)),points.csv) $(if $(strip $(ASSETS)),damage/summary.md) \
+                  $(REPORT_INCLUDE)
+.PHONY: report clean-report
+report: report/index.md
+report/index.md: $(REPORT_INPUTS)
+	@$(SPATE)/tools/deps.sh python3 python3-matplotlib
+	$(REPORT_PYTHON) $(REPORT_TOOL)/report.py --case $(CASE) --run $(RUN) \
+	    $(if $(strip $(DEM)),--maps maxfields) $(if $(strip $(POINTS)),--points points.csv) \
+	    $(if $(strip $(ASSETS)),--damage damage) $(REPORT_INCLUDE:%=--include %) --outdir report
+clean: clean-report
+clean-report:
+	rm -rf report report.tmp report.old.tmp
+
 # resume an interrupted run from its checkpoint
 restart: particles.h5 boundary.h5
 	$(BIN)/spate-solve $(SOLVE_FLAGS) --restart --particles particles.h5 --boundary boundary.h5 --run $(RUN) $(CASE)
