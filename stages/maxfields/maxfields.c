@@ -1,4 +1,5 @@
-/* maxfields: grids.h5 -> GeoTIFFs and PNG quicklooks (see maxfields.h). */
+/* maxfields: grids.h5 -> Cloud-Optimized GeoTIFFs, NetCDF-CF series and PNG quicklooks (see
+ * maxfields.h). */
 #include "maxfields.h"
 
 #include <cpl_conv.h>
@@ -89,7 +90,16 @@ double mxf_time_unit(const char *name) {
 
 /* ---- rasters ---- */
 
-enum mxf_stat { MXF_ST_WET, MXF_ST_TIME, MXF_ST_CLASS };
+/* which cells a raster's summary line counts: the wet ones, those the time reached, the classes,
+ * those with terrain */
+enum mxf_stat { MXF_ST_WET, MXF_ST_TIME, MXF_ST_CLASS, MXF_ST_TERRAIN };
+
+/* which cells with terrain hold a value (the others are nodata) */
+enum mxf_keep {
+    MXF_KEEP_ALL,     /* every cell with a finite value */
+    MXF_KEEP_WATER,   /* cells the water reached (max_depth > 0): dry is not a value */
+    MXF_KEEP_REACHED  /* cells whose depth reached the solver's threshold (arrival is a time) */
+};
 
 typedef struct {
     char name[80];            /* file stem: max_depth, depth_600 */
@@ -103,6 +113,12 @@ typedef struct {
     char extra[256];          /* metadata METHOD / note, "" if none */
 } mxf_raster;
 
+/* one NetCDF series file as written: its stem and size, for the summary */
+typedef struct {
+    const char *name;         /* series_depth, series_q */
+    long long bytes;
+} mxf_series_file;
+
 typedef struct {
     const mxf_options *o;
     grd_set g;
@@ -112,6 +128,8 @@ typedef struct {
     mxf_raster *r;
     size_t nr;
     char hazard_note[200];
+    mxf_series_file series[2];
+    size_t nseries;           /* files written (0 without a series or with --no-series) */
 } mxf_ctx;
 
 /* GDAL warnings go to log_warn; errors are kept for CPLGetLastErrorMsg(). */
@@ -136,18 +154,25 @@ static mxf_raster *mxf_add(mxf_ctx *x, const char *name, const char *title, cons
     return r;
 }
 
-/* A field as Float32 divided by `scale`; NaN and cells without terrain become nodata. With
- * wet_only, cells never wet are nodata too. The statistics mask is the wet cells, or for time
- * fields the cells with a value. */
+/* Whether cell i (with terrain) holds a value under rule `keep` (enum mxf_keep). */
+static int mxf_kept(const mxf_ctx *x, int keep, size_t i) {
+    if (keep == MXF_KEEP_WATER) return x->g.field[GRD_MAX_DEPTH][i] > 0;
+    if (keep == MXF_KEEP_REACHED) return isfinite(x->g.field[GRD_ARRIVAL][i]);
+    return 1;
+}
+
+/* A field as Float32 divided by `scale`; NaN, cells without terrain and the cells rule `keep`
+ * leaves out (enum mxf_keep) become nodata. The statistics mask is the wet cells, for time fields
+ * the cells with a value, for the terrain the cells with terrain. */
 static int mxf_field(mxf_ctx *x, int f, const char *name, const char *title, const char *unit,
-                     double scale, int stat, int wet_only) {
+                     double scale, int stat, int keep) {
     mxf_raster *r = mxf_add(x, name, title, unit, stat);
     if (!r) return -1;
     const double *src = x->g.field[f];
     for (size_t i = 0; i < x->nc; i++) {
-        int ok = x->terrain[i] && isfinite(src[i]) && (!wet_only || x->g.field[GRD_MAX_DEPTH][i] > 0);
+        int ok = x->terrain[i] && isfinite(src[i]) && mxf_kept(x, keep, i);
         r->v[i] = ok ? (float)(src[i] / scale) : (float)MXF_NODATA;
-        r->mask[i] = stat == MXF_ST_TIME ? ok : x->wet[i];
+        r->mask[i] = stat == MXF_ST_TIME ? ok : stat == MXF_ST_TERRAIN ? x->terrain[i] : x->wet[i];
     }
     return 0;
 }
@@ -170,7 +195,8 @@ double mxf_hazard_cell(const float *d, const float *qx, const float *qy, size_t 
     return h;
 }
 
-/* HR and its class per cell (mxf_hazard_cell), with the method in a log line. */
+/* HR and its class per cell (mxf_hazard_cell), with the method in a log line. HR is nodata where
+ * the water never was (like the depth); the class raster keeps those cells as class 0, dry. */
 static int mxf_hazard(mxf_ctx *x) {
     mxf_raster *hr = mxf_add(x, "hazard_rating", "flood hazard rating HR = d (v + 0.5) + DF", "",
                              MXF_ST_WET);
@@ -196,7 +222,7 @@ static int mxf_hazard(mxf_ctx *x) {
             running++;
         }
         raised += up && x->wet[i];
-        hr->v[i] = x->terrain[i] ? (float)h : (float)MXF_NODATA;
+        hr->v[i] = x->terrain[i] && mxf_kept(x, MXF_KEEP_WATER, i) ? (float)h : (float)MXF_NODATA;
         hr->mask[i] = hc->mask[i] = x->wet[i];
         hc->cls[i] = x->terrain[i] ? mxf_hazard_class(h, x->wet[i]) : MXF_CLASS_NODATA;
     }
@@ -258,7 +284,18 @@ static int mxf_check_times(const mxf_ctx *x) {
     return 0;
 }
 
-/* depth_<t> and q_<t> (|q|) at the series time nearest each requested time. */
+/* Series time k of the depth (q = 0) or of |q| (q = 1) into v (one value per cell): nodata where
+ * the cell has no terrain or no water (depth 0) at that time. */
+static void mxf_series_slice(const mxf_ctx *x, int q, size_t k, float *v) {
+    const float *d = x->g.depth + k * x->nc, *qx = x->g.qx + k * x->nc, *qy = x->g.qy + k * x->nc;
+    for (size_t i = 0; i < x->nc; i++) {
+        double s = q ? hypot(qx[i], qy[i]) : d[i];
+        v[i] = x->terrain[i] && d[i] > 0 && isfinite(s) ? (float)s : (float)MXF_NODATA;
+    }
+}
+
+/* depth_<t> and q_<t> (|q|) at the series time nearest each requested time; nodata where the
+ * depth is 0 at that time (no water there). */
 static int mxf_snapshots(mxf_ctx *x) {
     const grd_set *g = &x->g;
     for (size_t k = 0; k < x->o->ntimes; k++) {
@@ -279,13 +316,9 @@ static int mxf_snapshots(mxf_ctx *x) {
             if (!r) return -1;
             r->time = g->time[it];
             r->asked = asked;
-            const float *d = g->depth + it * x->nc, *qx = g->qx + it * x->nc,
-                        *qy = g->qy + it * x->nc;
-            for (size_t i = 0; i < x->nc; i++) {
-                double v = q ? hypot(qx[i], qy[i]) : d[i];
-                r->v[i] = x->terrain[i] && isfinite(v) ? (float)v : (float)MXF_NODATA;
-                r->mask[i] = x->terrain[i] && d[i] >= x->thr;
-            }
+            const float *d = g->depth + it * x->nc;
+            mxf_series_slice(x, q, it, r->v);
+            for (size_t i = 0; i < x->nc; i++) r->mask[i] = x->terrain[i] && d[i] >= x->thr;
         }
     }
     return 0;
@@ -293,7 +326,7 @@ static int mxf_snapshots(mxf_ctx *x) {
 
 static int mxf_build(mxf_ctx *x) {
     const char *tu = x->o->time_unit ? x->o->time_unit : "s";
-    size_t cap = 9 + 2 * x->o->ntimes;
+    size_t cap = 10 + 2 * x->o->ntimes;
     x->r = calloc(cap, sizeof *x->r);
     x->terrain = malloc(x->nc);
     x->wet = malloc(x->nc);
@@ -302,18 +335,24 @@ static int mxf_build(mxf_ctx *x) {
         x->terrain[i] = isfinite(x->g.field[GRD_TERRAIN_Z][i]);
         x->wet[i] = x->terrain[i] && x->g.field[GRD_MAX_DEPTH][i] >= x->thr;
     }
-    if (mxf_field(x, GRD_MAX_DEPTH, "max_depth", "maximum water depth", "m", 1, MXF_ST_WET, 0) ||
-        mxf_field(x, GRD_MAX_Q, "max_q", "maximum unit discharge |q|", "m2/s", 1, MXF_ST_WET, 0) ||
+    if (mxf_field(x, GRD_MAX_DEPTH, "max_depth", "maximum water depth", "m", 1, MXF_ST_WET,
+                  MXF_KEEP_WATER) ||
+        mxf_field(x, GRD_MAX_Q, "max_q", "maximum unit discharge |q|", "m2/s", 1, MXF_ST_WET,
+                  MXF_KEEP_WATER) ||
         mxf_field(x, GRD_MAX_SPEED, "max_speed", "maximum depth-averaged speed", "m/s", 1,
-                  MXF_ST_WET, 0) ||
+                  MXF_ST_WET, MXF_KEEP_WATER) ||
         mxf_field(x, GRD_MAX_LEVEL, "max_level", "maximum water-surface elevation", "m", 1,
-                  MXF_ST_WET, 1) ||
+                  MXF_ST_WET, MXF_KEEP_WATER) ||
         mxf_field(x, GRD_ARRIVAL, "arrival_time", "flood arrival time", tu, x->tunit, MXF_ST_TIME,
-                  0) ||
+                  MXF_KEEP_ALL) ||
         mxf_field(x, GRD_T_MAX_DEPTH, "time_of_max_depth", "time of maximum depth", tu, x->tunit,
-                  MXF_ST_TIME, 0) ||
-        mxf_field(x, GRD_WET_DURATION, "wet_duration", "time wet", tu, x->tunit, MXF_ST_WET, 0) ||
-        mxf_hazard(x) || mxf_snapshots(x))
+                  MXF_ST_TIME, MXF_KEEP_ALL) ||
+        mxf_field(x, GRD_WET_DURATION, "wet_duration", "time wet", tu, x->tunit, MXF_ST_WET,
+                  MXF_KEEP_REACHED) ||
+        mxf_hazard(x) ||
+        mxf_field(x, GRD_TERRAIN_Z, "terrain", "ground elevation", "m", 1, MXF_ST_TERRAIN,
+                  MXF_KEEP_ALL) ||
+        mxf_snapshots(x))
         goto oom;
     for (size_t i = 0; i < x->nr; i++)
         if (strcmp(x->r[i].name, "arrival_time") == 0 || strcmp(x->r[i].name, "wet_duration") == 0)
@@ -369,7 +408,7 @@ static void mxf_summary(const mxf_ctx *x, const mxf_raster *r) {
         if (v < lo) lo = v;
         if (v > hi) hi = v;
     }
-    const char *what = r->stat == MXF_ST_TIME ? "reached" : "wet";
+    const char *what = r->stat == MXF_ST_TIME ? "reached" : r->stat == MXF_ST_TERRAIN ? "terrain" : "wet";
     if (n == 0) {
         log_info("%s.tif%s: no %s cells", r->name, when, what);
         return;
@@ -377,6 +416,17 @@ static void mxf_summary(const mxf_ctx *x, const mxf_raster *r) {
     log_info("%s.tif%s: min %.4g max %.4g mean %.4g%s%s over %zu %s cell%s, area %.6g m2 "
              "(%.4g ha)", r->name, when, lo, hi, sum / (double)n, r->unit[0] ? " " : "", r->unit,
              n, what, n == 1 ? "" : "s", (double)n * x->area, (double)n * x->area / 1e4);
+}
+
+/* One line per NetCDF series written, or why none was. */
+static void mxf_series_summary(const mxf_ctx *x) {
+    const grd_set *g = &x->g;
+    if (!x->o->series) log_info("--no-series: no series_depth.nc, series_q.nc");
+    else if (g->nt == 0)
+        log_info("%s: no time series of depth and q: no series_depth.nc, series_q.nc", x->o->grids);
+    for (size_t k = 0; k < x->nseries; k++)
+        log_info("%s.nc: %zu times from %g to %g s, %zu x %zu cells, %lld bytes", x->series[k].name,
+                 g->nt, g->time[0], g->time[g->nt - 1], g->nx, g->ny, x->series[k].bytes);
 }
 
 /* Minimum and maximum of r over its mask (for the quicklook scale); 0 when the mask is empty. */
@@ -393,9 +443,11 @@ static void mxf_range(const mxf_ctx *x, const mxf_raster *r, double *lo, double 
 
 /* ---- writing ---- */
 
+/* One output, written at tmp and renamed to final by mxf_commit; an entry with an empty tmp
+ * removes an older final instead (a series this run does not write). */
 typedef struct {
     char final[MXF_PATH], tmp[MXF_PATH + 8];
-    int tif;                  /* GTiff: a PAM side-car <tmp>.aux.xml may come with it */
+    int gdal;                 /* a raster GDAL opens: a stale <final>.aux.xml goes with it */
 } mxf_out;
 
 static void mxf_aux(char *buf, size_t cap, const char *path) {
@@ -404,25 +456,23 @@ static void mxf_aux(char *buf, size_t cap, const char *path) {
 
 /* Removes every tmp file written so far. */
 static void mxf_discard(mxf_out *out, size_t n) {
-    char aux[MXF_PATH + 24];
-    for (size_t i = 0; i < n; i++) {
-        unlink(out[i].tmp);
-        mxf_aux(aux, sizeof aux, out[i].tmp);
-        unlink(aux);
-    }
+    for (size_t i = 0; i < n; i++)
+        if (out[i].tmp[0]) unlink(out[i].tmp);
 }
 
-/* Renames every tmp file into place; the side-car goes with it and a stale one is removed (it
- * could hold statistics of an older raster). A name taken by something other than a plain file
- * is refused before anything is renamed, so the outputs change all together or not at all. */
+/* Renames every tmp file into place and removes the finals of the entries without one. A stale
+ * <final>.aux.xml beside a raster is removed too: spate writes none (everything is in the files),
+ * and an older one (of an earlier spate, or of `gdalinfo -stats`) would override the statistics
+ * and names in the new file. A name taken by something other than a plain file is refused before
+ * anything is renamed, so the outputs change all together or not at all. */
 static int mxf_commit(mxf_out *out, size_t n) {
-    char aux[MXF_PATH + 24], faux[MXF_PATH + 24];
+    char faux[MXF_PATH + 24];
     for (size_t i = 0; i < n; i++) {
         struct stat st;
         mxf_aux(faux, sizeof faux, out[i].final);
         const char *p = lstat(out[i].final, &st) == 0 && !S_ISREG(st.st_mode) ? out[i].final
-                        : out[i].tif && lstat(faux, &st) == 0 && !S_ISREG(st.st_mode) ? faux
-                                                                                     : NULL;
+                        : out[i].gdal && lstat(faux, &st) == 0 && !S_ISREG(st.st_mode) ? faux
+                                                                                      : NULL;
         if (p) {
             log_error("%s: exists and is not a plain file; no output written", p);
             mxf_discard(out, n);
@@ -430,16 +480,12 @@ static int mxf_commit(mxf_out *out, size_t n) {
         }
     }
     for (size_t i = 0; i < n; i++) {
-        mxf_aux(aux, sizeof aux, out[i].tmp);
         mxf_aux(faux, sizeof faux, out[i].final);
-        if (out[i].tif && access(aux, F_OK) == 0) {
-            if (rename(aux, faux) < 0) {
-                log_error("%s: cannot rename %s over it: %s", faux, aux, strerror(errno));
-                mxf_discard(out + i, n - i);
-                return -1;
-            }
-        } else if (out[i].tif) {
-            unlink(faux);
+        if (out[i].gdal) unlink(faux);
+        if (!out[i].tmp[0]) {
+            if (unlink(out[i].final) == 0)
+                log_info("%s: removed (an earlier run's; this run writes none)", out[i].final);
+            continue;
         }
         if (rename(out[i].tmp, out[i].final) < 0) {
             log_error("%s: cannot rename %s over it: %s", out[i].final, out[i].tmp, strerror(errno));
@@ -450,8 +496,9 @@ static int mxf_commit(mxf_out *out, size_t n) {
     return 0;
 }
 
-/* Colour table and category names of hazard_class (names also as metadata, which stays in the
- * TIFF itself; GDAL keeps category names in the .aux.xml side-car). */
+/* Colour table and class names of hazard_class. The names are band metadata CLASS_<k>, which
+ * GeoTIFF keeps in the file (GDAL_METADATA tag); GDAL's category names and raster attribute
+ * tables would go to a .aux.xml side-car only, so they are not set. */
 static void mxf_class_style(GDALRasterBandH b) {
     GDALColorTableH ct = GDALCreateColorTable(GPI_RGB);
     for (int k = 0; k < 256; k++) {
@@ -468,10 +515,6 @@ static void mxf_class_style(GDALRasterBandH b) {
     }
     GDALSetRasterColorTable(b, ct);
     GDALDestroyColorTable(ct);
-    char *names[MXF_HZ_N + 1];
-    for (int k = 0; k < MXF_HZ_N; k++) names[k] = (char *)mxf_hazard_names[k];
-    names[MXF_HZ_N] = NULL;
-    GDALSetRasterCategoryNames(b, names);
     for (int k = 0; k < MXF_HZ_N; k++) {
         char key[32];
         snprintf(key, sizeof key, "CLASS_%d", k);
@@ -498,50 +541,207 @@ static void mxf_metadata(const mxf_ctx *x, GDALDatasetH m, GDALRasterBandH b, co
     GDALSetMetadataItem(m, "TIFFTAG_SOFTWARE", "spate-maxfields " SPATE_VERSION, NULL);
 }
 
-/* One raster as a compressed, tiled GeoTIFF at `path`. */
-static int mxf_write_tif(const mxf_ctx *x, const mxf_raster *r, const char *path) {
-    GDALDriverH mem = GDALGetDriverByName("MEM"), tif = GDALGetDriverByName("GTiff");
-    if (!mem || !tif) {
-        log_error("%s: GDAL has no %s driver", path, mem ? "GTiff" : "MEM");
-        return -1;
+int mxf_overview_count(size_t nx, size_t ny) {
+    size_t side = nx > ny ? nx : ny;
+    int n = 0;
+    for (size_t f = 2; (side + f - 1) / f >= MXF_OVERVIEW_MIN; f *= 2) n++;
+    return n;
+}
+
+/* An in-memory dataset of nbands bands of type dt on the grid, with its geotransform and CRS.
+ * NULL after log_error naming `path` (the file it is made for). */
+static GDALDatasetH mxf_mem(const mxf_ctx *x, int nbands, GDALDataType dt, const char *path) {
+    GDALDriverH mem = GDALGetDriverByName("MEM");
+    if (!mem) {
+        log_error("%s: GDAL has no MEM driver", path);
+        return NULL;
     }
-    int nx = (int)x->g.nx, ny = (int)x->g.ny;
-    GDALDataType dt = r->cls ? GDT_Byte : GDT_Float32;
     CPLErrorReset();
-    GDALDatasetH m = GDALCreate(mem, "", nx, ny, 1, dt, NULL);
+    GDALDatasetH m = GDALCreate(mem, "", (int)x->g.nx, (int)x->g.ny, nbands, dt, NULL);
     if (!m) {
         log_error("%s: cannot make the raster: %s", path, CPLGetLastErrorMsg());
+        return NULL;
+    }
+    if (GDALSetGeoTransform(m, (double *)x->g.gt) != CE_None ||
+        (x->g.crs_wkt[0] && GDALSetProjection(m, x->g.crs_wkt) != CE_None)) {
+        log_error("%s: cannot set the grid and CRS: %s", path, CPLGetLastErrorMsg());
+        GDALClose(m);
+        return NULL;
+    }
+    return m;
+}
+
+/* Writes the in-memory dataset m to `path` with GDAL driver `drv` (CreateCopy with opts) and
+ * closes the copy. 0, or -1 after log_error naming the file, the format `what` and GDAL's reason. */
+static int mxf_copy(const char *drv, const char *what, const char *path, GDALDatasetH m,
+                    char **opts) {
+    GDALDriverH d = GDALGetDriverByName(drv);
+    if (!d) {
+        log_error("%s: GDAL has no %s driver", path, drv);
         return -1;
     }
+    CPLErrorReset();
+    GDALDatasetH o = GDALCreateCopy(d, path, m, FALSE, opts, NULL, NULL);
+    if (o) GDALClose(o);
+    if (!o || CPLGetLastErrorType() == CE_Failure) {
+        log_error("%s: cannot write %s: %s", path, what, CPLGetLastErrorMsg());
+        return -1;
+    }
+    return 0;
+}
+
+/* Stores the band's statistics over its cells with a value (metadata STATISTICS_MINIMUM,
+ * _MAXIMUM, _MEAN, _STDDEV, _VALID_PERCENT) on the in-memory band; CreateCopy carries them into
+ * the file. A band without a cell with a value gets none (GDAL's refusal is then no error). */
+static void mxf_statistics(GDALRasterBandH b) {
+    double lo, hi, mean, sd;
+    if (GDALComputeRasterStatistics(b, FALSE, &lo, &hi, &mean, &sd, NULL, NULL) != CE_None)
+        CPLErrorReset();
+}
+
+/* COG creation options of an nx x ny raster (classes: the Byte class raster): DEFLATE (with the
+ * floating-point predictor for Float32), 256 x 256 tiles, mxf_overview_count levels, averaged
+ * over the cells with a value (the nearest class for classes). Free with CSLDestroy. */
+static char **mxf_cog_options(int classes, size_t nx, size_t ny) {
+    char n[16];
+    snprintf(n, sizeof n, "%d", mxf_overview_count(nx, ny));
+    char **o = CSLSetNameValue(NULL, "COMPRESS", "DEFLATE");
+    o = CSLSetNameValue(o, "PREDICTOR", classes ? "NO" : "FLOATING_POINT");
+    o = CSLSetNameValue(o, "BLOCKSIZE", "256");
+    o = CSLSetNameValue(o, "BIGTIFF", "IF_SAFER");
+    o = CSLSetNameValue(o, "OVERVIEWS", n[0] == '0' ? "NONE" : "AUTO");
+    o = CSLSetNameValue(o, "OVERVIEW_COUNT", n);
+    return CSLSetNameValue(o, "OVERVIEW_RESAMPLING", classes ? "NEAREST" : "AVERAGE");
+}
+
+/* One raster as a Cloud-Optimized GeoTIFF at `path`, with its metadata, statistics and (for the
+ * classes) colour table and class names. 0, or -1 after log_error. */
+static int mxf_write_cog(const mxf_ctx *x, const mxf_raster *r, const char *path) {
+    GDALDataType dt = r->cls ? GDT_Byte : GDT_Float32;
+    GDALDatasetH m = mxf_mem(x, 1, dt, path);
+    if (!m) return -1;
     GDALRasterBandH b = GDALGetRasterBand(m, 1);
     void *data = r->cls ? (void *)r->cls : (void *)r->v;
-    int rc = -1;
+    int nx = (int)x->g.nx, ny = (int)x->g.ny, rc = -1;
     if (GDALRasterIO(b, GF_Write, 0, 0, nx, ny, data, nx, ny, dt, 0, 0) != CE_None ||
-        GDALSetGeoTransform(m, (double *)x->g.gt) != CE_None ||
-        (x->g.crs_wkt[0] && GDALSetProjection(m, x->g.crs_wkt) != CE_None) ||
         GDALSetRasterNoDataValue(b, r->cls ? MXF_CLASS_NODATA : MXF_NODATA) != CE_None) {
         log_error("%s: cannot set up the raster: %s", path, CPLGetLastErrorMsg());
-        goto out;
+    } else {
+        mxf_metadata(x, m, b, r);
+        if (r->cls) mxf_class_style(b);
+        mxf_statistics(b);
+        char **opts = mxf_cog_options(r->cls != NULL, x->g.nx, x->g.ny);
+        rc = mxf_copy("COG", "Cloud-Optimized GeoTIFF", path, m, opts);
+        CSLDestroy(opts);
     }
-    mxf_metadata(x, m, b, r);
-    if (r->cls) mxf_class_style(b);
-    const char *fopts[] = {"COMPRESS=DEFLATE", "TILED=YES", "BIGTIFF=IF_SAFER", "PREDICTOR=3", NULL};
-    const char *bopts[] = {"COMPRESS=DEFLATE", "TILED=YES", "BIGTIFF=IF_SAFER", NULL};
-    GDALDatasetH o = GDALCreateCopy(tif, path, m, FALSE, (char **)(r->cls ? bopts : fopts), NULL,
-                                    NULL);
-    if (!o) {
-        log_error("%s: cannot write GeoTIFF: %s", path, CPLGetLastErrorMsg());
-        goto out;
-    }
-    GDALClose(o);
-    if (CPLGetLastErrorType() == CE_Failure) {
-        log_error("%s: cannot write GeoTIFF: %s", path, CPLGetLastErrorMsg());
-        goto out;
-    }
-    rc = 0;
-out:
     GDALClose(m);
     return rc;
+}
+
+/* The CF metadata of the series dataset m: the time axis as GDAL's netCDF driver's extra
+ * dimension (NETCDF_DIM_*: its values are the series times in seconds), its attributes
+ * (MXF_SERIES_TIME_UNITS) and the global title, source and comment. 0, or -1 when out of
+ * memory. */
+static int mxf_series_metadata(const mxf_ctx *x, GDALDatasetH m, const char *title) {
+    const grd_set *g = &x->g;
+    size_t cap = 32 * g->nt + 8, len = 0;
+    char *vals = malloc(cap), def[64], text[600];
+    if (!vals) return -1;
+    len += (size_t)snprintf(vals, cap, "{");
+    for (size_t k = 0; k < g->nt; k++)
+        len += (size_t)snprintf(vals + len, cap - len, "%s%.17g", k ? "," : "", g->time[k]);
+    snprintf(vals + len, cap - len, "}");
+    snprintf(def, sizeof def, "{%zu,6}", g->nt); /* 6 = NC_DOUBLE */
+    GDALSetMetadataItem(m, "NETCDF_DIM_EXTRA", "{time}", NULL);
+    GDALSetMetadataItem(m, "NETCDF_DIM_time_DEF", def, NULL);
+    GDALSetMetadataItem(m, "NETCDF_DIM_time_VALUES", vals, NULL);
+    free(vals);
+    GDALSetMetadataItem(m, "time#standard_name", "time", NULL);
+    GDALSetMetadataItem(m, "time#long_name", "time since the start of the run", NULL);
+    GDALSetMetadataItem(m, "time#units", MXF_SERIES_TIME_UNITS, NULL);
+    GDALSetMetadataItem(m, "time#calendar", "standard", NULL);
+    GDALSetMetadataItem(m, "time#axis", "T", NULL);
+    GDALSetMetadataItem(m, "NC_GLOBAL#title", title, NULL);
+    snprintf(text, sizeof text, "spate-maxfields %s from %s", SPATE_VERSION, x->o->grids);
+    GDALSetMetadataItem(m, "NC_GLOBAL#source", text, NULL);
+    /* no '=' in the text: GDAL's netCDF driver cuts an attribute's text there */
+    GDALSetMetadataItem(m, "NC_GLOBAL#comment",
+                        "time: seconds since the start of the run; the study has no calendar "
+                        "date, so the start stands at 1970-01-01 00:00:00. Nodata (-9999): no "
+                        "terrain, or no water in the cell at that time.", NULL);
+    return 0;
+}
+
+/* The depth (q = 0) or |q| (q = 1) series as NetCDF-CF at `path`: one Float32 band per series
+ * time (mxf_series_slice), variable depth or q (time, y, x) with units, long_name and _FillValue
+ * -9999, the time axis (mxf_series_metadata), x/y and the CRS (grid_mapping) as GDAL's netCDF
+ * driver writes them, NetCDF-4 (classic model) with DEFLATE. 0, or -1 after log_error. */
+static int mxf_series_nc(const mxf_ctx *x, int q, const char *path) {
+    const grd_set *g = &x->g;
+    GDALDatasetH m = mxf_mem(x, (int)g->nt, GDT_Float32, path);
+    if (!m) return -1;
+    float *v = malloc(x->nc * sizeof *v);
+    int rc = v ? 0 : -1, nx = (int)g->nx, ny = (int)g->ny;
+    if (!v) log_error("%s: out of memory", path);
+    for (size_t k = 0; rc == 0 && k < g->nt; k++) {
+        char t[40];
+        GDALRasterBandH b = GDALGetRasterBand(m, (int)k + 1);
+        mxf_series_slice(x, q, k, v);
+        if (GDALRasterIO(b, GF_Write, 0, 0, nx, ny, v, nx, ny, GDT_Float32, 0, 0) != CE_None ||
+            GDALSetRasterNoDataValue(b, MXF_NODATA) != CE_None) {
+            log_error("%s: cannot set up band %zu: %s", path, k + 1, CPLGetLastErrorMsg());
+            rc = -1;
+        }
+        snprintf(t, sizeof t, "%.17g", g->time[k]);
+        GDALSetMetadataItem(b, "NETCDF_DIM_time", t, NULL);
+        GDALSetMetadataItem(b, "NETCDF_VARNAME", q ? "q" : "depth", NULL);
+        GDALSetMetadataItem(b, "units", q ? "m2 s-1" : "m", NULL);
+        GDALSetMetadataItem(b, "long_name", q ? "unit discharge |q| (depth-integrated speed)"
+                                              : "water depth", NULL);
+    }
+    free(v);
+    if (rc == 0 && mxf_series_metadata(x, m, q ? "spate flood series: unit discharge |q|"
+                                               : "spate flood series: water depth") < 0) {
+        log_error("%s: out of memory", path);
+        rc = -1;
+    }
+    if (rc == 0) {
+        char **opts = CSLSetNameValue(NULL, "FORMAT", "NC4C");
+        opts = CSLSetNameValue(opts, "COMPRESS", "DEFLATE");
+        opts = CSLSetNameValue(opts, "WRITE_GDAL_HISTORY", "NO");
+        rc = mxf_copy("netCDF", "NetCDF", path, m, opts);
+        CSLDestroy(opts);
+    }
+    GDALClose(m);
+    return rc;
+}
+
+/* series_depth.nc and series_q.nc (mxf_series_nc) added to out at *n, their sizes noted in
+ * x->series. Without a series, or with --no-series, none is written and the entries remove the
+ * files of an earlier run instead. 0, or -1 after log_error (no tmp file left of this step). */
+static int mxf_write_series(mxf_ctx *x, mxf_out *out, size_t *n) {
+    static const char *const names[2] = {"series_depth", "series_q"};
+    int write = x->o->series && x->g.nt > 0;
+    for (int q = 0; q < 2; q++) {
+        mxf_out *o = &out[*n];
+        snprintf(o->final, sizeof o->final, "%s/%s.nc", x->o->outdir, names[q]);
+        o->tmp[0] = '\0';
+        o->gdal = 1;
+        if (write) {
+            struct stat st;
+            /* <name>.tmp.nc: GDAL identifies a NetCDF-4 file (an HDF5 file) as NetCDF by its
+             * extension, and CreateCopy reopens what it wrote */
+            snprintf(o->tmp, sizeof o->tmp, "%s/%s.tmp.nc", x->o->outdir, names[q]);
+            if (mxf_series_nc(x, q, o->tmp) < 0) {
+                unlink(o->tmp);
+                return -1;
+            }
+            x->series[x->nseries].name = names[q];
+            x->series[x->nseries++].bytes = stat(o->tmp, &st) == 0 ? (long long)st.st_size : -1;
+        }
+        (*n)++;
+    }
+    return 0;
 }
 
 /* The four quicklooks: max depth, max speed, arrival time, hazard class. */
@@ -575,7 +775,7 @@ static int mxf_write_pngs(const mxf_ctx *x, mxf_out *out, size_t *n) {
         mxf_out *o = &out[*n];
         snprintf(o->final, sizeof o->final, "%s/%s.png", x->o->outdir, r->name);
         snprintf(o->tmp, sizeof o->tmp, "%s.tmp", o->final);
-        o->tif = 0;
+        o->gdal = 0;
         if (mxf_look_write(o->tmp, &l) < 0) {
             unlink(o->tmp);
             return -1;
@@ -585,31 +785,38 @@ static int mxf_write_pngs(const mxf_ctx *x, mxf_out *out, size_t *n) {
     return 0;
 }
 
-static int mxf_write_all(const mxf_ctx *x) {
-    mxf_out *out = calloc(x->nr + 4, sizeof *out);
+/* Every output under its tmp name (rasters, series, quicklooks), then mxf_commit; with GDAL's PAM
+ * side-cars off, so that nothing but the files themselves is written. */
+static int mxf_write_all(mxf_ctx *x) {
+    mxf_out *out = calloc(x->nr + 6, sizeof *out);
     if (!out) {
         log_error("%s: out of memory", x->o->outdir);
         return -1;
     }
+    const char *pam = CPLGetThreadLocalConfigOption("GDAL_PAM_ENABLED", NULL);
+    char *pam_keep = pam ? CPLStrdup(pam) : NULL;
+    CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", "NO");
     size_t n = 0;
     int rc = -1;
     for (size_t i = 0; i < x->nr; i++) {
         mxf_out *o = &out[n];
         snprintf(o->final, sizeof o->final, "%s/%s.tif", x->o->outdir, x->r[i].name);
         snprintf(o->tmp, sizeof o->tmp, "%s.tmp", o->final);
-        o->tif = 1;
-        if (mxf_write_tif(x, &x->r[i], o->tmp) < 0) {
+        o->gdal = 1;
+        if (mxf_write_cog(x, &x->r[i], o->tmp) < 0) {
             mxf_discard(out, n + 1);
             goto done;
         }
         n++;
     }
-    if (x->o->png && mxf_write_pngs(x, out, &n) < 0) {
+    if (mxf_write_series(x, out, &n) < 0 || (x->o->png && mxf_write_pngs(x, out, &n) < 0)) {
         mxf_discard(out, n);
         goto done;
     }
     rc = mxf_commit(out, n);
 done:
+    CPLSetThreadLocalConfigOption("GDAL_PAM_ENABLED", pam_keep);
+    CPLFree(pam_keep);
     free(out);
     return rc;
 }
@@ -687,7 +894,9 @@ int mxf_run(const mxf_options *o) {
     log_info("hazard_rating: %s", x.hazard_note);
     if (mxf_outdir(o->outdir) < 0 || mxf_write_all(&x) < 0) goto out;
     for (size_t i = 0; i < x.nr; i++) mxf_summary(&x, &x.r[i]);
-    log_info("%zu rasters%s -> %s/", x.nr, o->png ? " and 4 quicklooks" : "", o->outdir);
+    mxf_series_summary(&x);
+    log_info("%zu rasters, %zu series%s -> %s/", x.nr, x.nseries, o->png ? " and 4 quicklooks" : "",
+             o->outdir);
     rc = 0;
 out:
     mxf_free(&x);

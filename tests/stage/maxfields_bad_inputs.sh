@@ -1,8 +1,9 @@
 #!/bin/bash
 # Black-box test of spate-maxfields on bad inputs: bad usage exits 2; a missing, non-HDF5 or
-# wrong-kind grids file, a time outside the series, --times on a file without a series and an
-# output folder that cannot be made each exit 1 with a message naming the file and cause, and
-# leave the outputs of an earlier run byte-identical with no tmp files.
+# wrong-kind grids file, a time outside the series, --times on a file without a series, an
+# output folder that cannot be made and an output name taken by a folder each exit 1 with a
+# message naming the file and cause, and leave the outputs of an earlier run byte-identical with
+# no tmp files.
 #   tests/stage/maxfields_bad_inputs.sh   (KEEP=1 keeps the scratch folder)
 source "$(dirname "$0")/maxfields_common.bash"
 
@@ -15,7 +16,7 @@ checks=$((checks + 1))
 out=$("$BIN" --help 2>&1)
 rc=$?
 [ $rc -eq 0 ] || fail "--help exited $rc"
-for opt in --grids --outdir --times --no-png --threshold --time-unit --quiet --help; do
+for opt in --grids --outdir --times --no-png --no-series --threshold --time-unit --quiet --help; do
     case $out in *"$opt"*) ;; *) fail "--help does not mention $opt" ;; esac
 done
 
@@ -77,19 +78,30 @@ touch "$T/afile"
 bad_run "$T/afile/sub" "cannot create the output folder" -- --grids "$T/grids.h5" --outdir "$T/afile/sub"
 bad_run "$T/afile" "not a folder" -- --grids "$T/grids.h5" --outdir "$T/afile"
 
-# a failure while writing (one output name taken by a folder) leaves every output as it was
-checks=$((checks + 1))
-mkdir -p "$T/busy"
-cp -a "$O"/. "$T/busy/"
-rm -f "$T/busy/max_speed.png"
-mkdir "$T/busy/max_speed.png"
-cp -a "$T/busy" "$T/busy.ref"
-"$BIN" --grids "$T/grids.h5" --outdir "$T/busy" --times 20 >"$T/out.txt" 2>&1
-rc=$?
-[ $rc -eq 1 ] || fail "output name taken by a folder: exit $rc, expected 1"
-grep -qF "max_speed.png" "$T/out.txt" || fail "busy: message does not name max_speed.png: $(cat "$T/out.txt")"
-ls "$T/busy"/*.tmp* >/dev/null 2>&1 && fail "busy: tmp files left: $(ls "$T/busy"/*.tmp*)"
-diff -r "$T/busy" "$T/busy.ref" >/dev/null || fail "busy: outputs changed: $(diff -rq "$T/busy" "$T/busy.ref")"
+# a failure while writing (one output name taken by a folder: a quicklook, a NetCDF series, or a
+# series that --no-series would remove) leaves every output as it was
+# busy NAME [ARGS...]
+busy() {
+    local name=$1
+    shift
+    checks=$((checks + 1))
+    rm -rf "$T/busy" "$T/busy.ref"
+    mkdir -p "$T/busy"
+    cp -a "$O"/. "$T/busy/"
+    rm -f "$T/busy/$name"
+    mkdir "$T/busy/$name"
+    cp -a "$T/busy" "$T/busy.ref"
+    "$BIN" --grids "$T/grids.h5" --outdir "$T/busy" --times 20 "$@" >"$T/out.txt" 2>&1
+    local rc=$?
+    [ $rc -eq 1 ] || fail "$name taken by a folder: exit $rc, expected 1"
+    grep -qF "$name" "$T/out.txt" || fail "busy: message does not name $name: $(cat "$T/out.txt")"
+    ls "$T/busy"/*.tmp* >/dev/null 2>&1 && fail "busy $name: tmp files left: $(ls "$T/busy"/*.tmp*)"
+    diff -r "$T/busy" "$T/busy.ref" >/dev/null ||
+        fail "busy $name: outputs changed: $(diff -rq "$T/busy" "$T/busy.ref")"
+}
+busy max_speed.png
+busy series_q.nc
+busy series_depth.nc --no-series
 
 # a spate file of another kind (a particle file of a tiny lab case)
 small_tank_case "$T/case.ini"

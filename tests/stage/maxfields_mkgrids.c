@@ -1,6 +1,6 @@
 /* Test helper of tests/stage/maxfields_*.sh (compiled by the scripts against build/libspate.a):
  * writes a tiny grids.h5 with known values.
- *   maxfields_mkgrids OUT.h5 [noseries | hazard]
+ *   maxfields_mkgrids OUT.h5 [noseries | hazard | wide]
  *   maxfields_mkgrids --dump GRIDS.h5 FIELD   one value per line, row-major ("nan" for NaN);
  *       FIELD is a dataset name of /grids (max_depth, ...), depth:K or q:K (|q| at series time K)
  * Grid: 6 x 4 cells of 10 m, west edge 500000, north edge 5000040, EPSG:32632, threshold 0.05 m,
@@ -16,7 +16,9 @@
  * max_level (z + max_depth), arrival (first d >= 0.05), t_max_depth, wet_duration (10 s per
  * sample with d >= 0.05); the cell without terrain is NaN in every field. With "noseries" the
  * file has the fields and no series. With "hazard" cell A's max_hazard (the solver's running
- * maximum, between series times) is 2.5, above its series maximum 1.8; elsewhere it is 0. */
+ * maximum, between series times) is 2.5, above its series maximum 1.8; elsewhere it is 0. With
+ * "wide" the grid has 40 columns (one COG overview level by spate-maxfields' rule), the cells of
+ * columns 6 to 39 like the "others". */
 #include <math.h>
 #include <cpl_conv.h>
 #include <ogr_srs_api.h>
@@ -27,9 +29,9 @@
 #include "grids.h"
 #include "log.h"
 
-#define NX 6
 #define NY 4
-#define NC (NX * NY)
+#define NX_MAX 40
+#define NC_MAX (NX_MAX * NY)
 
 static void cell_series(int r, int c, int k, float *d, float *qx, float *qy) {
     static const float A[3][3] = {{0.2f, 0.1f, 0}, {0.6f, 0.6f, 0.8f}, {0.4f, 0.2f, 0}};
@@ -84,14 +86,15 @@ int main(int argc, char **argv) {
     log_init("mkgrids");
     if (argc == 4 && strcmp(argv[1], "--dump") == 0) return dump(argv[2], argv[3]);
     if (argc < 2) {
-        fprintf(stderr, "usage: maxfields_mkgrids OUT.h5 [noseries | hazard]\n");
+        fprintf(stderr, "usage: maxfields_mkgrids OUT.h5 [noseries | hazard | wide]\n");
         return 2;
     }
-    int series = !(argc > 2 && strcmp(argv[2], "noseries") == 0);
+    const char *mode = argc > 2 ? argv[2] : "";
+    int series = strcmp(mode, "noseries") != 0, nx = strcmp(mode, "wide") == 0 ? NX_MAX : 6;
     const double gt[6] = {500000, 10, 0, 5000040, 0, -10};
     grd_set g;
-    if (grd_alloc(&g, NX, NY, gt) < 0) return 1;
-    if (argc > 2 && strcmp(argv[2], "hazard") == 0) g.field[GRD_MAX_HAZARD][1 * NX + 1] = 2.5;
+    if (grd_alloc(&g, (size_t)nx, NY, gt) < 0) return 1;
+    if (strcmp(mode, "hazard") == 0) g.field[GRD_MAX_HAZARD][1 * nx + 1] = 2.5;
     OGRSpatialReferenceH s = OSRNewSpatialReference(NULL);
     char *wkt = NULL;
     if (OSRImportFromEPSG(s, 32632) != OGRERR_NONE || OSRExportToWkt(s, &wkt) != OGRERR_NONE) {
@@ -104,10 +107,10 @@ int main(int argc, char **argv) {
     g.origin[0] = 500000;
     g.origin[1] = 5000000;
     g.threshold = 0.05;
-    float d[3][NC], qx[3][NC], qy[3][NC];
+    static float d[3][NC_MAX], qx[3][NC_MAX], qy[3][NC_MAX];
     for (int r = 0; r < NY; r++)
-        for (int c = 0; c < NX; c++) {
-            int i = r * NX + c;
+        for (int c = 0; c < nx; c++) {
+            int i = r * nx + c;
             if (r == 0 && c == 0)
                 for (int j = 0; j < GRD_NFIELDS; j++) g.field[j][i] = NAN;
             else

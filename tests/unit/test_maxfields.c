@@ -1,6 +1,7 @@
 /* Unit tests for spate-maxfields (stages/maxfields/maxfields.c and quicklook.c, compiled in
  * here): the FD2320 debris factor at its depth limits, the hazard rating d (v + 0.5) + DF against
- * the textbook form, one cell over a series (and the bounds of the running maxima), the class limits, --times parsing and the colour ramps' ends. The rasters
+ * the textbook form, one cell over a series (and the bounds of the running maxima), the class
+ * limits, the COG overview rule, --times parsing and the colour ramps' ends. The rasters
  * themselves are tested black-box in tests/stage/maxfields_*.sh. */
 #include "../../stages/maxfields/maxfields.c"
 #include "../../stages/maxfields/quicklook.c"
@@ -68,6 +69,20 @@ static void test_hazard_class(void **state) {
     assert_string_equal(mxf_hazard_names[MXF_HZ_EXTREME], "extreme (danger for all)");
 }
 
+static void test_overview_count(void **state) {
+    (void)state;
+    /* levels while the halved largest side (rounded up) stays >= MXF_OVERVIEW_MIN = 16 */
+    assert_int_equal(MXF_OVERVIEW_MIN, 16);
+    assert_int_equal(mxf_overview_count(6, 4), 0);      /* the stage test's grid */
+    assert_int_equal(mxf_overview_count(30, 30), 0);    /* 15 */
+    assert_int_equal(mxf_overview_count(31, 2), 1);     /* 16 */
+    assert_int_equal(mxf_overview_count(2, 40), 1);     /* 20; 10 */
+    assert_int_equal(mxf_overview_count(80, 40), 2);    /* the demo: 40, 20; 10 */
+    assert_int_equal(mxf_overview_count(432, 230), 4);  /* Malpasset: 216, 108, 54, 27; 14 */
+    assert_int_equal(mxf_overview_count(100000, 1), 12); /* 50000 ... 25 (2^12 = 4096) */
+    assert_int_equal(mxf_overview_count(0, 0), 0);
+}
+
 static void test_parse_times(void **state) {
     (void)state;
     double *t;
@@ -113,6 +128,7 @@ int main(void) {
         cmocka_unit_test(test_hazard_rating),
         cmocka_unit_test(test_hazard_cell),
         cmocka_unit_test(test_hazard_class),
+        cmocka_unit_test(test_overview_count),
         cmocka_unit_test(test_parse_times),
         cmocka_unit_test(test_ramps),
     };
