@@ -20,7 +20,7 @@
 # Lab study:     case.ini -> particles.h5 + boundary.h5 (spate-particles) -> run/ (spate-solve)
 # Terrain study: DEM (+ MANNING) -> terrain.h5 (spate-dem) -> scene.h5 (spate-extrude, + VECTORS)
 #                -> boundary.h5 (spate-perimeter, + MESHES) -> particles.h5 (spate-particles)
-#                -> run/ (spate-solve) -> maxfields/ (spate-maxfields: GeoTIFFs, PNGs)
+#                -> run/ (spate-solve) -> maxfields/ (spate-maxfields: GeoTIFFs, NetCDF, PNGs)
 #                -> damage/ (spate-damage, when ASSETS is set), points.csv (when POINTS is set)
 # run/summary.txt is written last, so an interrupted run is rerun.
 #
@@ -166,7 +166,7 @@ $(RUN)/summary.txt: .spate/solve.ini particles.h5 boundary.h5 $(HYDROGRAPHS) $(B
 	$(BIN)/spate-solve $(SOLVE_FLAGS) --particles particles.h5 --boundary boundary.h5 --run $(RUN) $(CASE)
 	@echo "spate: results in $(CURDIR)/$(RUN)/ (open $(RUN)/particles.xdmf in ParaView)"
 
-# flood maps (GeoTIFFs for QGIS, PNG quicklooks) from run/grids.h5; max_depth.tif stands for the
+# flood maps (GeoTIFFs for QGIS, NetCDF series, PNGs) from run/grids.h5; max_depth.tif stands for the
 # set (spate-maxfields renames every output into place together)
 maxfields: maxfields/max_depth.tif
 maxfields/max_depth.tif: $(RUN)/summary.txt $(BIN)/spate-maxfields
