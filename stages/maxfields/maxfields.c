@@ -408,7 +408,9 @@ static void mxf_summary(const mxf_ctx *x, const mxf_raster *r) {
         if (v < lo) lo = v;
         if (v > hi) hi = v;
     }
-    const char *what = r->stat == MXF_ST_TIME ? "reached" : r->stat == MXF_ST_TERRAIN ? "terrain" : "wet";
+    const char *what = r->stat == MXF_ST_TIME      ? "reached"
+                       : r->stat == MXF_ST_TERRAIN ? "terrain"
+                                                   : "wet";
     if (n == 0) {
         log_info("%s.tif%s: no %s cells", r->name, when, what);
         return;

@@ -39,7 +39,7 @@ typedef struct {
     const double *times;      /* ntimes series times (s) for depth_<t> / q_<t> */
     size_t ntimes;
     int png;                  /* write the PNG quicklooks */
-    int series;               /* write series_depth.nc and series_q.nc (when the file has a series) */
+    int series;               /* write series_depth.nc, series_q.nc (if the file has a series) */
     double threshold;         /* wet depth (m) for statistics and classes; NaN = the file's */
     const char *time_unit;    /* "s", "min" or "h" for the time rasters */
 } mxf_options;
