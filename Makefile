@@ -78,6 +78,13 @@ build/bench/pingpong: bench/pingpong.c
 	@mkdir -p build/bench
 	$(CC) -O2 -Wall -Wextra -std=c11 -pthread -o $@ $<
 
+# the footprint and cell-weight timing of common/vector.c and stages/damage/cells.c
+# (bench/vecbench.c, docs/speed.md)
+build/bench/vecbench: bench/vecbench.c build/stages/damage/cells.o build/libspate.a | build/.deps
+	@mkdir -p build/bench
+	$(CC) $(CFLAGS) $(SPATE_CFLAGS) -o $@ $< build/stages/damage/cells.o build/libspate.a \
+	    $(LDLIBS) $(SPATE_LDLIBS)
+
 bench: all build/bench/pingpong
 	@bench/run.sh full
 

@@ -1,13 +1,13 @@
 /* vector: OGR features in the target CRS and their footprints on a terrain grid (see vector.h).
  *
- * Footprints and distances are computed here from the vertex lists (no GEOS needed): polygons by
- * an even-odd scanline through the cell centres of each row, lines by point-segment distances
- * over the cells near each segment. */
+ * Footprints are GDAL's (GDALRasterizeGeometries on a MEM raster of the feature's window of
+ * cells; a line is first buffered by GEOS), distances GEOS's (OGR_G_Distance). */
 #include "vector.h"
 
 #include <cpl_conv.h>
 #include <cpl_error.h>
 #include <gdal.h>
+#include <gdal_alg.h>
 #include <errno.h>
 #include <math.h>
 #include <ogr_api.h>
@@ -315,51 +315,6 @@ static void vec_each_segment(OGRGeometryH g, vec_seg_fn fn, void *ctx) {
         fn(OGR_G_GetX(g, k), OGR_G_GetY(g, k), OGR_G_GetX(g, k + 1), OGR_G_GetY(g, k + 1), ctx);
 }
 
-static double vec_seg_dist(double px, double py, double x0, double y0, double x1, double y1) {
-    double dx = x1 - x0, dy = y1 - y0, l2 = dx * dx + dy * dy;
-    double t = l2 > 0 ? ((px - x0) * dx + (py - y0) * dy) / l2 : 0;
-    t = t < 0 ? 0 : t > 1 ? 1 : t;
-    return hypot(px - (x0 + t * dx), py - (y0 + t * dy));
-}
-
-/* Whether edge k -> k + 1 of `ring` crosses the horizontal line y, half-open in y (a vertex on the
- * line counts for one of its two edges); if so *x is where. */
-static int vec_edge_crossing(OGRGeometryH ring, int k, double y, double *x) {
-    double x0 = OGR_G_GetX(ring, k), y0 = OGR_G_GetY(ring, k);
-    double x1 = OGR_G_GetX(ring, k + 1), y1 = OGR_G_GetY(ring, k + 1);
-    if ((y0 <= y) == (y1 <= y)) return 0;
-    *x = x0 + (y - y0) / (y1 - y0) * (x1 - x0);
-    return 1;
-}
-
-/* Even-odd crossing count of the horizontal ray from (x, y) towards +x over one polygon's rings
- * (half-open in y, so a vertex on the ray is counted once). */
-static int vec_poly_contains(OGRGeometryH poly, double x, double y) {
-    int inside = 0;
-    for (int r = 0; r < OGR_G_GetGeometryCount(poly); r++) {
-        OGRGeometryH ring = OGR_G_GetGeometryRef(poly, r);
-        int np = OGR_G_GetPointCount(ring);
-        double xc;
-        for (int k = 0; k + 1 < np; k++)
-            if (vec_edge_crossing(ring, k, y, &xc) && x < xc) inside = !inside;
-    }
-    return inside;
-}
-
-/* Polygon parts of a Polygon or MultiPolygon. */
-static int vec_npolys(OGRGeometryH g) {
-    return wkbFlatten(OGR_G_GetGeometryType(g)) == wkbPolygon ? 1 : OGR_G_GetGeometryCount(g);
-}
-static OGRGeometryH vec_poly(OGRGeometryH g, int k) {
-    return wkbFlatten(OGR_G_GetGeometryType(g)) == wkbPolygon ? g : OGR_G_GetGeometryRef(g, k);
-}
-
-static int vec_contains(OGRGeometryH g, double x, double y) {
-    for (int k = 0; k < vec_npolys(g); k++)
-        if (vec_poly_contains(vec_poly(g, k), x, y)) return 1;
-    return 0;
-}
-
 /* ---- footprints ---- */
 
 /* Row/column window [r0, r1) x [c0, c1) of the cells whose centres may lie in the map box. */
@@ -385,127 +340,109 @@ int vec_feature_window(const vec_layer *L, size_t i, const ter_grid *g, size_t w
     return vec_window(g, e.MinX, e.MaxX, e.MinY, e.MaxY, w);
 }
 
-static int vec_cmp_f64(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
+/* GDAL samples each cell at its centre moved by these fractions of a cell towards +column (east)
+ * and -row (north), so that a centre on an edge is decided as if just east (or north) of it: on
+ * its own, GDALRasterizeGeometries burns a centre on an east-west edge into both polygons that
+ * share the edge (two water bodies would overlap there), and the moved centre lies in one. The
+ * moves exceed the rounding of GDAL's pixel coordinates (< 1e-9 cell on a UTM grid) and are far
+ * below the precision of drawn vertices; the east move is 1024 times the north one, so only an
+ * edge within 1/1024 of east-west is decided by the north move. */
+#define VEC_TIE_COL 0x1p-14
+#define VEC_TIE_ROW 0x1p-24
 
-/* Crossings of one polygon part's rings with the horizontal line y (half-open in y), into xs
- * (grown as needed). Returns the count or -1 (out of memory). */
-static long vec_crossings(OGRGeometryH poly, double y, double **xs, size_t *cap) {
-    size_t n = 0;
-    for (int r = 0; r < OGR_G_GetGeometryCount(poly); r++) {
-        OGRGeometryH ring = OGR_G_GetGeometryRef(poly, r);
-        int np = OGR_G_GetPointCount(ring);
-        double xc;
-        for (int k = 0; k + 1 < np; k++) {
-            if (!vec_edge_crossing(ring, k, y, &xc)) continue;
-            if (n == *cap) {
-                size_t nc = *cap ? 2 * *cap : 64;
-                double *nx = realloc(*xs, nc * sizeof *nx);
-                if (!nx) return -1;
-                *xs = nx;
-                *cap = nc;
-            }
-            (*xs)[n++] = xc;
-        }
+/* Rasterises the n polygons geo (map coordinates of g) on the cells of window w with
+ * GDALRasterizeGeometries, without ALL_TOUCHED: the cells whose centre lies inside a polygon
+ * (even-odd over its rings; ties as VEC_TIE_*). Each polygon is burnt on its own, so
+ * overlapping parts of a feature are OR'ed (one even-odd set of all their rings would cancel the
+ * overlap). Sets mask[r * nx + c] = value on every burnt cell and returns their count, or -1
+ * after log_error naming feature i of L. */
+static long vec_burn(const vec_layer *L, size_t i, OGRGeometryH *geo, int n, const size_t w[4],
+                     const ter_grid *g, uint8_t *mask, uint8_t value) {
+    int wr = (int)(w[1] - w[0]), wc = (int)(w[3] - w[2]), band = 1;
+    double gt[6] = {g->gt[0] + ((double)w[2] + VEC_TIE_COL) * g->gt[1], g->gt[1], 0,
+                    g->gt[3] + ((double)w[0] - VEC_TIE_ROW) * g->gt[5], 0, g->gt[5]};
+    uint8_t *cells = malloc((size_t)wr * (size_t)wc);
+    double *burn = malloc((size_t)(n > 0 ? n : 1) * sizeof *burn);
+    long hit = -1;
+    vec_register();
+    CPLPushErrorHandler(vec_cpl_handler);
+    CPLErrorReset();
+    GDALDatasetH ds = GDALCreate(GDALGetDriverByName("MEM"), "", wc, wr, 1, GDT_Byte, NULL);
+    CPLErr e = cells && burn && ds ? GDALSetGeoTransform(ds, gt) : CE_Failure;
+    for (int k = 0; burn && k < n; k++) burn[k] = 1;
+    if (e == CE_None)
+        e = GDALRasterizeGeometries(ds, 1, &band, n, geo, NULL, NULL, burn, NULL, NULL, NULL);
+    if (e == CE_None)
+        e = GDALRasterIO(GDALGetRasterBand(ds, 1), GF_Read, 0, 0, wc, wr, cells, wc, wr, GDT_Byte,
+                         0, 0);
+    CPLPopErrorHandler();
+    if (e == CE_None) {
+        hit = 0;
+        for (size_t r = 0; r < (size_t)wr; r++)
+            for (size_t c = 0; c < (size_t)wc; c++)
+                if (cells[r * (size_t)wc + c]) {
+                    mask[(w[0] + r) * g->nx + w[2] + c] = value;
+                    hit++;
+                }
+    } else {
+        char label[128];
+        vec_label(L, i, label, sizeof label);
+        log_error("%s: feature %s: cannot rasterise it on %d x %d cells: %s", L->path, label, wc,
+                  wr, *CPLGetLastErrorMsg() ? CPLGetLastErrorMsg() : "out of memory");
     }
-    qsort(*xs, n, sizeof **xs, vec_cmp_f64);
-    return (long)n;
+    if (ds) GDALClose(ds);
+    free(cells);
+    free(burn);
+    return hit;
 }
 
-/* Even-odd scanline through the cell centres of each row: with the crossings sorted, the centres
- * in [xs[2j], xs[2j+1]) are inside (the same rule as vec_poly_contains). Parts are OR'ed; hit
- * counts each cell once. */
-static long vec_raster_polygon(const vec_layer *L, OGRGeometryH geo, const ter_grid *g,
-                               uint8_t *mask, uint8_t value) {
+/* vec_burn() of polygon geo, or of each part of a MultiPolygon, on the window of the cells whose
+ * centres lie in its bounding box. 0 when that misses the grid. */
+static long vec_burn_parts(const vec_layer *L, size_t i, OGRGeometryH geo, const ter_grid *g,
+                           uint8_t *mask, uint8_t value) {
     OGREnvelope e;
     OGR_G_GetEnvelope(geo, &e);
     size_t w[4];
     if (!vec_window(g, e.MinX, e.MaxX, e.MinY, e.MaxY, w)) return 0;
-    size_t wc = w[3] - w[2], cap = 0;
-    uint8_t *hit = calloc((w[1] - w[0]) * wc, 1);
-    double *xs = NULL;
-    long n = 0;
-    if (!hit) goto oom;
-    for (int p = 0; p < vec_npolys(geo); p++)
-        for (size_t r = w[0]; r < w[1]; r++) {
-            double X, Y;
-            ter_cell_centre(g, r, 0, &X, &Y);
-            long nx = vec_crossings(vec_poly(geo, p), Y, &xs, &cap);
-            if (nx < 0) goto oom;
-            for (long j = 0; j + 1 < nx; j += 2) {
-                double a = ceil((xs[j] - g->gt[0]) / g->gt[1] - 0.5);
-                double b = ceil((xs[j + 1] - g->gt[0]) / g->gt[1] - 0.5);
-                if (a < (double)w[2]) a = (double)w[2];
-                if (b > (double)w[3]) b = (double)w[3];
-                for (double fc = a; fc < b; fc++) {
-                    size_t c = (size_t)fc;
-                    if (hit[(r - w[0]) * wc + c - w[2]]) continue;
-                    hit[(r - w[0]) * wc + c - w[2]] = 1;
-                    mask[r * g->nx + c] = value;
-                    n++;
-                }
-            }
-        }
-    free(hit);
-    free(xs);
-    return n;
-oom:
-    free(hit);
-    free(xs);
-    log_error("%s: out of memory rasterising a polygon", L->path);
-    return -1;
-}
-
-typedef struct {
-    const ter_grid *g;
-    double half;      /* half width (m) */
-    size_t w[4];      /* window of the whole feature */
-    uint8_t *hit;     /* cells of the window already marked */
-    uint8_t *mask;
-    uint8_t value;
-    long n;
-} vec_line_ctx;
-
-static void vec_line_seg(double x0, double y0, double x1, double y1, void *vctx) {
-    vec_line_ctx *k = vctx;
-    size_t w[4];
-    double h = k->half;
-    if (!vec_window(k->g, fmin(x0, x1) - h, fmax(x0, x1) + h, fmin(y0, y1) - h, fmax(y0, y1) + h, w))
-        return;
-    size_t wc = k->w[3] - k->w[2];
-    for (size_t r = w[0]; r < w[1]; r++)
-        for (size_t c = w[2]; c < w[3]; c++) {
-            uint8_t *hit = &k->hit[(r - k->w[0]) * wc + (c - k->w[2])];
-            if (*hit) continue;
-            double X, Y;
-            ter_cell_centre(k->g, r, c, &X, &Y);
-            if (vec_seg_dist(X, Y, x0, y0, x1, y1) <= h) {
-                *hit = 1;
-                k->mask[r * k->g->nx + c] = k->value;
-                k->n++;
-            }
-        }
-}
-
-static long vec_raster_line(const vec_layer *L, OGRGeometryH geo, double width,
-                            const ter_grid *g, uint8_t *mask, uint8_t value) {
-    OGREnvelope e;
-    OGR_G_GetEnvelope(geo, &e);
-    vec_line_ctx k = {.g = g, .half = width / 2, .mask = mask, .value = value};
-    if (!vec_window(g, e.MinX - k.half, e.MaxX + k.half, e.MinY - k.half, e.MaxY + k.half, k.w))
-        return 0;
-    k.hit = calloc((k.w[1] - k.w[0]) * (k.w[3] - k.w[2]), 1);
-    if (!k.hit) {
-        log_error("%s: out of memory rasterising a line", L->path);
+    int multi = OGR_GT_IsSubClassOf(wkbFlatten(OGR_G_GetGeometryType(geo)), wkbGeometryCollection);
+    int n = multi ? OGR_G_GetGeometryCount(geo) : 1;
+    OGRGeometryH *part = malloc((size_t)(n > 0 ? n : 1) * sizeof *part);
+    if (!part) {
+        log_error("%s: out of memory rasterising a feature", L->path);
         return -1;
     }
-    vec_each_segment(geo, vec_line_seg, &k);
-    free(k.hit);
-    return k.n;
+    for (int k = 0; k < n; k++) part[k] = multi ? OGR_G_GetGeometryRef(geo, k) : geo;
+    long hit = vec_burn(L, i, part, n, w, g, mask, value);
+    free(part);
+    return hit;
 }
 
+/* Segments per quarter circle of the round caps and joins of a line's buffer: a centre is
+ * missed only when it lies within half_width x (1 - cos(pi / 256)) = 7.5e-5 half widths of the
+ * round part of the exact band. */
+#define VEC_BUFFER_QUADSEGS 64
+
+/* A line of width `width`: the cells whose centre lies inside its buffer of width / 2 (GEOS,
+ * round caps and joins). */
+static long vec_burn_line(const vec_layer *L, size_t i, OGRGeometryH geo, double width,
+                          const ter_grid *g, uint8_t *mask, uint8_t value) {
+    CPLPushErrorHandler(vec_cpl_handler);
+    CPLErrorReset();
+    OGRGeometryH band = OGR_G_Buffer(geo, width / 2, VEC_BUFFER_QUADSEGS);
+    CPLPopErrorHandler();
+    if (!band) {
+        char label[128];
+        vec_label(L, i, label, sizeof label);
+        log_error("%s: feature %s: cannot buffer the line by %g m: %s", L->path, label,
+                  width / 2, CPLGetLastErrorMsg());
+        return -1;
+    }
+    long hit = vec_burn_parts(L, i, band, g, mask, value);
+    OGR_G_DestroyGeometry(band);
+    return hit;
+}
+
+/* The cells that hold the points of geo (ter_cell_of, the grid's one point-to-cell rule). */
 static long vec_raster_points(OGRGeometryH geo, const ter_grid *g, uint8_t *mask, uint8_t value) {
     int nsub = OGR_G_GetGeometryCount(geo);
     long n = 0;
@@ -525,7 +462,7 @@ long vec_rasterize(const vec_layer *L, size_t i, double line_width, const ter_gr
     OGRGeometryH geo = vec_geom(L, i);
     char label[128];
     switch (L->f[i].type) {
-    case VEC_POLYGON: return vec_raster_polygon(L, geo, g, mask, value);
+    case VEC_POLYGON: return vec_burn_parts(L, i, geo, g, mask, value);
     case VEC_LINE:
         if (!(line_width > 0)) {
             vec_label(L, i, label, sizeof label);
@@ -533,7 +470,7 @@ long vec_rasterize(const vec_layer *L, size_t i, double line_width, const ter_gr
                       line_width);
             return -1;
         }
-        return vec_raster_line(L, geo, line_width, g, mask, value);
+        return vec_burn_line(L, i, geo, line_width, g, mask, value);
     case VEC_POINT: return vec_raster_points(geo, g, mask, value);
     }
     vec_label(L, i, label, sizeof label);
@@ -550,22 +487,14 @@ void vec_envelope(const vec_layer *L, size_t i, double env[4]) {
     env[3] = e.MaxY;
 }
 
-typedef struct {
-    double x, y, d;
-} vec_dist_ctx;
-
-static void vec_dist_seg(double x0, double y0, double x1, double y1, void *vctx) {
-    vec_dist_ctx *k = vctx;
-    double d = vec_seg_dist(k->x, k->y, x0, y0, x1, y1);
-    if (d < k->d) k->d = d;
-}
-
 double vec_distance(const vec_layer *L, size_t i, double X, double Y) {
-    OGRGeometryH geo = vec_geom(L, i);
-    if (L->f[i].type == VEC_POLYGON && vec_contains(geo, X, Y)) return 0;
-    vec_dist_ctx k = {X, Y, INFINITY};
-    vec_each_segment(geo, vec_dist_seg, &k);
-    return k.d;
+    OGRGeometryH p = OGR_G_CreateGeometry(wkbPoint);
+    OGR_G_SetPoint_2D(p, 0, X, Y);
+    CPLPushErrorHandler(vec_cpl_handler);
+    double d = OGR_G_Distance(vec_geom(L, i), p);
+    CPLPopErrorHandler();
+    OGR_G_DestroyGeometry(p);
+    return d;
 }
 
 /* ---- segments and points, for the solver's sections and monitors ---- */

@@ -8,8 +8,11 @@
  * cannot be transformed) name the file and the feature.
  *
  * Footprints: vec_rasterize() marks the cells whose centre lies inside a polygon feature (holes
- * excluded); a line feature marks the cells whose centre lies within width/2 of the line; a point
- * the cell that holds it. */
+ * excluded, the parts of a MultiPolygon united; GDALRasterizeGeometries without ALL_TOUCHED); a
+ * line feature marks the cells whose centre lies inside its buffer of width/2 (GEOS, round caps
+ * and joins); a point the cell that holds it (ter_cell_of). A centre on an edge belongs to the
+ * side east of it, or north of it on an east-west edge, so polygons that share an edge share no
+ * cell, and a band 2 cells wide along a row of centres covers 2 rows. */
 #ifndef SPATE_VECTOR_H
 #define SPATE_VECTOR_H
 
@@ -61,7 +64,8 @@ int vec_feature_window(const vec_layer *L, size_t i, const ter_grid *g, size_t w
 
 /* Bounding box (target CRS) of feature i: env = xmin xmax ymin ymax (OGR order). */
 void vec_envelope(const vec_layer *L, size_t i, double env[4]);
-/* Map distance from (X, Y) to feature i's geometry (0 inside a polygon). */
+/* Map distance from (X, Y) to feature i's geometry (OGR_G_Distance: 0 inside a polygon, -1 when
+ * GEOS fails). */
 double vec_distance(const vec_layer *L, size_t i, double X, double Y);
 
 /* The segments of feature i (every linestring or ring; a point gives one zero-length segment):
