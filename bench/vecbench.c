@@ -11,10 +11,10 @@
  *
  * Prints one line per feature: its kind, the cells vec_rasterize marks and the microseconds a
  * call takes (mean over calls repeated for 0.2 s), then for polygons the cells and the area
- * dmg_cell_weights gives and its time. --dump writes every marked cell and every weight (%.17g)
- * to FILE, so that the dumps of two builds can be diffed; for the random set also the cells whose
- * centre lies on the edge of a footprint (within 1e-9 m), where two rules may differ. Exit
- * status 1 on an error. */
+ * dmg_cell_weights gives and its time. --dump writes every marked cell, every weight (%.17g) and
+ * the area bound area_tol to FILE, so that the dumps of two builds can be diffed; for the random
+ * set also the cells whose centre lies on the edge of a footprint (within 1e-9 m), where two
+ * rules may differ. Exit status 1 on an error. */
 #include <math.h>
 #include <ogr_api.h>
 #include <stdio.h>
@@ -89,7 +89,7 @@ static int vb_feature(const char *tag, const vec_layer *L, size_t i, double widt
         if (wus < 0) return -1;
         printf("   weights %7zu cells %14.6f m2 %10.1f us", c.n, c.grid_area, wus);
         if (dump) {
-            fprintf(dump, "W %s %zu %.17g:", tag, c.n, c.grid_area);
+            fprintf(dump, "W %s %zu %.17g %.17g:", tag, c.n, c.grid_area, c.area_tol);
             for (size_t k = 0; k < c.n; k++) fprintf(dump, " %zu=%.17g", c.cell[k], c.w[k]);
             fputc('\n', dump);
         }

@@ -3,7 +3,12 @@
  * For each cell row, DMG_SUBSAMPLE horizontal lines at the heights (k + 1/2)/N of the row are
  * cut by every ring of every polygon part (even-odd crossings, so holes drop out); the inside
  * intervals of the parts are united and their length is spread over the cells they cross. The
- * fraction of a cell is the mean over the lines of its inside length / cell width. */
+ * fraction of a cell is the mean over the lines of its inside length / cell width.
+ *
+ * Kept rather than GEOS's exact areas (OGR_G_Intersection of the polygon with each cell, or with
+ * blocks of cells halved down to single cells): each clip through OGR is an overlay of its own,
+ * which makes a building of a few cells one to two orders of magnitude slower, and this sampling
+ * is exact along x and stays within area_tol along y (docs/speed.md, issue 27). */
 #include <math.h>
 #include <ogr_api.h>
 #include <stdlib.h>
