@@ -175,6 +175,8 @@ static const key_row numerics_keys[] = {
      MEANS("reuse the ray-swept SA terms until a move of this * dx; 0 = every step")},
     {KEY("boundary_rays", KT_INTEGER), AT(case_t, boundary_rays), IN(0, 4096), PRESET("0"),
      MEANS("rays of the SA sweep (2D count, 3D Gauss nodes); 0 = 96 in 2D, 16 in 3D")},
+    {KEY("wall_reaction", KT_NUMBER), AT(case_t, wall_reaction), IN(0, 10), PRESET("1"),
+     MEANS("factor of SPHERA's elastic wall reaction within dx/4 of a face; 0 = off")},
 };
 
 static const key_row run_keys[] = {

@@ -235,6 +235,7 @@ typedef struct {
     double gravity[3];            /* default (0,-9.81) in 2D, (0,0,-9.81) in 3D */
     double body_force[3];         /* extra acceleration (m/s2), default 0 */
     double wall_drag;             /* quadratic drag coefficient of the frontiers, default 0 (off) */
+    double wall_reaction;         /* factor of the elastic wall reaction (SPHERA), default 1 */
     double manning;               /* Manning n of the bed (s m^-1/3), default 0 (off) */
     /* [numerics] */
     int kernel;                   /* enum kern_type (kernel.h), in its order: cubic (default), wendland */

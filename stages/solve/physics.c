@@ -77,6 +77,10 @@ const phys_variant phys_variants[] = {
      * logs its own line. */
     {PHYS_WALL_LAW, "wall-drag", PHYS_ONOFF, "[fluid] wall_drag", COEF(wall_drag), 0,
      .log = "wall drag C_f %g"},
+    /* SPHERA's elastic reaction of a face on a particle closer than dx/4 that approaches it
+     * (Di Monaco et al. 2011; wall_sa_reaction) */
+    {PHYS_WALL_LAW, "wall-reaction", PHYS_ONOFF, "[numerics] wall_reaction", COEF(wall_reaction),
+     0, .log = "elastic wall reaction x%g"},
 };
 const int phys_nvariants = sizeof phys_variants / sizeof phys_variants[0];
 

@@ -139,6 +139,7 @@ typedef struct {
     double g[3], fb[3];       /* gravity and body force */
     double delta;             /* delta-SPH coefficient (0 = off) */
     double wall_drag;         /* the walls' quadratic drag coefficient C_f (0 = off) */
+    double wall_reaction;     /* factor of the elastic wall reaction (0 = off) */
     double theta_p, theta_u;  /* partial smoothing of pressure and velocity */
     int smoothing;            /* theta_p > 0 or theta_u > 0 */
     int eos;                  /* enum case_eos (its row: pick[PHYS_EOS]) */

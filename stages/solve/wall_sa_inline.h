@@ -30,6 +30,32 @@ static inline void wall_sa_drag(const solver *s, const sab_terms *t, const doubl
     for (int a = 0; a < dim; a++) acc[a] -= f * u[a];
 }
 
+/* SPHERA's elastic boundary reaction (Di Monaco et al. 2011, EACFM 5, 1-15; SPHERA's
+ * AddElasticBoundaryReaction): where few particles are near a face and gravity presses them on
+ * it (a thin sheet running over a terrain), the SA pressure term alone does not hold them off
+ * the face, and they slide along it at a distance of a fraction of a millimetre, crossing at every
+ * concave bend. A particle closer than z_min = dx/4 to its nearest face and approaching it gets
+ * the normal acceleration a = -k c0^2 ln((h + z - z_min) / h) / h, the compressible fluid's
+ * reaction (k = [numerics] wall_reaction, SPHERA's 1): zero at z_min, c0^2 z_min / h^2 at the
+ * face. SPHERA sums it over the faces whose plane the particle projects into; here only the
+ * nearest face pushes, so that the two faces at a bend of a terrain do not push twice. z is
+ * measured from the particle's present place to the face's plane. */
+static inline void wall_sa_reaction(const solver *s, size_t i, const sab_terms *t,
+                                    const double vi[3], const int dim, double acc[3]) {
+    const sab_ctx *sab = &s->sa.sab;
+    const double *v0 = sab->fv + 12 * t->fmin, *uw = sab->fvel + 3 * t->fmin, *n = t->nmin;
+    double z = 0, un = 0;
+    for (int a = 0; a < dim; a++) {
+        z += (s->ps.x[a][i] - v0[a]) * n[a];
+        un += (vi[a] - uw[a]) * n[a];
+    }
+    const double zmin = s->sa.react_z, h = s->sa.react_h;
+    if (z >= zmin || un >= 0) return;
+    if (z < 0) z = 0;
+    double r = -s->sa.react_k * log((h + z - zmin) / h);
+    for (int a = 0; a < dim; a++) acc[a] += r * n[a];
+}
+
 /* Particle i's SA terms (eq. 2.7's boundary integrals, eq. 2.6's, the smoothing's Gamma and
  * hydrostatic wall pressure) on top of its pair sums. The wall viscosity mirrors the ghost
  * velocity (no slip) or its normal part (free slip); Monaghan's viscosity enters as its
@@ -56,6 +82,7 @@ wall_sa_particle_add(const solver *s, size_t i, const int flags, const int dim, 
                 acc[a] += 4 * nu * (t->lno * vi[a] - t->lnow[a] + lf[a] - t->lfnw[a]);
         }
         if (s->sa.drag > 0) wall_sa_drag(s, t, vi, dim, acc);
+        if (s->sa.react_k > 0) wall_sa_reaction(s, i, t, vi, dim, acc);
         if ((flags & PH_ALPHA) && s->par.alpha > 0) {
             const double *uw = s->sa.sab.fvel + 3 * t->fmin;
             double un = (vi[0] - uw[0]) * t->nmin[0] + (vi[1] - uw[1]) * t->nmin[1] +

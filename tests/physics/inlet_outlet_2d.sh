@@ -80,9 +80,9 @@ columns "$d" 0 | awk '{ r = $3 / (0.1 * $2); printf "x %s: top %s m, particles %
 
 d=$T/level
 flume_case "$d" "velocity = 0.5" 5 "0 0 0.6 0.06" "level = 0.08"
-# known gap: the guard puts back 7 particles next to the fixed-level outlet (cause not found
-# yet; none in the other runs); the bound is twice that, to catch a regression, not a target
-MAX_REFLECTIONS=14 run_case "$d" --threads 1 || { echo "FAIL: the fixed-level run failed"; exit 1; }
+# no wall reflection (run_case's default bound): without the elastic wall reaction the guard put
+# back 7 particles next to the fixed-level outlet
+run_case "$d" --threads 1 || { echo "FAIL: the fixed-level run failed"; exit 1; }
 "$ANALYZE" flow "$d/run" --inlet up --outlet down --max-balance 1e-12 || fail=1
 columns "$d" 0.2 | awk '{ printf "x %s: top %s m (level 0.08)\n", $1, $2
     if ($2 < 0.075 || $2 > 0.085) bad = 1 } END { if (bad) { print "FAIL: the level is not held"; exit 1 } }' ||
@@ -97,9 +97,9 @@ cp "$d/case.ini" "$d/particles.h5" "$d/boundary.h5" "$b/"
 d=$T/hydro
 flume_case "$d" "discharge = tri.csv" 4 "0 0 0.05 0.02"
 printf '# a triangular hydrograph\nt,Q\n0,0\n1,0.06\n2,0\n' >"$d/tri.csv"
-# known gap: 20 particles put back in the hydrograph run (its inlet emits into a shallow flume);
-# the bound is twice that, to catch a regression
-MAX_REFLECTIONS=40 run_case "$d" --threads 1 || { echo "FAIL: the hydrograph run failed"; exit 1; }
+# no wall reflection: without the elastic wall reaction 20 particles were put back in the
+# hydrograph run (its inlet emits into a shallow flume)
+run_case "$d" --threads 1 || { echo "FAIL: the hydrograph run failed"; exit 1; }
 "$ANALYZE" flow "$d/run" --inlet up --outlet down --attenuated 1 --max-balance 1e-12 || fail=1
 awk -v e="$(summary "$d" volume_entered_m3)" -v b="$(summary "$d" volume_balance_m3)" \
     -v i="$(summary "$d" volume_initial_m3)" 'BEGIN {

@@ -24,9 +24,9 @@ polyline = 0 2.5  0 0  4 0
 [block:water]
 box = 0 0 1 2
 INI
-# known gap: the guard puts back 84 particles of the surge running off the floor's free end
-# (an open polyline's end; cause not found yet); the bound is twice that, to catch a regression
-MAX_REFLECTIONS=168 run_case "$d" || { echo "FAIL: the run failed"; exit 1; }
+# no wall reflection: without the elastic wall reaction the guard put back 84 particles of the
+# surge running off the floor's free end
+run_case "$d" || { echo "FAIL: the run failed"; exit 1; }
 source "$(dirname "$0")/../volume.bash"
 v0=$(sum_mass "$d/run/snap_00000.h5")
 last=$(ls "$d"/run/snap_*.h5 | tail -1)

@@ -190,7 +190,7 @@ static void test_setup(void **st) {
     assert_true(s.par.k.type == KERN_CUBIC && s.par.k.sigma == k.sigma && s.par.k.R == k.R);
     phys_describe(&s, d, sizeof d);
     assert_string_equal(d, "cubic kernel, leapfrog, linear EOS, Monaghan viscosity alpha 0.02, "
-                           "no density diffusion");
+                           "no density diffusion, elastic wall reaction x1");
 
     assert_int_equal(setup_with(0, 1e-6, 0.1, KERN_WENDLAND, CASE_INT_HEUN, CASE_EOS_TAIT, 0.2), 0);
     assert_int_equal(s.par.ph, PH_NU | PH_DELTA);
@@ -200,10 +200,17 @@ static void test_setup(void **st) {
     assert_true(s.par.k.type == KERN_WENDLAND && s.par.k.sigma == k.sigma);
     phys_describe(&s, d, sizeof d);
     assert_string_equal(d, "Wendland kernel, heun, Tait EOS, Morris viscosity nu 1e-06 m2/s, "
-                           "delta-SPH diffusion delta 0.1");
+                           "delta-SPH diffusion delta 0.1, elastic wall reaction x1");
 
     assert_int_equal(setup_with(0, 0, 0, KERN_CUBIC, CASE_INT_EULER, CASE_EOS_LINEAR, 0.03), 0);
     assert_int_equal(s.par.ph, 0);
+    phys_describe(&s, d, sizeof d);
+    assert_string_equal(d, "cubic kernel, euler, linear EOS, inviscid, no density diffusion, "
+                           "elastic wall reaction x1");
+    /* the wall reaction off: no coefficient, no text */
+    s.cs.wall_reaction = 0;
+    assert_int_equal(phys_setup(&s), 0);
+    assert_true(s.par.wall_reaction == 0);
     phys_describe(&s, d, sizeof d);
     assert_string_equal(d, "cubic kernel, euler, linear EOS, inviscid, no density diffusion");
 
@@ -219,7 +226,7 @@ static void test_setup(void **st) {
     assert_true(s.par.wall_drag == 0.005 && s.par.ph == PH_ALPHA);
     phys_describe(&s, d, sizeof d);
     assert_string_equal(d, "cubic kernel, leapfrog, linear EOS, Monaghan viscosity alpha 0.02, "
-                           "no density diffusion, wall drag C_f 0.005");
+                           "no density diffusion, wall drag C_f 0.005, elastic wall reaction x1");
 }
 
 /* Runs setup_with(...) with stderr captured into err; returns its rc. */
