@@ -3,7 +3,7 @@
 # Missing Debian packages are installed by tools/deps.sh (as root) or the command is printed.
 
 CC      ?= gcc
-PKGS    := hdf5-serial inih gdal assimp
+PKGS    := hdf5-serial inih gdal assimp cairo
 # CFLAGS, LDFLAGS and LDLIBS are the user's (make CFLAGS='-O3 -march=native' keeps working); the
 # flags the build needs live apart in SPATE_* and always come after them (expanded when used, so
 # that pkg-config sees the packages build/.deps has just installed)

@@ -58,7 +58,9 @@ int main(int argc, char **argv) {
                  "hazard_class (Byte with a colour table: 0 dry, 1 low < 0.75, 2 moderate < "
                  "1.25, 3 significant < 2, 4 extreme; 255 = no terrain), and depth_<T>, q_<T> at "
                  "each --times value (nearest series time);\n"
-                 "PNG quicklooks of max depth, max speed, arrival time and hazard class. All "
+                 "PNG quicklooks of max depth, max speed, arrival time and hazard class, each "
+                 "framed with a legend (NAME.png) and as the map alone, georeferenced by a world "
+                 "file (NAME_map.png, NAME_map.pgw). All "
                  "files are written under tmp names and renamed into place at the end: on any "
                  "error no output is created or changed.",
         .args = CLI_NO_CASE,

@@ -395,7 +395,7 @@ static void mxf_range(const mxf_ctx *x, const mxf_raster *r, double *lo, double 
 
 typedef struct {
     char final[MXF_PATH], tmp[MXF_PATH + 8];
-    int tif;                  /* GTiff: a PAM side-car <tmp>.aux.xml may come with it */
+    int tif;                  /* GTiff or map PNG: a PAM side-car <tmp>.aux.xml may come with it */
 } mxf_out;
 
 static void mxf_aux(char *buf, size_t cap, const char *path) {
@@ -561,7 +561,8 @@ static int mxf_write_pngs(const mxf_ctx *x, mxf_out *out, size_t *n) {
             if (strcmp(x->r[j].name, looks[k].name) == 0) r = &x->r[j];
         if (!r) continue;
         mxf_look l = {.title = looks[k].title, .unit = r->unit, .nx = x->g.nx, .ny = x->g.ny,
-                      .cell = x->g.gt[1], .terrain = x->g.field[GRD_TERRAIN_Z], .ramp = looks[k].ramp};
+                      .gt = x->g.gt, .crs_wkt = x->g.crs_wkt,
+                      .terrain = x->g.field[GRD_TERRAIN_Z], .ramp = looks[k].ramp};
         if (r->cls) {
             l.cls = r->cls;
             l.nclass = MXF_HZ_N;
@@ -572,21 +573,25 @@ static int mxf_write_pngs(const mxf_ctx *x, mxf_out *out, size_t *n) {
             l.mask = r->mask;
             mxf_range(x, r, &l.vmin, &l.vmax);
         }
+        /* the framed quicklook, the map alone (with GDAL's .aux.xml) and its world file */
+        static const char *const kinds[3] = {".png", "_map.png", "_map.pgw"};
         mxf_out *o = &out[*n];
-        snprintf(o->final, sizeof o->final, "%s/%s.png", x->o->outdir, r->name);
-        snprintf(o->tmp, sizeof o->tmp, "%s.tmp", o->final);
-        o->tif = 0;
-        if (mxf_look_write(o->tmp, &l) < 0) {
-            unlink(o->tmp);
+        for (int f = 0; f < 3; f++) {
+            snprintf(o[f].final, sizeof o[f].final, "%s/%s%s", x->o->outdir, r->name, kinds[f]);
+            snprintf(o[f].tmp, sizeof o[f].tmp, "%s.tmp", o[f].final);
+            o[f].tif = f == 1;
+        }
+        if (mxf_look_write(o[0].tmp, o[1].tmp, o[2].tmp, &l) < 0) {
+            mxf_discard(o, 3);
             return -1;
         }
-        (*n)++;
+        *n += 3;
     }
     return 0;
 }
 
 static int mxf_write_all(const mxf_ctx *x) {
-    mxf_out *out = calloc(x->nr + 4, sizeof *out);
+    mxf_out *out = calloc(x->nr + 12, sizeof *out);
     if (!out) {
         log_error("%s: out of memory", x->o->outdir);
         return -1;

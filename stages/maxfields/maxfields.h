@@ -4,7 +4,7 @@
  * GeoTIFFs in the grid's CRS and geotransform: max_depth, max_q, max_speed, max_level,
  * arrival_time, time_of_max_depth, wet_duration, hazard_rating, hazard_class, and depth_<t> /
  * q_<t> at chosen times of the series; PNG quicklooks of max depth, max speed, arrival time and
- * hazard class. Every file is written under a tmp name first and renamed into place only when all
+ * hazard class (framed, and the map alone with a world file; quicklook.h). Every file is written under a tmp name first and renamed into place only when all
  * of them are written, so on an error no output is half written or changed.
  *
  * Flood hazard rating for people (UK Defra/EA FD2320/TR2, 2006), per cell the maximum over the

@@ -1,6 +1,8 @@
 /* Unit tests for spate-maxfields (stages/maxfields/maxfields.c and quicklook.c, compiled in
  * here): the FD2320 debris factor at its depth limits, the hazard rating d (v + 0.5) + DF against
- * the textbook form, one cell over a series (and the bounds of the running maxima), the class limits, --times parsing and the colour ramps' ends. The rasters
+ * the textbook form, one cell over a series (and the bounds of the running maxima), the class
+ * limits, --times parsing, and the quicklooks' map (GDAL's hillshade and colour relief blended)
+ * on a small flat grid. The rasters
  * themselves are tested black-box in tests/stage/maxfields_*.sh. */
 #include "../../stages/maxfields/maxfields.c"
 #include "../../stages/maxfields/quicklook.c"
@@ -88,33 +90,84 @@ static void test_parse_times(void **state) {
     assert_true(mxf_time_unit("s") == 1 && mxf_time_unit("days") == 0);
 }
 
-static void test_ramps(void **state) {
+/* The quicklooks' map on a flat 4 x 3 grid of 10 m whose cell 0 has no terrain: GDAL's
+ * hillshade of flat ground is QL_DRY everywhere (next to the missing cell and along the border
+ * too), cells without terrain are transparent, and the drawn cells take the colour table's
+ * colours at QL_OPACITY over that ground. */
+#define QT_NX 4
+#define QT_NY 3
+#define QT_NC (QT_NX * QT_NY)
+static const double qt_gt[6] = {500000, 10, 0, 5000030, 0, -10};
+
+static void qt_terrain(double *z) {
+    for (int i = 0; i < QT_NC; i++) z[i] = i == 0 ? NAN : 50;
+}
+
+/* The map's pixel i is rgb at QL_OPACITY over the flat ground's grey (within 1 for rounding). */
+static void qt_assert_over(const uint8_t *map, int i, const uint8_t rgb[3]) {
+    for (int b = 0; b < 3; b++) {
+        long want = lround(QL_OPACITY * rgb[b] + (1 - QL_OPACITY) * QL_DRY[b]);
+        assert_in_range(map[4 * i + b], want - 1, want + 1);
+    }
+    assert_int_equal(map[4 * i + 3], 255);
+}
+
+static void qt_assert_ground(const uint8_t *map, int i) {
+    assert_memory_equal(map + 4 * i, QL_DRY, 3);
+    assert_int_equal(map[4 * i + 3], 255);
+}
+
+static void test_quicklook_field(void **state) {
     (void)state;
-    uint8_t a[3], b[3];
-    mxf_ramp_rgb(MXF_RAMP_DEPTH, 0, a);
-    assert_memory_equal(a, ql_stops[MXF_RAMP_DEPTH][0], 3);
-    mxf_ramp_rgb(MXF_RAMP_DEPTH, 1, a);
-    assert_memory_equal(a, ql_stops[MXF_RAMP_DEPTH][4], 3);
-    mxf_ramp_rgb(MXF_RAMP_SPEED, -3, a); /* clamped */
-    mxf_ramp_rgb(MXF_RAMP_SPEED, 0, b);
-    assert_memory_equal(a, b, 3);
-    mxf_ramp_rgb(MXF_RAMP_TIME, NAN, a);
-    assert_memory_equal(a, ql_stops[MXF_RAMP_TIME][0], 3);
-    /* every character the legends use has a glyph */
-    const char *s = "Maximum depth speed Flood arrival time hazard (FD2320) m2/s min 0.75-1.25 HR >= < ?";
-    for (const char *p = s; *p; p++) assert_non_null(ql_find(*p));
+    double z[QT_NC];
+    float v[QT_NC] = {0};
+    uint8_t mask[QT_NC] = {0}, map[4 * QT_NC];
+    qt_terrain(z);
+    v[5] = 1, v[6] = 3, v[7] = 2, v[9] = 2;   /* cell 9 is not masked: ground only */
+    mask[5] = mask[6] = mask[7] = 1;
+    mxf_look l = {.title = "t", .unit = "m", .nx = QT_NX, .ny = QT_NY, .gt = qt_gt, .crs_wkt = "",
+                  .terrain = z, .v = v, .mask = mask, .ramp = MXF_RAMP_DEPTH, .vmin = 1, .vmax = 3};
+    assert_int_equal(ql_map("test", &l, map), 0);
+    assert_memory_equal(map, QL_NOTERRAIN, 3);
+    assert_int_equal(map[3], 0);
+    const int ground[] = {1, 2, 3, 4, 8, 9, 10, 11};
+    for (size_t k = 0; k < sizeof ground / sizeof ground[0]; k++) qt_assert_ground(map, ground[k]);
+    qt_assert_over(map, 5, ql_stops[MXF_RAMP_DEPTH][0]); /* vmin */
+    qt_assert_over(map, 6, ql_stops[MXF_RAMP_DEPTH][4]); /* vmax */
+    qt_assert_over(map, 7, ql_stops[MXF_RAMP_DEPTH][2]); /* the middle stop */
+}
+
+static void test_quicklook_classes(void **state) {
+    (void)state;
+    double z[QT_NC];
+    uint8_t map[4 * QT_NC];
+    /* no terrain, dry, the four classes, dry, 255 (drawn as ground even where there is terrain) */
+    const uint8_t cls[QT_NC] = {255, 0, 1, 2, 3, 4, 0, 255, 4, 3, 2, 1};
+    qt_terrain(z);
+    mxf_look l = {.title = "t", .unit = "", .nx = QT_NX, .ny = QT_NY, .gt = qt_gt, .crs_wkt = "",
+                  .terrain = z, .cls = cls, .nclass = MXF_HZ_N, .class_names = mxf_hazard_legend,
+                  .class_rgb = mxf_hazard_rgb};
+    assert_int_equal(ql_map("test", &l, map), 0);
+    assert_int_equal(map[3], 0);
+    qt_assert_ground(map, 1);
+    qt_assert_ground(map, 6);
+    qt_assert_ground(map, 7);
+    for (int i = 2; i < QT_NC; i++)
+        if (cls[i] > 0 && cls[i] < MXF_HZ_N) qt_assert_over(map, i, mxf_hazard_rgb[cls[i]]);
 }
 
 int main(void) {
     log_init("test");
     log_set_quiet(1);
+    GDALAllRegister();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_debris_factor),
         cmocka_unit_test(test_hazard_rating),
         cmocka_unit_test(test_hazard_cell),
         cmocka_unit_test(test_hazard_class),
         cmocka_unit_test(test_parse_times),
-        cmocka_unit_test(test_ramps),
+        cmocka_unit_test(test_quicklook_field),
+        cmocka_unit_test(test_quicklook_classes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
