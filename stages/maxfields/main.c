@@ -64,7 +64,9 @@ int main(int argc, char **argv) {
                  "q_<T> at each --times value (nearest series time; nodata where dry then);\n"
                  "NetCDF-CF series_depth.nc and series_q.nc (one band per series time, CF time "
                  "axis in seconds since the start of the run, put at 1970-01-01);\n"
-                 "PNG quicklooks of max depth, max speed, arrival time and hazard class. All "
+                 "PNG quicklooks of max depth, max speed, arrival time and hazard class, each "
+                 "framed with a legend (NAME.png) and as the map alone, georeferenced by a world "
+                 "file and its CRS in GDAL's .aux.xml (NAME_map.png, NAME_map.pgw). All "
                  "files are written under tmp names and renamed into place at the end: on any "
                  "error no output is created or changed.",
         .args = CLI_NO_CASE,

@@ -450,22 +450,28 @@ static void mxf_range(const mxf_ctx *x, const mxf_raster *r, double *lo, double 
 typedef struct {
     char final[MXF_PATH], tmp[MXF_PATH + 8];
     int gdal;                 /* a raster GDAL opens: a stale <final>.aux.xml goes with it */
+    int sidecar;              /* a map PNG: GDAL wrote <tmp>.aux.xml (its CRS), renamed with it */
 } mxf_out;
 
 static void mxf_aux(char *buf, size_t cap, const char *path) {
     snprintf(buf, cap, "%s.aux.xml", path);
 }
 
-/* Removes every tmp file written so far. */
+/* Removes every tmp file written so far, with a map PNG's side-car. */
 static void mxf_discard(mxf_out *out, size_t n) {
-    for (size_t i = 0; i < n; i++)
-        if (out[i].tmp[0]) unlink(out[i].tmp);
+    char aux[MXF_PATH + 24];
+    for (size_t i = 0; i < n; i++) {
+        if (!out[i].tmp[0]) continue;
+        unlink(out[i].tmp);
+        mxf_aux(aux, sizeof aux, out[i].tmp);
+        if (out[i].sidecar) unlink(aux);
+    }
 }
 
 /* Renames every tmp file into place and removes the finals of the entries without one. A stale
- * <final>.aux.xml beside a raster is removed too: spate writes none (everything is in the files),
- * and an older one (of an earlier spate, or of `gdalinfo -stats`) would override the statistics
- * and names in the new file. A name taken by something other than a plain file is refused before
+ * <final>.aux.xml beside a raster is removed too: spate writes none for its rasters (everything is
+ * in the files), and an older one (of an earlier spate, or of `gdalinfo -stats`) would override
+ * the statistics and names in the new file. A map PNG's side-car (its CRS) is renamed with it. A name taken by something other than a plain file is refused before
  * anything is renamed, so the outputs change all together or not at all. */
 static int mxf_commit(mxf_out *out, size_t n) {
     char faux[MXF_PATH + 24];
@@ -473,7 +479,9 @@ static int mxf_commit(mxf_out *out, size_t n) {
         struct stat st;
         mxf_aux(faux, sizeof faux, out[i].final);
         const char *p = lstat(out[i].final, &st) == 0 && !S_ISREG(st.st_mode) ? out[i].final
-                        : out[i].gdal && lstat(faux, &st) == 0 && !S_ISREG(st.st_mode) ? faux
+                        : (out[i].gdal || out[i].sidecar) && lstat(faux, &st) == 0 &&
+                                  !S_ISREG(st.st_mode)
+                            ? faux
                                                                                       : NULL;
         if (p) {
             log_error("%s: exists and is not a plain file; no output written", p);
@@ -481,9 +489,16 @@ static int mxf_commit(mxf_out *out, size_t n) {
             return -1;
         }
     }
+    char aux[MXF_PATH + 24];
     for (size_t i = 0; i < n; i++) {
         mxf_aux(faux, sizeof faux, out[i].final);
+        mxf_aux(aux, sizeof aux, out[i].tmp);
         if (out[i].gdal) unlink(faux);
+        if (out[i].sidecar && rename(aux, faux) < 0) {
+            log_error("%s: cannot rename %s over it: %s", faux, aux, strerror(errno));
+            mxf_discard(out + i, n - i);
+            return -1;
+        }
         if (!out[i].tmp[0]) {
             if (unlink(out[i].final) == 0)
                 log_info("%s: removed (an earlier run's; this run writes none)", out[i].final);
@@ -763,7 +778,8 @@ static int mxf_write_pngs(const mxf_ctx *x, mxf_out *out, size_t *n) {
             if (strcmp(x->r[j].name, looks[k].name) == 0) r = &x->r[j];
         if (!r) continue;
         mxf_look l = {.title = looks[k].title, .unit = r->unit, .nx = x->g.nx, .ny = x->g.ny,
-                      .cell = x->g.gt[1], .terrain = x->g.field[GRD_TERRAIN_Z], .ramp = looks[k].ramp};
+                      .gt = x->g.gt, .crs_wkt = x->g.crs_wkt,
+                      .terrain = x->g.field[GRD_TERRAIN_Z], .ramp = looks[k].ramp};
         if (r->cls) {
             l.cls = r->cls;
             l.nclass = MXF_HZ_N;
@@ -774,23 +790,29 @@ static int mxf_write_pngs(const mxf_ctx *x, mxf_out *out, size_t *n) {
             l.mask = r->mask;
             mxf_range(x, r, &l.vmin, &l.vmax);
         }
+        /* the framed quicklook, the map alone (with GDAL's .aux.xml) and its world file */
+        static const char *const kinds[3] = {".png", "_map.png", "_map.pgw"};
         mxf_out *o = &out[*n];
-        snprintf(o->final, sizeof o->final, "%s/%s.png", x->o->outdir, r->name);
-        snprintf(o->tmp, sizeof o->tmp, "%s.tmp", o->final);
-        o->gdal = 0;
-        if (mxf_look_write(o->tmp, &l) < 0) {
-            unlink(o->tmp);
+        for (int f = 0; f < 3; f++) {
+            snprintf(o[f].final, sizeof o[f].final, "%s/%s%s", x->o->outdir, r->name, kinds[f]);
+            snprintf(o[f].tmp, sizeof o[f].tmp, "%s.tmp", o[f].final);
+            o[f].gdal = 0;
+            o[f].sidecar = f == 1;
+        }
+        if (mxf_look_write(o[0].tmp, o[1].tmp, o[2].tmp, &l) < 0) {
+            mxf_discard(o, 3);
             return -1;
         }
-        (*n)++;
+        *n += 3;
     }
     return 0;
 }
 
 /* Every output under its tmp name (rasters, series, quicklooks), then mxf_commit; with GDAL's PAM
- * side-cars off, so that nothing but the files themselves is written. */
+ * side-cars off, so that nothing but the files themselves is written (the map PNGs turn them on
+ * for their CRS: quicklook.h). */
 static int mxf_write_all(mxf_ctx *x) {
-    mxf_out *out = calloc(x->nr + 6, sizeof *out);
+    mxf_out *out = calloc(x->nr + 2 + 3 * 4, sizeof *out); /* rasters, 2 series, 4 looks of 3 */
     if (!out) {
         log_error("%s: out of memory", x->o->outdir);
         return -1;

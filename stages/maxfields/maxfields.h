@@ -6,7 +6,8 @@
  * arrival_time, time_of_max_depth, wet_duration, hazard_rating, hazard_class, terrain, and
  * depth_<t> / q_<t> at chosen times of the series; the depth and |q| series as NetCDF-CF
  * (series_depth.nc, series_q.nc: one band per series time); PNG quicklooks of max depth, max
- * speed, arrival time and hazard class. Cells where the water never was are nodata in the
+ * speed, arrival time and hazard class (framed, and the map alone with a world file and its CRS in
+ * a .aux.xml; quicklook.h). Cells where the water never was are nodata in the
  * continuous rasters (hazard_class keeps its class 0, dry). Every file is written under a tmp
  * name first and renamed into place only when all of them are written, so on an error no output
  * is half written or changed.

@@ -1,7 +1,8 @@
 #!/bin/bash
 # Black-box test of spate-maxfields on a known grid series (tests/stage/maxfields_mkgrids.c: 6 x 4
 # cells of 10 m in EPSG:32632, 3 times): every GeoTIFF is a Cloud-Optimized GeoTIFF GDAL opens
-# with the CRS, extent, nodata, compression and tiling, and no .aux.xml beside it; its cells
+# with the CRS, extent, nodata, compression and tiling, and no .aux.xml beside it (the map PNGs'
+# side-cars are the only ones); its cells
 # equal the fields of grids.h5, nodata where the rule of each raster says dry (cell by cell); its
 # stored statistics equal those of the known cells; the hazard rating and classes equal the
 # values computed by hand, the class names are in the file; terrain.tif is the terrain;
@@ -24,7 +25,9 @@ TIFS="max_depth max_q max_speed max_level arrival_time time_of_max_depth wet_dur
       hazard_rating hazard_class terrain depth_20 q_20 depth_31 q_31"
 for f in $TIFS; do [ -s "$O/$f.tif" ] || fail "$f.tif not written"; done
 for f in series_depth series_q; do [ -s "$O/$f.nc" ] || fail "$f.nc not written"; done
-ls "$O"/*.aux.xml >/dev/null 2>&1 && fail "side-cars written: $(ls "$O"/*.aux.xml)"
+# the map PNGs' side-cars (their CRS: maxfields_quicklook.sh) are the only ones
+extra=$(ls "$O"/*.aux.xml 2>/dev/null | grep -v '_map\.png\.aux\.xml$')
+[ -n "$extra" ] && fail "side-cars written: $extra"
 for f in max_depth max_speed arrival_time hazard_class; do
     [ -s "$O/$f.png" ] || fail "$f.png not written"
 done
