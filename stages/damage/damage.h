@@ -10,7 +10,8 @@
  * or a user file), damage = fraction(depth) x maximum damage per m2 x polygon area.
  *
  * Module prefix dmg_. Files: cells.c (cell weights of a polygon), substations.c (the substation
- * model), curves.c (the curves file), damage.c (the run), output.c (CSV, GPKG, summary). */
+ * model), curves.c (the curves file), damage.c (the run), output.c (CSV, GPKG, summary), style.c
+ * (the layers' QGIS style). */
 #ifndef SPATE_STAGE_DAMAGE_H
 #define SPATE_STAGE_DAMAGE_H
 
@@ -198,5 +199,10 @@ int dmg_write_sub_summary_csv(const dmg_study *st, const char *tmp);
 int dmg_write_bld_csv(const dmg_study *st, const char *tmp);
 int dmg_write_gpkg(const dmg_study *st, const char *tmp);
 int dmg_write_summary_md(const dmg_study *st, const char *tmp);
+
+/* The QGIS style of the substations (subs = 1) or buildings layer of assets.gpkg (style.c): its
+ * polygons graduated by their damage, a class for no damage and one for an undefined damage, the
+ * currency in the legend. A .qml document (malloc'ed), or NULL when out of memory. */
+char *dmg_style_qml(const dmg_study *st, int subs);
 
 #endif

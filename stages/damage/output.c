@@ -267,6 +267,71 @@ static int dmg_gpkg_layer(GDALDatasetH ds, const char *name, const char *wkt, co
     return rc;
 }
 
+/* QGIS's table of layer styles in a GeoPackage, with the columns QGIS 3.22 creates
+ * (QgsOgrProviderMetadata::saveStyle): QGIS opens a layer with the style its row marks
+ * useAsDefault. */
+#define DMG_STYLES_TABLE "layer_styles"
+static const struct {
+    const char *name;
+    OGRFieldType type;
+    int width;
+} dmg_style_cols[] = {
+    {"f_table_catalog", OFTString, 256}, {"f_table_schema", OFTString, 256},
+    {"f_table_name", OFTString, 256},    {"f_geometry_column", OFTString, 256},
+    {"styleName", OFTString, 30},        {"styleQML", OFTString, 0},
+    {"styleSLD", OFTString, 0},          {"useAsDefault", OFTInteger, 0},
+    {"description", OFTString, 0},       {"owner", OFTString, 30},
+    {"ui", OFTString, 30},               {"update_time", OFTDateTime, 0},
+};
+#define DMG_NSTYLECOLS (sizeof dmg_style_cols / sizeof dmg_style_cols[0])
+
+static OGRLayerH dmg_styles_table(GDALDatasetH ds) {
+    char *opts[] = {"FID=id", NULL};
+    OGRLayerH t = GDALDatasetCreateLayer(ds, DMG_STYLES_TABLE, NULL, wkbNone, opts);
+    for (size_t k = 0; t && k < DMG_NSTYLECOLS; k++) {
+        OGRFieldDefnH fd = OGR_Fld_Create(dmg_style_cols[k].name, dmg_style_cols[k].type);
+        OGR_Fld_SetWidth(fd, dmg_style_cols[k].width);
+        if (dmg_style_cols[k].type == OFTInteger) OGR_Fld_SetSubType(fd, OFSTBoolean);
+        if (dmg_style_cols[k].type == OFTDateTime) OGR_Fld_SetDefault(fd, "CURRENT_TIMESTAMP");
+        OGRErr e = OGR_L_CreateField(t, fd, 1);
+        OGR_Fld_Destroy(fd);
+        if (e != OGRERR_NONE) return NULL;
+    }
+    return t;
+}
+
+/* The row of layer `name` (its geometry column geom): the default style, QML qml. 0 or -1. */
+static int dmg_style_row(OGRLayerH t, const char *name, const char *geom, const char *qml) {
+    OGRFeatureH f = OGR_F_Create(OGR_L_GetLayerDefn(t));
+    /* the text columns, in dmg_style_cols' order (NULL: left null; update_time its default) */
+    const char *text[] = {"", "", name, geom, "spate-damage", qml, NULL, NULL,
+                          "damage graduated in classes of equal width (spate-damage)", ""};
+    for (int k = 0; k < 10; k++)
+        if (text[k]) OGR_F_SetFieldString(f, k, text[k]);
+    OGR_F_SetFieldInteger(f, 7, 1); /* useAsDefault */
+    int rc = OGR_L_CreateFeature(t, f) == OGRERR_NONE ? 0 : -1;
+    OGR_F_Destroy(f);
+    return rc;
+}
+
+/* The layer_styles table with a default style for each layer of the GPKG. 0 or -1. */
+static int dmg_gpkg_styles(GDALDatasetH ds, const dmg_study *st) {
+    OGRLayerH t = dmg_styles_table(ds);
+    if (!t || GDALDatasetStartTransaction(ds, 0) != OGRERR_NONE) return -1;
+    int rc = 0;
+    for (int subs = 1; rc == 0 && subs >= 0; subs--) {
+        const char *name = subs ? "substations" : "buildings";
+        OGRLayerH lay = (subs ? st->subs.n : st->blds.n) ? GDALDatasetGetLayerByName(ds, name)
+                                                          : NULL;
+        if (!lay) continue;
+        char *qml = dmg_style_qml(st, subs);
+        rc = qml ? dmg_style_row(t, name, OGR_L_GetGeometryColumn(lay), qml) : -1;
+        free(qml);
+    }
+    if (rc == 0 && GDALDatasetCommitTransaction(ds) != OGRERR_NONE) rc = -1;
+    return rc;
+}
+
 int dmg_write_gpkg(const dmg_study *st, const char *tmp) {
     GDALAllRegister();
     GDALDriverH drv = GDALGetDriverByName("GPKG");
@@ -283,6 +348,7 @@ int dmg_write_gpkg(const dmg_study *st, const char *tmp) {
         rc = dmg_gpkg_layer(ds, "substations", st->g->crs_wkt, &st->subs, st, 1);
     if (rc == 0 && st->blds.n)
         rc = dmg_gpkg_layer(ds, "buildings", st->g->crs_wkt, &st->blds, st, 0);
+    if (rc == 0) rc = dmg_gpkg_styles(ds, st);
     if (ds) GDALClose(ds);
     if (rc == 0 && CPLGetLastErrorType() == CE_Failure) rc = -1;
     if (rc < 0) {
