@@ -1,7 +1,7 @@
 #!/bin/sh
 # Installs Debian packages spate needs when they are missing (as root), or prints the command.
 # Usage: tools/deps.sh [PACKAGE...]   (default: the build and test dependencies)
-PKGS=${*:-"build-essential pkg-config libhdf5-dev hdf5-tools libinih-dev libcmocka-dev libgdal-dev gdal-bin libassimp-dev"}
+PKGS=${*:-"build-essential pkg-config libhdf5-dev hdf5-tools libinih-dev libcmocka-dev libgdal-dev gdal-bin libassimp-dev libxml2-utils"}
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

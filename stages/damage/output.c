@@ -52,27 +52,24 @@ static void dmg_num(FILE *f, const char *fmt, double v) {
     if (!isnan(v)) fprintf(f, fmt, v);
 }
 
-static void dmg_model_comment(FILE *f, const dmg_study *st) {
-    const dmg_sub_model *m = &st->model;
-    fprintf(f, "# spate-damage: SPHERA substation model on the area-weighted mean depth Y over "
-               "the grid cells of each polygon; POS = 1 at Y >= %g m, %g Y below; outage (EOS = "
-               "1) while some POS > %g (Y > %.4g m) lies within the last %g h; values and damage "
-               "in %s\n",
-            m->pos_full, m->pos_slope, m->eos_threshold, m->eos_threshold / m->pos_slope,
-            m->restoration_s / 3600, st->sub_currency);
-}
+/* The CSV files are plain tables a CSV reader takes as they are: the header first, a unit in
+ * every name that has one (_m, _m2, _s), dimensionless columns named for what they hold (_prob,
+ * _frac; 0/1 flags and counts by their meaning), amounts of money with a currency column. The
+ * model's parameters and the curves' source are in summary.md. */
 
 int dmg_write_sub_csv(const dmg_study *st, const char *tmp) {
     FILE *f = dmg_open(tmp);
     if (!f) return -1;
-    dmg_model_comment(f, st);
-    fprintf(f, "time_s,id,type,value,area_m2,Y_m,Ymax_m,POS,EOS,EOT_s,Vu,damage\n");
+    fprintf(f, "time_s,id,type,value,currency,area_m2,y_m,y_max_m,pos_prob,out_of_service,eot_s,"
+               "vu_frac,damage\n");
     for (size_t i = 0; i < st->subs.n; i++) {
         const dmg_sub *s = &st->sub[i];
         for (size_t k = 0; k < st->g->nt; k++) {
             fprintf(f, "%.3f,", st->g->time[k]);
             dmg_str(f, s->label);
-            fprintf(f, ",%s,%.2f,%.2f", dmg_sub_type_names[s->type], s->value, s->area);
+            fprintf(f, ",%s,%.2f,", dmg_sub_type_names[s->type], s->value);
+            dmg_str(f, st->sub_currency);
+            fprintf(f, ",%.2f", s->area);
             dmg_num(f, "%.4f", s->y[k]);
             fprintf(f, ",%.4f,%.4f,%d,%.3f,%.6f,%.2f\n", s->ymax[k], s->pos[k], s->eos[k],
                     s->eot[k], s->vu[k], s->damage[k]);
@@ -84,15 +81,16 @@ int dmg_write_sub_csv(const dmg_study *st, const char *tmp) {
 int dmg_write_sub_summary_csv(const dmg_study *st, const char *tmp) {
     FILE *f = dmg_open(tmp);
     if (!f) return -1;
-    dmg_model_comment(f, st);
-    fprintf(f, "id,type,value,area_m2,n_cells,Ymax_m,t_Ymax_s,Vu,damage,outages,out_from_s,"
-               "restored_s,out_at_end,EOT_s,Y_peak_m,POS_peak,Vu_peak,damage_peak\n");
+    fprintf(f, "id,type,value,currency,area_m2,n_cells,y_max_m,t_y_max_s,vu_frac,damage,"
+               "n_outages,out_from_s,restored_s,out_at_end,eot_s,y_peak_m,pos_peak_prob,"
+               "vu_peak_frac,damage_peak\n");
     for (size_t i = 0; i < st->subs.n; i++) {
         const dmg_sub *s = &st->sub[i];
         const dmg_sub_result *r = &s->r;
         dmg_str(f, s->label);
-        fprintf(f, ",%s,%.2f,%.2f,%zu", dmg_sub_type_names[s->type], s->value, s->area,
-                s->ncells);
+        fprintf(f, ",%s,%.2f,", dmg_sub_type_names[s->type], s->value);
+        dmg_str(f, st->sub_currency);
+        fprintf(f, ",%.2f,%zu", s->area, s->ncells);
         dmg_num(f, "%.4f", r->ymax);
         dmg_num(f, "%.3f", r->t_ymax);
         fprintf(f, ",%.6f,%.2f,%d", r->vu, r->damage, r->outages);
@@ -109,12 +107,10 @@ int dmg_write_sub_summary_csv(const dmg_study *st, const char *tmp) {
 int dmg_write_bld_csv(const dmg_study *st, const char *tmp) {
     FILE *f = dmg_open(tmp);
     if (!f) return -1;
-    fprintf(f, "# spate-damage: depth-damage curves %s (%s); depth = area-weighted mean of "
-               "max_depth over the grid cells of each polygon; damage = fraction x max damage "
-               "per m2 x area, in %s %s; empty = no maximum damage for the class\n",
-            st->curves.path, st->curves.source, st->curves.currency, st->curves.price_year);
-    fprintf(f, "id,class,area_m2,n_cells,depth_mean_m,depth_max_m,fraction,max_damage_m2,"
-               "damage\n");
+    char cur[160];
+    snprintf(cur, sizeof cur, "%s %s", st->curves.currency, st->curves.price_year);
+    fprintf(f, "id,class,area_m2,n_cells,depth_mean_m,depth_max_m,damage_frac,max_damage_per_m2,"
+               "damage,currency\n");
     for (size_t i = 0; i < st->blds.n; i++) {
         const dmg_bld *b = &st->bld[i];
         dmg_str(f, b->label);
@@ -126,6 +122,8 @@ int dmg_write_bld_csv(const dmg_study *st, const char *tmp) {
         fprintf(f, ",%.6f", b->frac);
         dmg_num(f, "%.2f", b->max_m2);
         dmg_num(f, "%.2f", b->damage);
+        fputc(',', f);
+        dmg_str(f, cur);
         fputc('\n', f);
     }
     return dmg_close(f, tmp);
@@ -411,10 +409,12 @@ static void dmg_md_substations(FILE *f, const dmg_study *st, const size_t *order
     fprintf(f, "## Substations\n\n%zu substation%s (%s), %zu flooded, **%zu out of service**; "
                "damage **%.0f %s**.\n\n", n, n == 1 ? "" : "s", st->subs.path, nwet, nout, tot,
             st->sub_currency);
-    fprintf(f, "Outage while some POS > %g (mean depth Y > %.4g m) lies within the last %g h; "
-               "back in service %g h after the last such time.%s\n\n",
-            m->eos_threshold, m->eos_threshold / m->pos_slope, m->restoration_s / 3600,
-            m->restoration_s / 3600,
+    fprintf(f, "SPHERA's model on the area-weighted mean depth Y over the grid cells of each "
+               "polygon: POS = 1 at Y >= %g m, %g Y below; outage while some POS > %g (mean "
+               "depth Y > %.4g m) lies within the last %g h; back in service %g h after the last "
+               "such time.%s\n\n",
+            m->pos_full, m->pos_slope, m->eos_threshold, m->eos_threshold / m->pos_slope,
+            m->restoration_s / 3600, m->restoration_s / 3600,
             st->g->nt ? "" : " No depth series in the grids file: outage times unknown.");
     if (nout) {
         fprintf(f, "| substation | type | out from | back in service | EOT (h) | Ymax (m) |\n"
@@ -449,9 +449,13 @@ static void dmg_md_buildings(FILE *f, const dmg_study *st, const size_t *order) 
         if (isnan(st->bld[i].damage)) nna++;
         else tot += st->bld[i].damage;
     }
+    const char *given = st->c->damage.curves;
     fprintf(f, "## Buildings and land use\n\n%zu polygon%s (%s), %zu flooded; damage **%.0f %s "
-               "%s** (curves %s: %s).", n, n == 1 ? "" : "s", st->blds.path, nwet, tot,
-            st->curves.currency, st->curves.price_year, st->curves.path, st->curves.source);
+               "%s** (curves %s%s: %s; depth = area-weighted mean of max_depth over the grid "
+               "cells of each polygon, damage = fraction x maximum damage per m2 x area).", n,
+            n == 1 ? "" : "s", st->blds.path, nwet, tot, st->curves.currency,
+            st->curves.price_year, *given ? given : CPLGetFilename(st->curves.path),
+            *given ? "" : ", spate's default", st->curves.source);
     if (nna)
         fprintf(f, " %zu polygon%s of classes without a maximum damage (NA) %s not counted.", nna,
                 nna == 1 ? "" : "s", nna == 1 ? "is" : "are");

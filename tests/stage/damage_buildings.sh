@@ -32,19 +32,30 @@ expect_in "$T/out" "6 buildings / land-use polygons: 3 flooded, damage 31136 EUR
     "class commercial has no maximum damage (NA)" "feature 'B5': 50 % of its area lies on cells without terrain" \
     "feature 'B6': 50 % of its area lies outside the grid"
 D=$T/damage
-expect_in "$D/buildings.csv" "id,class,area_m2,n_cells,depth_mean_m,depth_max_m,fraction,max_damage_m2,damage" \
-    "B1,residential,100.00,1,0.6000,0.6000,0.280000,842.00,23576.00" \
-    "B2,residential_landuse,200.00,2,0.4500,0.6000,0.225000,168.00,7560.00" \
-    "B3,commercial,100.00,1,1.0000,1.0000,0.300000,," \
-    "B4,residential,100.00,1,0.0000,0.0000,0.000000,842.00,0.00" \
-    "B5,residential,200.00,1,0.0000,0.0000,0.000000,842.00,0.00" \
-    "B6,residential,200.00,1,0.0000,0.0000,0.000000,842.00,0.00" \
-    "EUR 2010" "Huizinga"
+expect_in "$D/buildings.csv" "id,class,area_m2,n_cells,depth_mean_m,depth_max_m,damage_frac,max_damage_per_m2,damage,currency" \
+    "B1,residential,100.00,1,0.6000,0.6000,0.280000,842.00,23576.00,EUR 2010" \
+    "B2,residential_landuse,200.00,2,0.4500,0.6000,0.225000,168.00,7560.00,EUR 2010" \
+    "B3,commercial,100.00,1,1.0000,1.0000,0.300000,,,EUR 2010" \
+    "B4,residential,100.00,1,0.0000,0.0000,0.000000,842.00,0.00,EUR 2010" \
+    "B5,residential,200.00,1,0.0000,0.0000,0.000000,842.00,0.00,EUR 2010" \
+    "B6,residential,200.00,1,0.0000,0.0000,0.000000,842.00,0.00,EUR 2010"
+plain_csv "$D/buildings.csv" \
+    "id,class,area_m2,n_cells,depth_mean_m,depth_max_m,damage_frac,max_damage_per_m2,damage,currency"
 
 checks=$((checks + 1))
 expect_in "$D/summary.md" "6 polygons (blds.geojson), 3 flooded; damage **31136 EUR 2010**" \
     "| B1 | residential | 0.600 | 0.280 | 23576 |" "| B2 | residential_landuse | 0.450 | 0.225 | 7560 |" \
-    "1 polygon of classes without a maximum damage (NA) is not counted"
+    "1 polygon of classes without a maximum damage (NA) is not counted" \
+    "(curves jrc_europe.csv, spate's default: JRC global flood depth-damage functions Europe"
+grep -q "$ROOT" "$D/summary.md" && fail "summary.md holds the machine's path $ROOT: $(grep "$ROOT" "$D/summary.md")"
+
+# the buildings' style: B3's damage is not defined (no maximum damage): a class of its own
+checks=$((checks + 1))
+stored_qml "$D/assets.gpkg" buildings >"$T/blds.qml"
+xmllint --noout "$T/blds.qml" 2>"$T/xml" || fail "the stored style is not well-formed XML: $(cat "$T/xml")"
+expect_in "$T/blds.qml" '<range lower="-1" upper="-1" symbol="0" label="damage not defined' \
+    'label="17682 - 23576 EUR 2010"'
+[ "$(grep -c '<range ' "$T/blds.qml")" -eq 6 ] || fail "buildings' style: not 6 classes"
 
 checks=$((checks + 1))
 ogrinfo -ro -al -q "$D/assets.gpkg" buildings >"$T/ogr" 2>&1 || fail "ogrinfo failed: $(cat "$T/ogr")"
@@ -70,7 +81,8 @@ collection "$T/houses.geojson" "$(feature H1 '"use": "House"' 500010 5000020 500
 write_case "$T/user.ini" "buildings = houses.geojson" "class_attribute = use" "curves = my_curves.csv"
 run_damage --grids grids.h5 user.ini
 [ $rc -eq 0 ] || fail "user curves exited $rc: $(cat "$T/out")"
-expect_in "$D/buildings.csv" "H1,house,100.00,1,0.6000,0.6000,0.300000,1000.00,30000.00" "USD 2020"
+expect_in "$D/buildings.csv" "H1,house,100.00,1,0.6000,0.6000,0.300000,1000.00,30000.00,USD 2020"
+expect_in "$D/summary.md" "(curves my_curves.csv: survey 2020;"
 # the substations of the previous run are gone (they are not in this case)
 [ -e "$D/substations.csv" ] && fail "stale substations.csv left after a run without substations"
 [ -e "$D/substations_summary.csv" ] && fail "stale substations_summary.csv left"

@@ -12,10 +12,15 @@
 #   collection FILE FEATURE...       a GeoJSON file in EPSG:32632
 #   write_case FILE [KEY = VALUE]... a case with [terrain] and [damage] and the given keys
 #   run_damage ARGS...     runs the stage in $T; output in $T/out, exit status in $rc
+#   plain_csv FILE HEADER  FILE is a plain table: its first line is HEADER (no comment line),
+#                          every column name is lower case with its unit, every row has as many
+#                          fields as the header (the tests' texts hold no quoted comma)
+#   stored_qml GPKG LAYER  the styleQML of LAYER in the layer_styles table of GPKG, on stdout
 #   finish NAME            (and $T, checks, fails: tests/lib.bash)
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/../lib.bash"
 need_bin BIN "${SPATE_DAMAGE:-./bin/spate-damage}"
+need_tools ogrinfo xmllint
 build_helper "$ROOT/tests/stage/damage_mkgrids.c" "$T/mkgrids"
 
 write_grids() {
@@ -68,6 +73,22 @@ write_case() {
 run_damage() {
     (cd "$T" && "$BIN" "$@" >"$T/out" 2>&1)
     rc=$?
+}
+
+plain_csv() {
+    local file=$1 header=$2 bad
+    checks=$((checks + 1))
+    [ "$(head -1 "$file")" = "$header" ] ||
+        fail "$(basename "$file"): the first line is not the header '$header': $(head -1 "$file")"
+    printf '%s\n' "$header" | tr ',' '\n' | grep -qv '^[a-z][a-z0-9_]*$' &&
+        fail "$(basename "$file"): a column name is not lower-case words: $header"
+    bad=$(awk -F, 'NR == 1 { n = NF } NF != n { print NR ": " NF " fields, the header " n; exit }' "$file")
+    [ -z "$bad" ] || fail "$(basename "$file"): line $bad"
+}
+
+stored_qml() {
+    ogrinfo -ro -q -sql "SELECT styleQML FROM layer_styles WHERE f_table_name = '$2'" "$1" |
+        sed -n '/<!DOCTYPE/,/<\/qgis>/p' | sed 's/^  styleQML (String) = //'
 }
 
 # expect_in FILE TEXT...: each TEXT appears in FILE

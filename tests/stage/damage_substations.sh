@@ -37,28 +37,51 @@ ls "$D"/*.tmp* >/dev/null 2>&1 && fail "tmp files left: $(ls "$D")"
 
 checks=$((checks + 1))
 expect_in "$D/substations.csv" \
-    "time_s,id,type,value,area_m2,Y_m,Ymax_m,POS,EOS,EOT_s,Vu,damage" \
-    "3600.000,S1,HV,41000.00,100.00,0.1000,0.1000,0.1920,0,0.000,0.001740,71.35" \
-    "7200.000,S1,HV,41000.00,100.00,0.3000,0.3000,0.5760,1,3600.000,0.005427,222.50" \
-    "10800.000,S1,HV,41000.00,100.00,1.0000,1.0000,1.0000,1,7200.000,0.019767,810.44" \
-    "50400.000,S1,HV,41000.00,100.00,0.0000,1.0000,0.0000,1,46800.000,0.019767,810.44" \
-    "54000.000,S1,HV,41000.00,100.00,0.0000,1.0000,0.0000,0,46800.000,0.019767,810.44" \
-    "7200.000,S2,MV,16400.00,150.00,0.5000,0.5000,0.9600,1,3600.000,0.009341,153.20" \
-    "54000.000,S3,LV,8200.00,64.00,0.0000,0.0000,0.0000,0,0.000,0.000000,0.00"
+    "time_s,id,type,value,currency,area_m2,y_m,y_max_m,pos_prob,out_of_service,eot_s,vu_frac,damage" \
+    "3600.000,S1,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),100.00,0.1000,0.1000,0.1920,0,0.000,0.001740,71.35" \
+    "7200.000,S1,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),100.00,0.3000,0.3000,0.5760,1,3600.000,0.005427,222.50" \
+    "10800.000,S1,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),100.00,1.0000,1.0000,1.0000,1,7200.000,0.019767,810.44" \
+    "50400.000,S1,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),100.00,0.0000,1.0000,0.0000,1,46800.000,0.019767,810.44" \
+    "54000.000,S1,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),100.00,0.0000,1.0000,0.0000,0,46800.000,0.019767,810.44" \
+    "7200.000,S2,MV,16400.00,EUR-2018 (HAZUS-MH via SPHERA),150.00,0.5000,0.5000,0.9600,1,3600.000,0.009341,153.20" \
+    "54000.000,S3,LV,8200.00,EUR-2018 (HAZUS-MH via SPHERA),64.00,0.0000,0.0000,0.0000,0,0.000,0.000000,0.00"
 rows=$(grep -c '^[0-9]' "$D/substations.csv")
 [ "$rows" -eq 48 ] || fail "substations.csv: $rows rows, expected 3 x 16"
+plain_csv "$D/substations.csv" \
+    "time_s,id,type,value,currency,area_m2,y_m,y_max_m,pos_prob,out_of_service,eot_s,vu_frac,damage"
+plain_csv "$D/substations_summary.csv" "id,type,value,currency,area_m2,n_cells,y_max_m,t_y_max_s,vu_frac,damage,n_outages,out_from_s,restored_s,out_at_end,eot_s,y_peak_m,pos_peak_prob,vu_peak_frac,damage_peak"
 
 checks=$((checks + 1))
 expect_in "$D/substations_summary.csv" \
-    "S1,HV,41000.00,100.00,1,1.0000,10800.000,0.019767,810.44,1,7200.000,50400.000,0,46800.000,1.0000,1.0000,0.019767,810.44" \
-    "S2,MV,16400.00,150.00,2,0.5000,7200.000,0.009341,153.20,1,7200.000,50400.000,0,46800.000,0.5000,0.9600,0.009341,153.20" \
-    "S3,LV,8200.00,64.00,1,0.0000,,0.000000,0.00,0,,,0,0.000,0.0000,0.0000,0.000000,0.00"
+    "S1,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),100.00,1,1.0000,10800.000,0.019767,810.44,1,7200.000,50400.000,0,46800.000,1.0000,1.0000,0.019767,810.44" \
+    "S2,MV,16400.00,EUR-2018 (HAZUS-MH via SPHERA),150.00,2,0.5000,7200.000,0.009341,153.20,1,7200.000,50400.000,0,46800.000,0.5000,0.9600,0.009341,153.20" \
+    "S3,LV,8200.00,EUR-2018 (HAZUS-MH via SPHERA),64.00,1,0.0000,,0.000000,0.00,0,,,0,0.000,0.0000,0.0000,0.000000,0.00"
 
 checks=$((checks + 1))
 expect_in "$D/summary.md" "**2 out of service**" "damage **964 EUR-2018 (HAZUS-MH via SPHERA)**" \
     "| S1 | HV | 7200 s (2:00:00) | 50400 s (14:00:00) | 13.00 | 1.000 |" \
     "| S2 | MV | 7200 s (2:00:00) | 50400 s (14:00:00) | 13.00 | 0.500 |" \
-    "| S1 | HV | 1.000 | 0.01977 | 810 |" "Y > 0.2552 m"
+    "| S1 | HV | 1.000 | 0.01977 | 810 |" "Y > 0.2552 m" "POS = 1 at Y >= 0.52 m, 1.92 Y below"
+
+# QGIS's layer_styles table: the columns QGIS 3.22 creates, one default style per layer, a
+# graduated renderer on the damage with classes of equal width up to the largest (810.44)
+checks=$((checks + 1))
+ogrinfo -ro -so "$D/assets.gpkg" layer_styles >"$T/ogr" 2>&1 || fail "no layer_styles table: $(cat "$T/ogr")"
+expect_in "$T/ogr" "FID Column = id" "f_table_catalog: String (256.0)" "f_table_schema: String (256.0)" \
+    "f_table_name: String (256.0)" "f_geometry_column: String (256.0)" "styleName: String (30.0)" \
+    "styleQML: String (0.0)" "styleSLD: String (0.0)" "useAsDefault: Integer(Boolean) (0.0)" \
+    "description: String (0.0)" "owner: String (30.0)" "ui: String (30.0)" \
+    "update_time: DateTime (0.0) DEFAULT CURRENT_TIMESTAMP" "Feature Count: 1"
+ogrinfo -ro -q -sql "SELECT f_table_catalog || '|' || f_table_schema || '|' || f_table_name || '|' ||
+    f_geometry_column || '|' || useAsDefault AS k FROM layer_styles" "$D/assets.gpkg" >"$T/ogr" 2>&1
+expect_in "$T/ogr" "k (String) = ||substations|geom|1"
+stored_qml "$D/assets.gpkg" substations >"$T/subs.qml"
+xmllint --noout "$T/subs.qml" 2>"$T/xml" || fail "the stored style is not well-formed XML: $(cat "$T/xml")"
+expect_in "$T/subs.qml" '<renderer-v2 type="graduatedSymbol" attr="coalesce(&quot;damage&quot;, -1)"' \
+    '<range lower="0" upper="0" symbol="0" label="no damage"' \
+    'lower="607.828' 'upper="810.438' 'label="608 - 810 EUR-2018 (HAZUS-MH via SPHERA)"'
+[ "$(grep -c '<range ' "$T/subs.qml")" -eq 5 ] || fail "substations' style: not 5 classes"
+grep -q "not defined" "$T/subs.qml" && fail "substations' style: a class for undefined damage, but every damage is defined"
 
 checks=$((checks + 1))
 ogrinfo -ro -al -q "$D/assets.gpkg" substations >"$T/ogr" 2>&1 || fail "ogrinfo failed: $(cat "$T/ogr")"
@@ -83,8 +106,8 @@ run_damage --grids grids.h5 --outdir conf conf.ini
 [ $rc -eq 0 ] || fail "configured case exited $rc: $(cat "$T/out")"
 # S1: POS(0.3) = 0.6, POS(1.0) = 1 at 3 h: out at 3 h and 4 h, restored at 4 h
 expect_in "$T/conf/substations_summary.csv" \
-    "S1,HV,50.00,100.00,1,1.0000,10800.000,0.019767,0.99,1,10800.000,14400.000,0,7200.000," \
-    "S2,MV,20.00,150.00,2,0.5000,7200.000,0.009341,0.19,1,7200.000,14400.000,0,10800.000,"
+    "S1,HV,50.00,kUSD (HAZUS-MH),100.00,1,1.0000,10800.000,0.019767,0.99,1,10800.000,14400.000,0,7200.000," \
+    "S2,MV,20.00,kUSD (HAZUS-MH),150.00,2,0.5000,7200.000,0.009341,0.19,1,7200.000,14400.000,0,10800.000,"
 expect_in "$T/conf/summary.md" "kUSD (HAZUS-MH)" "within the last 1 h"
 
 # a grids file without a depth series: the peak values, no outage times, a warning
@@ -95,7 +118,7 @@ run_damage --grids peak.h5 --outdir peak case.ini
 [ $rc -eq 0 ] || fail "no-series case exited $rc: $(cat "$T/out")"
 expect_in "$T/out" "no depth series"
 expect_in "$T/peak/substations_summary.csv" \
-    "S1,HV,41000.00,100.00,1,1.0000,,0.019767,810.44,0,,,0,,1.0000,1.0000,0.019767,810.44"
+    "S1,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),100.00,1,1.0000,,0.019767,810.44,0,,,0,,1.0000,1.0000,0.019767,810.44"
 expect_in "$T/peak/summary.md" "No depth series in the grids file"
 rows=$(grep -c '^[0-9]' "$T/peak/substations.csv")
 [ "$rows" -eq 0 ] || fail "peak substations.csv: $rows rows, expected none"

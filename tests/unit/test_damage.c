@@ -8,6 +8,7 @@
 #include "../../stages/damage/curves.c"
 #include "../../stages/damage/damage.c"
 #include "../../stages/damage/output.c"
+#include "../../stages/damage/style.c"
 #include "../../stages/damage/substations.c"
 
 #include <stdarg.h>
@@ -467,9 +468,12 @@ static void test_run_substations(void **state) {
     assert_int_equal(run(c, "out"), 0);
     char *s = slurp("out/substations.csv");
     assert_non_null(s);
-    assert_non_null(strstr(s, "\n600.000,A,HV,41000.00,150.00,0.8000,0.8000,1.0000,1,600.000,"));
+    assert_true(strncmp(s, "time_s,id,type,value,currency,", 30) == 0); /* the header first */
+    assert_non_null(strstr(s, "\n600.000,A,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),150.00,"
+                              "0.8000,0.8000,1.0000,1,600.000,"));
     s = slurp("out/substations_summary.csv");
-    assert_non_null(strstr(s, "\nA,HV,41000.00,150.00,2,0.8000,600.000,"));
+    assert_true(strncmp(s, "id,type,value,currency,", 23) == 0);
+    assert_non_null(strstr(s, "\nA,HV,41000.00,EUR-2018 (HAZUS-MH via SPHERA),150.00,2,0.8000,600.000,"));
     assert_non_null(slurp("out/summary.md"));
     assert_non_null(slurp("out/assets.gpkg"));
     assert_null(slurp("out/buildings.csv"));
@@ -504,16 +508,40 @@ static void test_run_buildings(void **state) {
     char *s = slurp("outb/buildings.csv");
     assert_non_null(s);
     char want[200];
-    snprintf(want, sizeof want, "\nA,residential,150.00,2,0.8000,1.0000,0.340000,842.00,%.2f\n",
+    snprintf(want, sizeof want,
+             "\nA,residential,150.00,2,0.8000,1.0000,0.340000,842.00,%.2f,EUR 2010\n",
              0.34 * 842 * 150);
+    assert_true(strncmp(s, "id,class,", 9) == 0); /* the header first */
     assert_non_null(strstr(s, want));
-    assert_non_null(strstr(s, "\nB,residential,100.00,1,0.0000,0.0000,0.000000,842.00,0.00\n"));
+    assert_non_null(strstr(s, "\nB,residential,100.00,1,0.0000,0.0000,0.000000,842.00,0.00,EUR 2010\n"));
     feature_file("blds.geojson", "\"class\":\"castle\"", ring_ok);
     run_fails(c, "outb", "feature 'A': unknown class 'castle' in field 'class' (known classes of");
     expect_in_err("residential, residential_landuse, commercial");
     /* no asset file at all */
     c->damage.buildings[0] = 0;
     run_fails(c, "outb", "[damage] needs substations = FILE or buildings = FILE");
+}
+
+/* The damage style's classes: undefined damages get a class of their own (first, at the
+ * renderer's NA value), then "no damage", then DMG_NCLASS equal classes whose last ends at the
+ * largest damage exactly, so that the top feature is drawn; without an undefined damage no NA
+ * class, and all damages 0 leave the "no damage" class alone. */
+static void test_style_classes(void **state) {
+    (void)state;
+    dmg_class c[DMG_NCLASS + 2];
+    const double d[] = {0, 810.43841583, NAN, 12.5};
+    size_t n = dmg_classes(d, 4, "EUR", c);
+    assert_int_equal(n, DMG_NCLASS + 2);
+    assert_true(c[0].lower == DMG_NA_VALUE && c[0].upper == DMG_NA_VALUE);
+    assert_true(c[1].lower == 0 && c[1].upper == 0);
+    assert_string_equal(c[1].label, "no damage");
+    assert_true(c[2].lower == 0);
+    for (size_t k = 3; k < n; k++) assert_true(c[k].lower == c[k - 1].upper);
+    assert_true(c[n - 1].upper == 810.43841583);
+    assert_string_equal(c[n - 1].label, "608 - 810 EUR");
+    assert_int_equal(dmg_classes(d, 2, "EUR", c), DMG_NCLASS + 1);
+    const double zero[] = {0, 0};
+    assert_int_equal(dmg_classes(zero, 2, "EUR", c), 1);
 }
 
 int main(void) {
@@ -529,6 +557,7 @@ int main(void) {
         cmocka_unit_test(test_cells_holes_parts_thin),
         cmocka_unit_test(test_run_substations),
         cmocka_unit_test(test_run_buildings),
+        cmocka_unit_test(test_style_classes),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
