@@ -22,6 +22,8 @@
 #                -> boundary.h5 (spate-perimeter, + MESHES) -> particles.h5 (spate-particles)
 #                -> run/ (spate-solve) -> maxfields/ (spate-maxfields: GeoTIFFs, PNGs)
 #                -> damage/ (spate-damage, when ASSETS is set), points.csv (when POINTS is set)
+#                -> study.qgs (spate-qgis: QGIS styles beside the maps, a project over them and
+#                   the damage layers)
 # run/summary.txt is written last, so an interrupted run is rerun.
 #
 # A stage depends on the sections of the case file it reads, not on the whole file: make keeps
@@ -65,9 +67,9 @@ HYDROGRAPHS ?=
 # busy with other work; passive waiting costs little on an idle one
 export OMP_WAIT_POLICY ?= passive
 
-.PHONY: all terrain scene perimeter particles solve maxfields damage points restart clean
+.PHONY: all terrain scene perimeter particles solve maxfields damage points qgis restart clean
 ifneq ($(strip $(DEM)),)
-all: solve maxfields $(if $(strip $(ASSETS)),damage) $(if $(strip $(POINTS)),points)
+all: solve maxfields $(if $(strip $(ASSETS)),damage) $(if $(strip $(POINTS)),points) qgis
 else
 all: solve
 endif
@@ -77,14 +79,15 @@ particles: particles.h5
 
 # the stage binaries the study uses (all but damage and points are used by every terrain study)
 ifneq ($(strip $(DEM)),)
-SPATE_STAGES := dem extrude perimeter particles solve maxfields \
+SPATE_STAGES := dem extrude perimeter particles solve maxfields qgis \
                 $(if $(strip $(ASSETS)),damage) $(if $(strip $(POINTS)),points)
 else
 SPATE_STAGES := particles solve
 endif
 SPATE_STAGES += $(if $(filter maxfields maxfields/%,$(MAKECMDGOALS)),maxfields) \
                 $(if $(filter damage damage/%,$(MAKECMDGOALS)),damage) \
-                $(if $(filter points points.csv,$(MAKECMDGOALS)),points)
+                $(if $(filter points points.csv,$(MAKECMDGOALS)),points) \
+                $(if $(filter qgis study.qgs,$(MAKECMDGOALS)),qgis)
 SPATE_STAGES := $(sort $(SPATE_STAGES))
 SPATE_BINS   := $(SPATE_STAGES:%=$(BIN)/spate-%)
 
@@ -183,9 +186,16 @@ points: points.csv
 points.csv: $(RUN)/summary.txt $(POINTS) $(BIN)/spate-points
 	$(BIN)/spate-points --points $(POINTS) --run $(RUN) --output $@
 
+# the QGIS project over the maps and, when the study has assets, the damage layers (spate-qgis:
+# a .qml beside each map, study.qgs written last)
+qgis: study.qgs
+study.qgs: maxfields/max_depth.tif $(if $(strip $(ASSETS)),damage/summary.md) $(BIN)/spate-qgis
+	$(BIN)/spate-qgis --maps maxfields $(if $(strip $(ASSETS)),--damage damage/assets.gpkg) --output $@
+
 # resume an interrupted run from its checkpoint
 restart: particles.h5 boundary.h5
 	$(BIN)/spate-solve $(SOLVE_FLAGS) --restart --particles particles.h5 --boundary boundary.h5 --run $(RUN) $(CASE)
 
 clean:
-	rm -rf particles.h5 boundary.h5 terrain.h5 scene.h5 perimeter.txt points.csv maxfields damage $(RUN) .spate
+	rm -rf particles.h5 boundary.h5 terrain.h5 scene.h5 perimeter.txt points.csv maxfields damage \
+	       study.qgs $(RUN) .spate

@@ -53,7 +53,7 @@ static void qgs_cpl_handler(CPLErr cls, CPLErrorNum num, const char *msg) {
 static int qgs_source(const char *dir, const char *path, char *out, size_t cap) {
     char *abs = realpath(path, NULL);
     if (!abs) {
-        log_error("%s: %s", path, strerror(errno));
+        log_error("%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
     size_t n = strlen(dir);
@@ -425,9 +425,18 @@ static int qgs_write_tmp(qgs_out *o, const char *text) {
     return 0;
 }
 
-/* Renames the n tmp files into place, in order (the project last); on a failure the tmp files
- * not yet renamed are removed. 0 or -1 after log_error. */
+/* Renames the n tmp files into place, in order (the project last). A name taken by something
+ * other than a plain file is refused before anything is renamed, so that the files change all
+ * together; on a failure the tmp files not yet renamed are removed. 0 or -1 after log_error. */
 static int qgs_commit(qgs_out *out, size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        struct stat st;
+        if (lstat(out[i].final, &st) == 0 && !S_ISREG(st.st_mode)) {
+            log_error("%s: exists and is not a plain file; nothing written", out[i].final);
+            for (size_t k = 0; k < n; k++) remove(out[k].tmp);
+            return -1;
+        }
+    }
     for (size_t i = 0; i < n; i++)
         if (rename(out[i].tmp, out[i].final) != 0) {
             log_error("%s: cannot rename %s over it: %s", out[i].final, out[i].tmp, strerror(errno));

@@ -12,7 +12,7 @@
 set -u
 
 source "$(dirname "$0")/../lib.bash"
-STAGES="dem extrude perimeter particles solve points maxfields damage"
+STAGES="dem extrude perimeter particles solve points maxfields damage qgis"
 for s in $STAGES; do
     need_bin STAGE_BIN "$ROOT/bin/spate-$s"
 done

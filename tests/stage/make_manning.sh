@@ -6,7 +6,7 @@
 set -u
 source "$(dirname "$0")/../lib.bash"
 unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
-for b in dem extrude perimeter particles solve maxfields; do
+for b in dem extrude perimeter particles solve maxfields qgis; do
     need_bin STAGE_BIN "$ROOT/bin/spate-$b"
 done
 cd "$T" || exit 1
@@ -18,13 +18,13 @@ touch dem.tif n.geojson
 make .spate/dem.ini >make.log 2>&1 || { cat make.log; exit 1; } # the section copies
 mkdir -p run maxfields
 touch -d '-10 min' case.ini dem.tif n.geojson .spate/*.ini
-touch terrain.h5 scene.h5 boundary.h5 particles.h5 run/summary.txt maxfields/max_depth.tif
+touch terrain.h5 scene.h5 boundary.h5 particles.h5 run/summary.txt maxfields/max_depth.tif study.qgs
 
 make -q >out 2>&1 || fail "up to date: make -q exited $?: $(cat out)"
 touch -d '+1 min' n.geojson
 make -q >out 2>&1 && fail "a newer Manning map: make -q exited 0"
 make -n >out 2>&1 || fail "make -n failed: $(cat out)"
-for s in dem extrude perimeter particles solve; do
+for s in dem extrude perimeter particles solve maxfields qgis; do
     grep -q "bin/spate-$s " out || fail "a newer Manning map: make -n does not list spate-$s: $(cat out)"
 done
 [ -z "$(find . -newer n.geojson)" ] || fail "the dry runs wrote $(find . -newer n.geojson)"
