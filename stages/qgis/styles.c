@@ -32,6 +32,20 @@ static void qgs_minmax_origin(CPLXMLNode *rr) {
     qml_text(m, "statAccuracy", "Exact");
 }
 
+/* The legend of a ramp (QGIS's continuous legend): its ends with 3 decimals at most and the
+ * map's unit. */
+static void qgs_ramp_legend(CPLXMLNode *sh, const char *unit) {
+    CPLXMLNode *l = qml_node(sh, "rampLegendSettings");
+    qml_set(l, "useContinuousLegend", "1");
+    qml_set(l, "prefix", "%s", "");
+    qml_set(l, "suffix", "%s%s", unit[0] ? " " : "", unit);
+    CPLXMLNode *f = qml_set(qml_node(l, "numericFormat"), "id", "basic");
+    CPLXMLNode *o = qml_set(qml_node(f, "Option"), "type", "Map");
+    qml_option(o, "decimals", "3", "int");
+    qml_option(o, "show_trailing_zeros", "false", "bool");
+    qml_option(o, "show_thousand_separator", "false", "bool");
+}
+
 /* The ramp of a QGS_RAMP map: QGS_RAMP_ITEMS colours of its ramp, interpolated between them. */
 static void qgs_ramp_shader(CPLXMLNode *rr, const qgs_raster *r) {
     double lo, hi;
@@ -55,6 +69,7 @@ static void qgs_ramp_shader(CPLXMLNode *rr, const qgs_raster *r) {
         qml_set(it, "alpha", "255");
         qml_set(it, "label", "%.3g%s%s", v, r->unit[0] ? " " : "", r->unit);
     }
+    qgs_ramp_legend(sh, r->unit);
 }
 
 /* The classes of a QGS_PALETTE map, with the colours and names its file holds. */
