@@ -283,6 +283,7 @@ static const struct {
 };
 #define DMG_NSTYLECOLS (sizeof dmg_style_cols / sizeof dmg_style_cols[0])
 
+/* The (empty) layer_styles table in ds; NULL when OGR cannot make it. */
 static OGRLayerH dmg_styles_table(GDALDatasetH ds) {
     char *opts[] = {"FID=id", NULL};
     OGRLayerH t = GDALDatasetCreateLayer(ds, DMG_STYLES_TABLE, NULL, wkbNone, opts);

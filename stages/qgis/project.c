@@ -26,6 +26,7 @@ static void qgs_layer_id(char *buf, size_t cap, const char *prefix, const char *
         if (!isalnum((unsigned char)*p) && *p != '_') *p = '_';
 }
 
+/* <extent> of e (xmin, ymin, xmax, ymax) appended to parent. */
 static void qgs_extent(CPLXMLNode *parent, const double e[4]) {
     CPLXMLNode *x = qml_node(parent, "extent");
     qml_text(x, "xmin", "%.17g", e[0]);
@@ -34,6 +35,7 @@ static void qgs_extent(CPLXMLNode *parent, const double e[4]) {
     qml_text(x, "ymax", "%.17g", e[3]);
 }
 
+/* A layer-tree group `name` appended to parent, shown and expanded. */
 static CPLXMLNode *qgs_tree_group(CPLXMLNode *parent, const char *name) {
     CPLXMLNode *g = qml_node(parent, "layer-tree-group");
     qml_set(g, "name", "%s", name);
@@ -42,6 +44,7 @@ static CPLXMLNode *qgs_tree_group(CPLXMLNode *parent, const char *name) {
     return g;
 }
 
+/* A layer of the layer tree (the <maplayer> of the same id holds the rest), shown or not. */
 static void qgs_tree_layer(CPLXMLNode *group, const char *id, const char *name,
                            const char *source, const char *provider, int shown) {
     CPLXMLNode *l = qml_node(group, "layer-tree-layer");
@@ -99,6 +102,7 @@ static void qgs_flood_group(CPLXMLNode *root, const qgs_project_in *p) {
     }
 }
 
+/* The layer tree, top to bottom: the damage group, the flood maps' group, the hillshade. */
 static void qgs_layer_tree(CPLXMLNode *q, const qgs_project_in *p) {
     CPLXMLNode *root = qml_node(q, "layer-tree-group");
     if (p->nv) {
@@ -120,6 +124,7 @@ static void qgs_layer_tree(CPLXMLNode *q, const qgs_project_in *p) {
     }
 }
 
+/* <projectlayers>: every layer with its source, CRS, provider and a copy of its style. */
 static void qgs_layers(CPLXMLNode *q, const qgs_project_in *p) {
     CPLXMLNode *layers = qml_node(q, "projectlayers");
     for (size_t i = 0; i < p->nv; i++) {

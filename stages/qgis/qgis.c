@@ -199,6 +199,7 @@ out:
     return rc;
 }
 
+/* Frees what qgs_read_raster allocated in r. */
 static void qgs_raster_free(qgs_raster *r) {
     CPLFree(r->wkt);
     free(r->cls);
@@ -364,6 +365,7 @@ static int qgs_read_layer(const char *gpkg, const char *gpkg_source, OGRLayerH l
     return qgs_vector_style(gpkg, styles, lay, v);
 }
 
+/* Frees what qgs_read_layer allocated in v. */
 static void qgs_vector_free(qgs_vector *v) {
     CPLFree(v->wkt);
     if (v->style) CPLDestroyXMLNode(v->style);
@@ -403,6 +405,7 @@ static int qgs_read_damage(const char *gpkg, const char *dir, qgs_vector **out, 
 
 /* ---- writing */
 
+/* An output file: its name and the tmp name it is written under. */
 typedef struct {
     char final[1200], tmp[1210];
 } qgs_out;
@@ -410,11 +413,11 @@ typedef struct {
 /* Writes text to o->tmp. 0, or -1 after log_error. */
 static int qgs_write_tmp(qgs_out *o, const char *text) {
     snprintf(o->tmp, sizeof o->tmp, "%s.tmp", o->final);
-    FILE *f = text ? fopen(o->tmp, "w") : NULL;
     if (!text) {
         log_error("%s: out of memory", o->final);
         return -1;
     }
+    FILE *f = fopen(o->tmp, "w");
     int bad = !f || fputs(text, f) < 0;
     if (f && fclose(f) != 0) bad = 1;
     if (bad) {
@@ -446,6 +449,7 @@ static int qgs_commit(qgs_out *out, size_t n) {
     return 0;
 }
 
+/* The summary line of a map's style: its renderer, its ramp's range and where that came from. */
 static void qgs_log_map(const qgs_raster *r, const char *qml) {
     if (r->look->render == QGS_HILLSHADE)
         log_info("%s: hillshade (azimuth 315, altitude 45 degrees)", qml);
@@ -474,7 +478,6 @@ static int qgs_write(const qgs_options *o, const char *title, const qgs_raster *
         rc = qgs_write_tmp(&out[n], doc);
         free(doc);
         n += rc == 0;
-        if (rc == 0) qgs_log_map(&r[i], out[n - 1].final);
     }
     if (rc == 0) {
         qgs_project_in p = {title, r, nr, v, nv, styles};
@@ -489,6 +492,7 @@ static int qgs_write(const qgs_options *o, const char *title, const qgs_raster *
     if (rc == 0) rc = qgs_commit(out, n);
     else
         for (size_t k = 0; k < n; k++) remove(out[k].tmp);
+    for (size_t i = 0; rc == 0 && i < nr; i++) qgs_log_map(&r[i], out[i].final);
     for (size_t i = 0; styles && i < nr; i++)
         if (styles[i]) CPLDestroyXMLNode(styles[i]);
     free(styles);

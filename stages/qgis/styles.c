@@ -96,6 +96,8 @@ static void qgs_early_bilinear(CPLXMLNode *pipe) {
     qml_set(rs, "maxOversampling", "2");
 }
 
+/* QGIS's hillshade renderer: light from the north-west, 45 degrees up, heights and cells both in
+ * metres (z factor 1). */
 static void qgs_hillshade(CPLXMLNode *rr) {
     qml_set(rr, "azimuth", "315");
     qml_set(rr, "angle", "45");
