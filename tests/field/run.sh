@@ -77,7 +77,8 @@ study_demo() {
     study_common demo
     local d=pipelines/demo
     nonempty "demo outputs" $d/maxfields/max_depth.tif $d/maxfields/arrival_time.tif \
-        $d/maxfields/hazard_class.tif $d/maxfields/max_depth.png $d/run/grids.h5 $d/damage/summary.md
+        $d/maxfields/hazard_class.tif $d/maxfields/max_depth.png $d/run/grids.h5 $d/damage/summary.md \
+        $d/study.qgs $d/maxfields/max_depth.qml
 }
 
 study_malpasset() {

@@ -7,7 +7,8 @@
 # a new reservoir level reruns extrude and everything after it but not dem; water volume is
 # conserved (sum of m/rho0 at t = 0 = in the domain at the end + outflow, relative 1e-9) and
 # some water left; the flood reaches the downstream point later than the upstream one; the
-# GeoTIFFs of spate-maxfields carry the terrain's CRS and grid and agree with run/grids.h5.
+# GeoTIFFs of spate-maxfields carry the terrain's CRS and grid and agree with run/grids.h5; the
+# QGIS project of spate-qgis is written beside them with relative sources.
 set -u
 source "$(dirname "$0")/../lib.bash"
 cd "$T" || exit 1
@@ -94,5 +95,13 @@ for pt in "352130 5085080" "352170 5085080"; do
         { echo "FAIL: max_depth at $1 $2 (row $r col $c): GeoTIFF $tif, grids.h5 $h5"; fail=1; }
     echo "max depth at $1 $2: $tif m (grids.h5 $h5)"
 done
+# the QGIS project that `make` wrote with the maps (spate-qgis): well-formed, sources relative
+if [ -s study.qgs ] && xmllint --noout study.qgs maxfields/max_depth.qml 2>xml.log &&
+    grep -q '<datasource>./maxfields/max_depth.tif</datasource>' study.qgs; then
+    echo "study.qgs: $(grep -c '<maplayer' study.qgs) layers"
+else
+    echo "FAIL: study.qgs missing, not well-formed or without ./maxfields/max_depth.tif: $(cat xml.log)"
+    fail=1
+fi
 [ $fail = 0 ] && echo "terrain chain: pass"
 exit $fail
