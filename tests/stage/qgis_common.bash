@@ -2,8 +2,7 @@
 # anywhere; the scripts cd to the repository root). Makes $T (removed on exit unless KEEP=1)
 # and there, from the grids of tests/stage/maxfields_mkgrids.c (6 x 4 cells of 10 m, EPSG:32632,
 # 3 series times):
-#   $T/study/maps/        spate-maxfields' rasters (--times 20) and a stand-in terrain.tif (a
-#                         copy of max_level.tif) when spate-maxfields writes none
+#   $T/study/maps/        spate-maxfields' rasters (--times 20, terrain.tif among them)
 #   $T/study/damage.gpkg  spate-damage's layers of the same grids: buildings B1 on cell B (row 2,
 #                         col 3; max depth 1.5 m), B2 on a dry cell (row 3, col 5); substation S1
 #                         on cell A (row 1, col 1)
@@ -22,7 +21,7 @@ source tests/lib.bash
 need_bin BIN "${SPATE_QGIS:-./bin/spate-qgis}"
 need_bin MAXFIELDS ./bin/spate-maxfields
 need_bin DAMAGE ./bin/spate-damage
-need_tools xmllint gdalinfo gdal_translate ogrinfo pkg-config
+need_tools xmllint gdalinfo gdal_translate gdalwarp ogrinfo pkg-config
 build_helper tests/stage/maxfields_mkgrids.c "$T/mkgrids"
 
 S=$T/study
@@ -30,7 +29,7 @@ mkdir -p "$S"
 "$T/mkgrids" "$S/grids.h5" || { echo "qgis: the grids helper failed"; exit 1; }
 "$MAXFIELDS" -q --grids "$S/grids.h5" --outdir "$S/maps" --times 20 ||
     { echo "qgis: spate-maxfields failed"; exit 1; }
-[ -f "$S/maps/terrain.tif" ] || gdal_translate -q "$S/maps/max_level.tif" "$S/maps/terrain.tif"
+[ -f "$S/maps/terrain.tif" ] || { echo "qgis: spate-maxfields wrote no terrain.tif"; exit 1; }
 
 # rect NAME PROPS X0 Y0 X1 Y1: a GeoJSON feature, a rectangle in EPSG:32632
 rect() {

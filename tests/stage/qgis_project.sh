@@ -3,7 +3,7 @@
 # GeoPackage (tests/stage/qgis_common.bash): every style and the project are well-formed XML
 # (xmllint); every map gets the renderer of its kind, a ramp's range follows the map's GDAL
 # statistics (top = the maximum; bottom = 0 for depths and speeds, the minimum for times and
-# levels), hazard_class's classes are its colour table's colours and its category names; the
+# levels), hazard_class's classes are its colour table's colours and its CLASS_<k> names; the
 # project holds every layer with its source relative to the project's folder, the damage layers
 # with the styles of the GeoPackage's layer_styles table, the flood maps one at a time with
 # max_depth shown, the hillshade at the bottom, the maps' CRS; a rerun writes the same bytes;
@@ -25,8 +25,7 @@ for m in $MAPS; do [ -s "$M/$m.qml" ] || fail "$m.qml not written"; done
 [ -s "$S/study.qgs" ] || fail "study.qgs not written"
 [ -e "$M/my_own.qml" ] && fail "my_own.qml written for a map spate-qgis does not know"
 ls "$M"/*.tmp "$S"/*.tmp >/dev/null 2>&1 && fail "tmp files left: $(ls "$M"/*.tmp "$S"/*.tmp)"
-ls "$M"/*.aux.xml 2>/dev/null | grep -v hazard_class >/dev/null &&
-    fail "side-car files written into the maps folder: $(ls "$M"/*.aux.xml)"
+ls "$M"/*.aux.xml >/dev/null 2>&1 && fail "side-car files written into the maps folder: $(ls "$M"/*.aux.xml)"
 expect_in "$T/out" "maps/my_own.tif: not a map spate-qgis knows: left out" \
     "study.qgs: project 'study': 12 maps (the terrain's hillshade among them), 2 damage layers"
 
@@ -72,26 +71,30 @@ expect_in "$M/max_depth.qml" '<item value="0" color="#deebf7" alpha="255" label=
     '<pixelListEntry min="0" max="0" percentTransparent="100" />'
 expect_in "$M/arrival_time.qml" 'label="10 s"' 'color="#d7191c"'
 grep -q pixelListEntry "$M/arrival_time.qml" && fail "arrival_time.qml: the value 0 is made transparent"
-expect_in "$T/out" "max_depth.qml: Blues ramp from 0 to 1.5 m (computed statistics)"
+expect_in "$T/out" "max_depth.qml: Blues ramp from 0 to 1.5 m (the file's statistics)"
 
-# stored statistics are taken as they are (a copy of max_speed with its statistics in a side-car)
+# a map without stored statistics (gdalwarp copies no band metadata): computed, the same range,
+# and nothing written beside the map
 checks=$((checks + 1))
 mkdir -p "$T/st"
-cp "$M/max_speed.tif" "$T/st/"
-gdalinfo -stats "$T/st/max_speed.tif" >/dev/null 2>&1
-(cd "$T/st" && "$BIN" --maps . --output p.qgs >"$T/out2" 2>&1) || fail "run on stored statistics failed: $(cat "$T/out2")"
-grep -q "max_speed.qml: YlOrRd ramp from 0 to .* m/s (the file's statistics)" "$T/out2" ||
-    fail "stored statistics not used: $(cat "$T/out2")"
+gdalwarp -q "$M/max_speed.tif" "$T/st/max_speed.tif"
+gdalinfo "$T/st/max_speed.tif" | grep -q STATISTICS_ && fail "the test's copy of max_speed has statistics"
+(cd "$T/st" && "$BIN" --maps . --output p.qgs >"$T/out2" 2>&1) || fail "run without statistics failed: $(cat "$T/out2")"
+grep -q "max_speed.qml: YlOrRd ramp from 0 to .* m/s (computed statistics)" "$T/out2" ||
+    fail "statistics not computed: $(cat "$T/out2")"
+[ "$(xp "$T/st/max_speed.qml" "$R/@classificationMax")" = "$(xp "$M/max_speed.qml" "$R/@classificationMax")" ] ||
+    fail "computed and stored statistics give different ramps"
+ls "$T/st" | grep -q aux.xml && fail "side-car written beside a map without statistics: $(ls "$T/st")"
 expect_in "$T/out2" "terrain.tif: not found: the project has no hillshade"
 
-# ---- hazard_class: the colour table's colours and the category names, 0 (dry) not drawn
+# ---- hazard_class: the colour table's colours and the class names (CLASS_<k>), 0 (dry) not drawn
 checks=$((checks + 1))
 info=$(gdalinfo "$M/hazard_class.tif")
 for k in 1 2 3 4; do
     rgb=$(printf '%s\n' "$info" | sed -n "s/^ *$k: \([0-9]*\),\([0-9]*\),\([0-9]*\),[0-9]*$/\1 \2 \3/p" | head -1)
     # shellcheck disable=SC2086 # three numbers
     hex=$(printf '#%02x%02x%02x' $rgb)
-    name=$(printf '%s\n' "$info" | sed -n '/Categories:/,/Metadata:/p' | sed -n "s/^ *$k: //p")
+    name=$(printf '%s\n' "$info" | sed -n "s/^ *CLASS_$k=//p")
     e="$R/colorPalette/paletteEntry[@value='$k']"
     [ "$(xp "$M/hazard_class.qml" "$e/@color")" = "$hex" ] ||
         fail "hazard_class.qml: class $k colour $(xp "$M/hazard_class.qml" "$e/@color"), the file's $hex"
