@@ -37,7 +37,7 @@ MAP_CAPTIONS = {
                     "significant (< 2.0), extreme (≥ 2.0).",
 }
 # the depth column of a damage CSV with one row per asset and time, by the names it has had
-DAMAGE_DEPTH_COLUMNS = ("Y_m", "depth_m", "Y")
+DAMAGE_DEPTH_COLUMNS = ("y_m", "Y_m", "depth_m", "Y")
 
 
 class Report:
