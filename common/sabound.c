@@ -499,9 +499,8 @@ static double sab_foot_margin(const sab_ctx *c, size_t f, const double *x) {
     return m;
 }
 
-double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n_out[3]) {
+void sab_face_closest(const sab_ctx *c, size_t f, const double x[3], double cp[3]) {
     const double *v = c->fv + 12 * f, *n = c->fn + 3 * f;
-    double cp[3];
     if (c->dim == 2) {
         sab_closest_on_segment(v, v + 3, x, cp);
     } else {
@@ -519,7 +518,7 @@ double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n
             outside = 1;
             if (d2 < best) {
                 best = d2;
-                memcpy(cp, q, sizeof cp);
+                memcpy(cp, q, 3 * sizeof *cp);
             }
         }
         if (!outside) {
@@ -527,6 +526,12 @@ double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n
             for (int i = 0; i < 3; i++) cp[i] = x[i] - s * n[i];
         }
     }
+}
+
+double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n_out[3]) {
+    const double *n = c->fn + 3 * f;
+    double cp[3];
+    sab_face_closest(c, f, x, cp);
     double r[3] = {x[0] - cp[0], x[1] - cp[1], x[2] - cp[2]};
     double d = sqrt(sab_dot(r, r));
     /* the fluid side is the particle's side of the face plane */

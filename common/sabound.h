@@ -97,6 +97,10 @@ void sab_free(sab_ctx *c);
 /* Copies the faces of a boundary set (degenerate faces are an error, returns -1). */
 int sab_set_faces(sab_ctx *c, const boundary_set *b);
 
+/* The point cp of face f closest to x: the foot of x on the face's plane when it lies inside
+ * the face, else the closest point of the face's edges (a segment's ends in 2D). */
+void sab_face_closest(const sab_ctx *c, size_t f, const double x[3], double cp[3]);
+
 /* Distance from x to face f and the closest point's unit normal oriented towards x. */
 double sab_face_distance(const sab_ctx *c, size_t f, const double x[3], double n_out[3]);
 

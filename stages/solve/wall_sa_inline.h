@@ -35,25 +35,41 @@ static inline void wall_sa_drag(const solver *s, const sab_terms *t, const doubl
  * it (a thin sheet running over a terrain), the SA pressure term alone does not hold them off
  * the face, and they slide along it at a distance of a fraction of a millimetre, crossing at every
  * concave bend. A particle closer than z_min = dx/4 to its nearest face and approaching it gets
- * the normal acceleration a = -k c0^2 ln((h + z - z_min) / h) / h, the compressible fluid's
- * reaction (k = [numerics] wall_reaction, SPHERA's 1): zero at z_min, c0^2 z_min / h^2 at the
- * face. SPHERA sums it over the faces whose plane the particle projects into; here only the
- * nearest face pushes, so that the two faces at a bend of a terrain do not push twice. z is
- * measured from the particle's present place to the face's plane. */
+ * the acceleration a = -k c0^2 ln((h + z - z_min) / h) / h away from the face, the compressible
+ * fluid's reaction (k = [numerics] wall_reaction, SPHERA's 1): zero at z_min, c0^2 z_min / h^2 at
+ * the face. z is the distance from the particle's present place to the face's closest point and
+ * the push is along the line between them: the face's normal above the face, the direction from
+ * its edge past an edge (SPHERA's face and convex-edge terms in one; the plane's distance there
+ * would read a particle beyond a ridge as touching the face's plane and fling it off). SPHERA
+ * sums the faces the particle projects into; here only the nearest face pushes, so that the two
+ * faces at a bend of a terrain do not push twice. A particle behind the face's plane (not put
+ * back yet) gets the face's value along the normal. */
 static inline void wall_sa_reaction(const solver *s, size_t i, const sab_terms *t,
                                     const double vi[3], const int dim, double acc[3]) {
     const sab_ctx *sab = &s->sa.sab;
     const double *v0 = sab->fv + 12 * t->fmin, *uw = sab->fvel + 3 * t->fmin, *n = t->nmin;
-    double z = 0, un = 0;
-    for (int a = 0; a < dim; a++) {
-        z += (s->ps.x[a][i] - v0[a]) * n[a];
-        un += (vi[a] - uw[a]) * n[a];
-    }
     const double zmin = s->sa.react_z, h = s->sa.react_h;
-    if (z >= zmin || un >= 0) return;
-    if (z < 0) z = 0;
+    double x[3] = {s->ps.x[0][i], s->ps.x[1][i], dim == 3 ? s->ps.x[2][i] : 0}, sd = 0;
+    for (int a = 0; a < dim; a++) sd += (x[a] - v0[a]) * n[a];
+    if (sd >= zmin) return; /* the plane, and so the face, are farther than z_min */
+    double e[3] = {n[0], n[1], n[2]}, z = 0;
+    if (sd > 0) {
+        double cp[3], r[3] = {0, 0, 0};
+        sab_face_closest(sab, (size_t)t->fmin, x, cp);
+        for (int a = 0; a < dim; a++) {
+            r[a] = x[a] - cp[a];
+            z += r[a] * r[a];
+        }
+        z = sqrt(z);
+        if (z >= zmin) return;
+        if (z - sd > 1e-9 * h) /* past an edge: from the edge's closest point */
+            for (int a = 0; a < 3; a++) e[a] = r[a] / z;
+    }
+    double un = 0;
+    for (int a = 0; a < dim; a++) un += (vi[a] - uw[a]) * e[a];
+    if (un >= 0) return;
     double r = -s->sa.react_k * log((h + z - zmin) / h);
-    for (int a = 0; a < dim; a++) acc[a] += r * n[a];
+    for (int a = 0; a < dim; a++) acc[a] += r * e[a];
 }
 
 /* Particle i's SA terms (eq. 2.7's boundary integrals, eq. 2.6's, the smoothing's Gamma and

@@ -2,7 +2,7 @@
  * stages/solve/wall_sa_inline.h): a particle closer than dx/4 to its nearest face and
  * approaching it is pushed off along the face's normal with a = -k c0^2 ln((h + z - dx/4) / h)
  * / h; one receding, or farther than dx/4, gets nothing; one behind the face's plane gets the
- * reaction at the face. The face is the 2D floor y = 0 from x = -1 to 1, the fluid above. */
+ * reaction at the face; past the face's end the distance and the push are from the end. The face is the 2D floor y = 0 from x = -1 to 1, the fluid above. */
 #include "../../stages/solve/wall.h"
 
 #include <setjmp.h>
@@ -115,11 +115,33 @@ static void test_behind_is_clamped(void **state) {
     floor_teardown();
 }
 
+/* past the face's end: the distance to the end, not to the plane, and the push away from the end
+ * (a particle beyond a ridge is not flung off a plane it is not over) */
+static void test_past_the_edge(void **state) {
+    (void)state;
+    double acc[3];
+    floor_setup(1, 0.1 * dx); /* 0.01 m above the plane ... */
+    px[0] = 1 + 0.5 * dx;     /* ... but 0.05 m beyond the end (1, 0): 0.051 m from the face */
+    reaction(-1, -1, acc);
+    assert_float_equal(acc[0], 0, 0);
+    assert_float_equal(acc[1], 0, 0);
+    px[0] = 1 + 0.1 * dx; /* 0.01 m beyond it: 0.0141 m from the end, along (1, 1) / sqrt 2 */
+    reaction(-1, -1, acc);
+    double z = 0.1 * dx * sqrt(2);
+    assert_float_equal(acc[0], expected(1, z) / sqrt(2), 1e-9 * expected(1, 0));
+    assert_float_equal(acc[1], acc[0], 1e-9 * expected(1, 0));
+    reaction(3, -1, acc); /* moving away from the end, though towards the plane */
+    assert_float_equal(acc[0], 0, 0);
+    assert_float_equal(acc[1], 0, 0);
+    floor_teardown();
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_approaching_is_pushed_off),
         cmocka_unit_test(test_receding_or_far_gets_nothing),
         cmocka_unit_test(test_behind_is_clamped),
+        cmocka_unit_test(test_past_the_edge),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
