@@ -175,7 +175,8 @@ static const key_row numerics_keys[] = {
      MEANS("reuse the ray-swept SA terms until a move of this * dx; 0 = every step")},
     {KEY("boundary_rays", KT_INTEGER), AT(case_t, boundary_rays), IN(0, 4096), PRESET("0"),
      MEANS("rays of the SA sweep (2D count, 3D Gauss nodes); 0 = 96 in 2D, 16 in 3D")},
-    {KEY("wall_reaction", KT_NUMBER), AT(case_t, wall_reaction), IN(0, 10), PRESET("1"),
+    {KEY("wall_reaction", KT_NUMBER), AT(case_t, wall_reaction), IN(0, 10),
+     DERIVED("0 with a [terrain], else 1"),
      MEANS("factor of SPHERA's elastic wall reaction within dx/4 of a face; 0 = off")},
 };
 
@@ -1351,7 +1352,7 @@ static int fluid_check(ctx *x, const object *o) {
 /* The numerics a case gets for the keys it does not give: the lab tank's, or on a terrain
  * SPHERA's set for field-scale dam breaks (docs/notes/sphera-chain.md): a larger step (cfl
  * 0.25), more artificial viscosity (alpha 0.1), pressure smoothing only, and reused ray-swept
- * SA terms (almost every particle is near the terrain). */
+ * SA terms (almost every particle is near the terrain); and no elastic wall reaction. */
 static const struct {
     const char *key;
     size_t off;
@@ -1362,6 +1363,8 @@ static const struct {
     {"theta_p", offsetof(case_t, theta_p), 0.2, 0.25},
     {"theta_u", offsetof(case_t, theta_u), 0.2, 0},
     {"boundary_refresh", offsetof(case_t, boundary_refresh), 0, 0.1},
+    /* SPHERA's elastic wall reaction: on a terrain it made Malpasset unstable (wall_sa_reaction) */
+    {"wall_reaction", offsetof(case_t, wall_reaction), 1, 0},
 };
 enum { NUMERICS_BY_SCENE = sizeof numerics_by_scene / sizeof numerics_by_scene[0] };
 

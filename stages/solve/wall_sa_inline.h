@@ -40,10 +40,12 @@ static inline void wall_sa_drag(const solver *s, const sab_terms *t, const doubl
  * the face. z is the distance from the particle's present place to the face's closest point and
  * the push is along the line between them: the face's normal above the face, the direction from
  * its edge past an edge (SPHERA's face and convex-edge terms in one; the plane's distance there
- * would read a particle beyond a ridge as touching the face's plane and fling it off). SPHERA
- * sums the faces the particle projects into; here only the nearest face pushes, so that the two
- * faces at a bend of a terrain do not push twice. A particle behind the face's plane (not put
- * back yet) gets the face's value along the normal. */
+ * would read a particle beyond a ridge as touching the face's plane). SPHERA sums the faces the
+ * particle projects into; here only the nearest face pushes, so that the two faces at a bend of
+ * a terrain do not push twice. On the face's other side (a thin wall seen from behind, or terms
+ * from before the particle went round an edge) it pushes away from the face on that side.
+ * A terrain study has it off by default (case.c, numerics_by_scene): with it Malpasset went
+ * unstable (docs/architecture.md, "Choices that differ from SPHERA"). */
 static inline void wall_sa_reaction(const solver *s, size_t i, const sab_terms *t,
                                     const double vi[3], const int dim, double acc[3]) {
     const sab_ctx *sab = &s->sa.sab;
@@ -51,25 +53,25 @@ static inline void wall_sa_reaction(const solver *s, size_t i, const sab_terms *
     const double zmin = s->sa.react_z, h = s->sa.react_h;
     double x[3] = {s->ps.x[0][i], s->ps.x[1][i], dim == 3 ? s->ps.x[2][i] : 0}, sd = 0;
     for (int a = 0; a < dim; a++) sd += (x[a] - v0[a]) * n[a];
-    if (sd >= zmin) return; /* the plane, and so the face, are farther than z_min */
-    double e[3] = {n[0], n[1], n[2]}, z = 0;
-    if (sd > 0) {
-        double cp[3], r[3] = {0, 0, 0};
-        sab_face_closest(sab, (size_t)t->fmin, x, cp);
-        for (int a = 0; a < dim; a++) {
-            r[a] = x[a] - cp[a];
-            z += r[a] * r[a];
-        }
-        z = sqrt(z);
-        if (z >= zmin) return;
-        if (z - sd > 1e-9 * h) /* past an edge: from the edge's closest point */
-            for (int a = 0; a < 3; a++) e[a] = r[a] / z;
+    if (fabs(sd) >= zmin) return; /* the plane, and so the face, are farther than z_min */
+    double cp[3], r[3] = {0, 0, 0}, z = 0, e[3] = {n[0], n[1], n[2]};
+    sab_face_closest(sab, (size_t)t->fmin, x, cp);
+    for (int a = 0; a < dim; a++) {
+        r[a] = x[a] - cp[a];
+        z += r[a] * r[a];
+    }
+    z = sqrt(z);
+    if (z >= zmin) return;
+    if (z - fabs(sd) > 1e-9 * h) { /* past an edge: from the edge's closest point */
+        for (int a = 0; a < 3; a++) e[a] = r[a] / z;
+    } else if (sd < 0) { /* behind the face's plane: away from it on that side */
+        for (int a = 0; a < 3; a++) e[a] = -n[a];
     }
     double un = 0;
     for (int a = 0; a < dim; a++) un += (vi[a] - uw[a]) * e[a];
     if (un >= 0) return;
-    double r = -s->sa.react_k * log((h + z - zmin) / h);
-    for (int a = 0; a < dim; a++) acc[a] += r * e[a];
+    double r_n = -s->sa.react_k * log((h + z - zmin) / h);
+    for (int a = 0; a < dim; a++) acc[a] += r_n * e[a];
 }
 
 /* Particle i's SA terms (eq. 2.7's boundary integrals, eq. 2.6's, the smoothing's Gamma and

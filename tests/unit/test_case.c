@@ -494,13 +494,14 @@ static void test_geo_sections(void **state) {
     assert_near(cs.theta_u, 0, 0);
     assert_near(cs.boundary_refresh, 0.1, 0);
     assert_string_equal(cs.numerics_note,
-                        "cfl 0.25, alpha 0.1, theta_p 0.25, theta_u 0, boundary_refresh 0.1");
+                        "cfl 0.25, alpha 0.1, theta_p 0.25, theta_u 0, boundary_refresh 0.1, "
+                        "wall_reaction 0");
     /* a key given wins, and is not named */
     load_ok(BASE3 "[numerics]\ncfl = 0.1\ntheta_u = 0.3\n[terrain]\ndem = dem.tif\n");
     assert_near(cs.cfl, 0.1, 0);
     assert_near(cs.theta_u, 0.3, 0);
     assert_near(cs.alpha, 0.1, 0);
-    assert_string_equal(cs.numerics_note, "alpha 0.1, theta_p 0.25, boundary_refresh 0.1");
+    assert_string_equal(cs.numerics_note, "alpha 0.1, theta_p 0.25, boundary_refresh 0.1, wall_reaction 0");
 
     load_ok("[domain]\ndim = 3\ndx = 10\noutflow = no\n[run]\nt_end = 1\n[terrain]\ndem = /d/x.asc\ncrs = EPSG:32632\n"
             "clip = 1 2 3 4\ncell = 20\nresample = average\nfill_distance = 0\n"

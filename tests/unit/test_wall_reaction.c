@@ -1,8 +1,8 @@
 /* Unit tests of SPHERA's elastic wall reaction (wall_sa_reaction in
  * stages/solve/wall_sa_inline.h): a particle closer than dx/4 to its nearest face and
  * approaching it is pushed off along the face's normal with a = -k c0^2 ln((h + z - dx/4) / h)
- * / h; one receding, or farther than dx/4, gets nothing; one behind the face's plane gets the
- * reaction at the face; past the face's end the distance and the push are from the end. The face is the 2D floor y = 0 from x = -1 to 1, the fluid above. */
+ * / h; one receding, or farther than dx/4, gets nothing; one on the face's other side is pushed
+ * away on that side; past the face's end the distance and the push are from the end. The face is the 2D floor y = 0 from x = -1 to 1, the fluid above. */
 #include "../../stages/solve/wall.h"
 
 #include <setjmp.h>
@@ -105,13 +105,16 @@ static void test_receding_or_far_gets_nothing(void **state) {
     floor_teardown();
 }
 
-/* behind the plane (a particle the guard has not put back yet): the face's value, not more */
-static void test_behind_is_clamped(void **state) {
+/* on the face's other side (a thin wall seen from behind, or terms from before the particle
+ * went round an edge): the same reaction, away from the face on that side */
+static void test_behind_is_pushed_away_on_its_side(void **state) {
     (void)state;
     double acc[3];
-    floor_setup(1, -0.3 * dx);
-    reaction(0, -1, acc);
-    assert_float_equal(acc[1], expected(1, 0), 1e-9 * expected(1, 0));
+    floor_setup(1, -0.1 * dx);
+    reaction(0, 1, acc); /* approaching from below */
+    assert_float_equal(acc[1], -expected(1, 0.1 * dx), 1e-9 * expected(1, 0));
+    reaction(0, -1, acc); /* moving away downwards */
+    assert_float_equal(acc[1], 0, 0);
     floor_teardown();
 }
 
@@ -140,7 +143,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_approaching_is_pushed_off),
         cmocka_unit_test(test_receding_or_far_gets_nothing),
-        cmocka_unit_test(test_behind_is_clamped),
+        cmocka_unit_test(test_behind_is_pushed_away_on_its_side),
         cmocka_unit_test(test_past_the_edge),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
