@@ -19,13 +19,15 @@ gdal_translate -q "$M/max_depth.tif" "$M/my_own.tif"
 
 # ---- the run
 checks=$((checks + 1))
+aux_before=$(ls "$M"/*.aux.xml 2>/dev/null) # spate-maxfields' map PNGs carry their CRS in one
 run_qgis --maps maps --damage damage.gpkg --output study.qgs
 [ $rc -eq 0 ] || { echo "FAIL: run exited $rc: $(cat "$T/out")"; exit 1; }
 for m in $MAPS; do [ -s "$M/$m.qml" ] || fail "$m.qml not written"; done
 [ -s "$S/study.qgs" ] || fail "study.qgs not written"
 [ -e "$M/my_own.qml" ] && fail "my_own.qml written for a map spate-qgis does not know"
 ls "$M"/*.tmp "$S"/*.tmp >/dev/null 2>&1 && fail "tmp files left: $(ls "$M"/*.tmp "$S"/*.tmp)"
-ls "$M"/*.aux.xml >/dev/null 2>&1 && fail "side-car files written into the maps folder: $(ls "$M"/*.aux.xml)"
+[ "$(ls "$M"/*.aux.xml 2>/dev/null)" = "$aux_before" ] ||
+    fail "side-car files written into the maps folder: $(ls "$M"/*.aux.xml)"
 expect_in "$T/out" "maps/my_own.tif: not a map spate-qgis knows: left out" \
     "study.qgs: project 'study': 12 maps (the terrain's hillshade among them), 2 damage layers"
 
