@@ -147,6 +147,27 @@ timed_solve() {
         >"$dir/$run.load"
 }
 
+# viewer_demo NAME WHAT PKG...: for a case that opens the demo study in a viewer: installs the
+# viewer's Debian packages PKG (large, once; tools/deps.sh; not a dependency of make test) and
+# brings pipelines/demo up to date (log RUNS/NAME/make.log). 0, or 1 after saying what failed
+# (WHAT names the viewer) and noting it in the failures.
+viewer_demo() {
+    local name=$1 what=$2 dir=$RUNS/$1
+    shift 2
+    mkdir -p "$dir"
+    if ! "$ROOT/tools/deps.sh" "$@" >"$dir/deps.log" 2>&1; then
+        say "FAILED: $what ($*) is not installed: $(tail -1 "$dir/deps.log")"
+        echo "$name: $what not installed" >>"$FAILS"
+        return 1
+    fi
+    if ! make --no-print-directory -C "$ROOT/pipelines/demo" >"$dir/make.log" 2>&1; then
+        say "FAILED: make in pipelines/demo:"
+        tail -5 "$dir/make.log" | sed 's/^/    /'
+        echo "$name: make in pipelines/demo failed" >>"$FAILS"
+        return 1
+    fi
+}
+
 # run_sim DIR RUN THREADS: DIR holds case.ini; builds particles.h5/boundary.h5 there and
 # runs spate-solve into DIR/RUN. Logs: DIR/particles.log, DIR/RUN.log. Returns the exit status.
 run_sim() {

@@ -12,18 +12,7 @@ CASES_ALL+=(qgis_demo)
 # statistics fails the case, naming the layer.
 case_qgis_demo() {
     local mode=$1 dir=$RUNS/qgis_demo
-    mkdir -p "$dir"
-    if ! "$ROOT/tools/deps.sh" qgis python3-qgis >"$dir/deps.log" 2>&1; then
-        say "FAILED: QGIS (qgis, python3-qgis) is not installed: $(tail -1 "$dir/deps.log")"
-        echo "qgis_demo: QGIS not installed" >>"$FAILS"
-        return 1
-    fi
-    if ! make --no-print-directory -C "$ROOT/pipelines/demo" >"$dir/make.log" 2>&1; then
-        say "FAILED: make in pipelines/demo:"
-        tail -5 "$dir/make.log" | sed 's/^/    /'
-        echo "qgis_demo: make in pipelines/demo failed" >>"$FAILS"
-        return 1
-    fi
+    viewer_demo qgis_demo QGIS qgis python3-qgis || return 1
     QT_QPA_PLATFORM=offscreen analyse qgis_demo --mode "$mode" --runs "$dir" --out "$RES" \
         --project "$ROOT/pipelines/demo/study.qgs"
 }

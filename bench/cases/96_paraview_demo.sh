@@ -11,18 +11,7 @@ CASES_ALL+=(paraview_demo)
 # naming the index.
 case_paraview_demo() {
     local mode=$1 dir=$RUNS/paraview_demo
-    mkdir -p "$dir"
-    if ! "$ROOT/tools/deps.sh" paraview python3-paraview >"$dir/deps.log" 2>&1; then
-        say "FAILED: ParaView (paraview, python3-paraview) is not installed: $(tail -1 "$dir/deps.log")"
-        echo "paraview_demo: ParaView not installed" >>"$FAILS"
-        return 1
-    fi
-    if ! make --no-print-directory -C "$ROOT/pipelines/demo" >"$dir/make.log" 2>&1; then
-        say "FAILED: make in pipelines/demo:"
-        tail -5 "$dir/make.log" | sed 's/^/    /'
-        echo "paraview_demo: make in pipelines/demo failed" >>"$FAILS"
-        return 1
-    fi
+    viewer_demo paraview_demo ParaView paraview python3-paraview || return 1
     say "paraview_demo ($mode): pvpython bench/paraview_demo.py"
     pvpython bench/paraview_demo.py --study "$ROOT/pipelines/demo" --out "$RES" \
         >"$dir/pvpython.log" 2>&1 && return 0
