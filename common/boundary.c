@@ -165,12 +165,12 @@ size_t boundary_xdmf_topology_len(const boundary_set *b) {
     return len;
 }
 
-/* The faces as an XDMF Mixed topology array (boundary_xdmf_topology_len entries, malloc'ed):
- * per face its cell type, for a 2D side the node count 2, then the vertex indices. NULL when
- * out of memory. */
-static int32_t *boundary_xdmf_topology(const boundary_set *b) {
-    size_t len = boundary_xdmf_topology_len(b);
-    int32_t *t = malloc((len ? len : 1) * sizeof *t), *o = t;
+/* The faces as an XDMF Mixed topology array (*len = boundary_xdmf_topology_len entries,
+ * malloc'ed): per face its cell type, for a 2D side the node count 2, then the vertex indices.
+ * NULL when out of memory. */
+static int32_t *boundary_xdmf_topology(const boundary_set *b, size_t *len) {
+    *len = boundary_xdmf_topology_len(b);
+    int32_t *t = malloc((*len ? *len : 1) * sizeof *t), *o = t;
     if (!t) return NULL;
     for (size_t f = 0; f < b->nf; f++) {
         const int32_t *row = b->face + 4 * f;
@@ -188,7 +188,8 @@ static int32_t *boundary_xdmf_topology(const boundary_set *b) {
 
 int boundary_write_file(const char *path, const boundary_set *b, const h5f_meta *meta) {
     if (boundary_validate(b, path) < 0) return -1;
-    int32_t *topo = boundary_xdmf_topology(b);
+    size_t ntopo;
+    int32_t *topo = boundary_xdmf_topology(b, &ntopo);
     if (!topo) {
         log_error("%s: out of memory for dataset /boundary/xdmf_topology", path);
         return -1;
@@ -199,8 +200,7 @@ int boundary_write_file(const char *path, const boundary_set *b, const h5f_meta 
         return -1;
     }
     int64_t dim = b->dim;
-    int bad = h5f_write_i32(w.file, "boundary/xdmf_topology", topo,
-                            boundary_xdmf_topology_len(b)) < 0;
+    int bad = h5f_write_i32(w.file, "boundary/xdmf_topology", topo, ntopo) < 0;
     free(topo);
     if (bad || h5f_write_f64_2d(w.file, "boundary/vertices", b->vert, b->nv, 3) < 0 ||
         h5f_write_i32_2d(w.file, "boundary/faces", b->face, b->nf, 4) < 0 ||

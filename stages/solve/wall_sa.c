@@ -59,8 +59,6 @@ static int wall_sa_setup(solver *s) {
     w->refresh = c->boundary_refresh;
     w->drag = s->par.wall_drag; /* its row of the physics table */
     w->react_k = s->par.wall_reaction * s->par.c0 * s->par.c0 / s->par.h;
-    w->react_z = 0.25 * s->par.dx;
-    w->react_h = s->par.h;
     if (sab_init(&w->sab, &s->par.k, c->boundary_rays) || sab_set_faces(&w->sab, &s->bnd)) {
         log_error("%s: cannot set up the boundary integrals", s->bnd_path);
         return -1;

@@ -26,8 +26,7 @@ typedef struct {
     double refresh;           /* recompute swept terms after a move of refresh * dx */
     double nu_art_wall;       /* the wall's laminar equivalent of Monaghan's viscosity (m2/s) */
     double drag;              /* [fluid] wall_drag: the quadratic wall-drag coefficient C_f */
-    double react_k, react_z;  /* the elastic reaction: reaction * c0^2 / h, and its reach dx/4 */
-    double react_h;           /* h */
+    double react_k;           /* the elastic reaction's k c0^2 / h ([numerics] wall_reaction) */
     long sweeps;              /* ray sweeps done (statistics) */
 } wall_sa_state;
 

@@ -46,11 +46,12 @@ static inline void wall_sa_drag(const solver *s, const sab_terms *t, const doubl
  * from before the particle went round an edge) it pushes away from the face on that side.
  * A terrain study has it off by default (case.c, numerics_by_scene): with it Malpasset went
  * unstable (docs/architecture.md, "Choices that differ from SPHERA"). */
+#define WALL_SA_REACT_REACH 0.25 /* z_min / dx (SPHERA's zmincoeff) */
 static inline void wall_sa_reaction(const solver *s, size_t i, const sab_terms *t,
                                     const double vi[3], const int dim, double acc[3]) {
     const sab_ctx *sab = &s->sa.sab;
     const double *v0 = sab->fv + 12 * t->fmin, *uw = sab->fvel + 3 * t->fmin, *n = t->nmin;
-    const double zmin = s->sa.react_z, h = s->sa.react_h;
+    const double zmin = WALL_SA_REACT_REACH * s->par.dx, h = s->par.h;
     double x[3] = {s->ps.x[0][i], s->ps.x[1][i], dim == 3 ? s->ps.x[2][i] : 0}, sd = 0;
     for (int a = 0; a < dim; a++) sd += (x[a] - v0[a]) * n[a];
     if (fabs(sd) >= zmin) return; /* the plane, and so the face, are farther than z_min */

@@ -39,8 +39,6 @@ static void floor_setup(double k, double y) {
     assert_int_equal(sab_set_faces(&s.sa.sab, &b), 0);
     s.bnd = b;
     s.sa.react_k = k * c0 * c0 / s.par.h; /* as wall_sa.c sets it up */
-    s.sa.react_z = 0.25 * dx;
-    s.sa.react_h = s.par.h;
     memset(&terms, 0, sizeof terms);
     terms.fmin = 0;
     terms.nmin[1] = 1;
